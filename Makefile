@@ -1,0 +1,45 @@
+# quadtune: two commands do all the set-up on a fresh machine.
+#   make run   — the service on 127.0.0.1:8000 (dashboard at /, viser 3-D viewer beside it)
+#   make test  — the whole test suite (installs Debian's chromium for the browser tests)
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
+
+.PHONY: run test lint bench paper paper-quick chromium clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	rm -f $(VENV)/.installed-*
+	touch $(STAMP)
+
+run: $(STAMP)
+	$(VENV)/bin/quadtune serve
+
+# Debian's chromium for the Playwright tests (never `playwright install`: it downloads a browser).
+chromium:
+	@test -x /usr/lib/chromium/chromium || { \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; fi; }
+
+test: $(STAMP) chromium
+	$(VENV)/bin/ruff check backend tests experiments
+	$(PY) -m pytest -q
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check backend tests experiments
+
+bench: $(STAMP)
+	$(PY) experiments/bench.py
+
+paper-quick: $(STAMP)
+	$(VENV)/bin/quadtune paper --quick
+
+paper: $(STAMP)
+	$(VENV)/bin/quadtune paper
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache test-artifacts

@@ -1,0 +1,244 @@
+"""The ``quadtune`` command line: tune, evaluate, paper, serve.
+
+Bad arguments get a one-line message on stderr and exit status 2, as argparse's convention, but
+without the usage dump.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A bad argument found after parsing (a file that does not parse, a value out of range)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text} must be at least 1")
+    return v
+
+
+def _seeds(text: str) -> list[int]:
+    """``5`` (seeds 0..4) or ``0,3,7``."""
+    try:
+        if "," in text:
+            return [int(s) for s in text.split(",") if s.strip()]
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither a count nor a comma list of seeds") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError("the number of seeds must be at least 1")
+    return list(range(n))
+
+
+def _wind(text: str) -> int | None:
+    if text.lower() in ("none", "off", "no"):
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"wind is a seed (integer) or 'none', not {text!r}") from None
+
+
+def _hyper(items: list[str] | None) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise UsageError(f"--hyper takes NAME=VALUE, not {item!r}")
+        try:
+            out[key] = float(value)
+        except ValueError:
+            raise UsageError(f"--hyper {key} needs a number, not {value!r}") from None
+    return out
+
+
+def _scenario_arg(text: str):
+    """A scenario name, inline JSON (``{"type": "helix", ...}``) or a JSON file."""
+    from quadtune.scenarios import get_scenario
+
+    spec: object = text
+    if text.lstrip().startswith("{"):
+        try:
+            spec = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise UsageError(f"scenario JSON does not parse: {exc.msg}") from None
+    elif text.endswith(".json"):
+        try:
+            spec = json.loads(Path(text).read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise UsageError(f"cannot read scenario file {text}: {exc}") from None
+    try:
+        return get_scenario(spec)  # type: ignore[arg-type]
+    except (ValueError, TypeError) as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _cmd_tune(args) -> int:
+    from quadtune.tuning import tune
+    from quadtune.version import code_version
+
+    scenarios = [_scenario_arg(s) for s in args.scenario]
+
+    def progress(info):
+        if not args.quiet:
+            print(
+                f"\r{args.algorithm} it {info.iteration + 1}/{info.iterations} best {info.best_cost:.6g}",
+                end="", file=sys.stderr, flush=True,
+            )
+
+    try:
+        result = tune(
+            args.algorithm, scenarios, args.population, args.iterations, args.seed,
+            wind=args.wind or None, alpha=args.alpha, duration=args.duration, hyper=_hyper(args.hyper),
+            callback=progress,
+        )
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if not args.quiet:
+        print(file=sys.stderr)
+    doc = result.to_dict()
+    doc["code_version"] = code_version()
+    text = json.dumps(doc, indent=2)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+        print(f"best cost {result.cost:.6g}; wrote {args.out}")
+    else:
+        print(text)
+    return 0
+
+
+def _load_gains(path: str):
+    from quadtune.control import gains_from_any
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise UsageError(f"cannot read gains file {path}: {exc.strerror}") from None
+    except json.JSONDecodeError as exc:
+        raise UsageError(f"gains file {path} is not JSON: {exc.msg}") from None
+    try:
+        return gains_from_any(data)
+    except (ValueError, TypeError) as exc:
+        raise UsageError(f"gains file {path}: {exc}") from None
+
+
+def _cmd_evaluate(args) -> int:
+    from quadtune.evaluation import evaluate_gains
+
+    gains = _load_gains(args.gains)
+    scenarios = [_scenario_arg(s) for s in args.scenario]
+    winds = [None] if args.wind is None else [args.wind]
+    if args.both:
+        winds = [None, 0 if args.wind is None else args.wind]
+    rows = evaluate_gains(gains, scenarios, winds)
+    if args.json:
+        print(json.dumps([{"scenario": e.scenario, "wind_seed": e.wind_seed, "diverged": e.diverged, **e.metrics} for e in rows], indent=2))
+        return 0
+    cols = ("rmse", "mae", "iae", "itae")
+    print(f"{'scenario':<12}{'wind':<6}" + "".join(f"{c:>12}" for c in cols))
+    for e in rows:
+        wind = "-" if e.wind_seed is None else str(e.wind_seed)
+        vals = "".join(f"{e.metrics[c]:>12.6f}" for c in cols)
+        print(f"{e.scenario:<12}{wind:<6}{vals}{'  DIVERGED' if e.diverged else ''}")
+        if e.result.scenario.kind == "step":
+            for axis in ("x", "y", "z"):
+                os_, ts = e.metrics[f"overshoot_pct_{axis}"], e.metrics[f"settling_time_s_{axis}"]
+                if os_ is not None:
+                    ts_text = "never" if ts is None else f"{ts:.2f} s"
+                    print(f"{'':<18}{axis}: overshoot {os_:.2f} %, settling (2 %) {ts_text}")
+    return 0
+
+
+def _cmd_paper(args) -> int:
+    from quadtune.paper import run_paper_cli
+
+    return run_paper_cli(args)
+
+
+def _cmd_serve(args) -> int:
+    from quadtune.api.server import serve_cli
+
+    return serve_cli(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from quadtune.optim import OPTIMIZERS
+
+    p = _Parser(prog="quadtune", description="Tune a quadrotor's cascaded PID with metaheuristics.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    t = sub.add_parser("tune", help="tune the 18 gains and print or write JSON")
+    t.add_argument("--algorithm", "-a", default="fpa", choices=sorted(OPTIMIZERS))
+    t.add_argument("--scenario", "-s", action="append", default=None,
+                   help="tuning scenario (repeat to average several); name, inline JSON or .json file")
+    t.add_argument("--population", "-n", type=_positive_int, default=200)
+    t.add_argument("--iterations", "-i", type=_positive_int, default=300)
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--wind", type=int, action="append", help="tune under wind with this seed (repeatable)")
+    t.add_argument("--alpha", type=float, default=10.0, help="eq. 6 overshoot weight per metre")
+    t.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
+    t.add_argument("--hyper", action="append", metavar="NAME=VALUE", help="optimizer hyper-parameter")
+    t.add_argument("--out", "-o", help="write the result JSON here")
+    t.add_argument("--quiet", "-q", action="store_true")
+    t.set_defaults(func=_cmd_tune)
+
+    e = sub.add_parser("evaluate", help="fly gains from a JSON file and print the metrics table")
+    e.add_argument("gains", help="JSON: a list of 18 gains, {axis: {kp, ki, kd}} or a tune result")
+    e.add_argument("--scenario", "-s", action="append", default=None)
+    e.add_argument("--wind", type=_wind, default=None, help="wind seed, or 'none' (default)")
+    e.add_argument("--both", action="store_true", help="evaluate without and with wind")
+    e.add_argument("--json", action="store_true", help="print JSON rows instead of a table")
+    e.set_defaults(func=_cmd_evaluate)
+
+    pp = sub.add_parser("paper", help="reproduce the paper's protocol and write a report folder")
+    pp.add_argument("--quick", action="store_true", help="small budget: about a minute")
+    pp.add_argument("--seeds", type=_seeds, default=None, help="count (N → 0..N-1) or comma list")
+    pp.add_argument("--population", type=_positive_int, default=None)
+    pp.add_argument("--iterations", type=_positive_int, default=None)
+    pp.add_argument("--algorithms", default="fpa,pso", help="comma list, e.g. fpa,pso,de,random")
+    pp.add_argument("--config", help="an experiments/*.json protocol file")
+    pp.add_argument("--out", default=None, help="report folder (default reports/paper-<time>)")
+    pp.set_defaults(func=_cmd_paper)
+
+    s = sub.add_parser("serve", help="run the tuning service with its dashboard and 3-D viewer")
+    s.add_argument("--host", default="127.0.0.1")
+    s.add_argument("--port", type=int, default=8000)
+    s.add_argument("--data-dir", default="data")
+    s.add_argument("--workers", type=_positive_int, default=None, help="worker processes (default: cores)")
+    s.add_argument("--database-url", default=None, help="SQLAlchemy URL (default: SQLite in the data folder)")
+    s.add_argument("--viser-port", type=int, default=8080)
+    s.add_argument("--no-viewer", action="store_true", help="do not start the viser 3-D viewer")
+    s.set_defaults(func=_cmd_serve)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "scenario", "absent") is None:
+        args.scenario = ["step"] if args.command == "tune" else ["step", "circle", "lemniscate"]
+    try:
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(f"quadtune: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,39 @@
+"""Population optimizers behind one small ask/tell protocol, and functional shortcuts."""
+
+from __future__ import annotations
+
+from quadtune.optim.base import OptimizeResult, Optimizer, run_optimizer
+from quadtune.optim.baselines import DifferentialEvolution, RandomSearch
+from quadtune.optim.fpa import FPA
+from quadtune.optim.pso import PSO
+
+OPTIMIZERS: dict[str, type[Optimizer]] = {c.name: c for c in (FPA, PSO, DifferentialEvolution, RandomSearch)}
+
+
+def get_optimizer(name: str, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper) -> Optimizer:
+    """An optimizer by name: ``fpa``, ``pso``, ``de`` or ``random``."""
+    try:
+        cls = OPTIMIZERS[name]
+    except KeyError:
+        raise ValueError(f"unknown algorithm {name!r}; known: {', '.join(OPTIMIZERS)}") from None
+    return cls(lower, upper, population=population, iterations=iterations, seed=seed, **hyper)
+
+
+def _functional(name: str):
+    def run(objective, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, callback=None, **hyper) -> OptimizeResult:
+        return run_optimizer(get_optimizer(name, lower, upper, population, iterations, seed, **hyper), objective, callback)
+
+    run.__name__ = name
+    run.__doc__ = f"Minimise a vectorised ``objective`` (n, d) → (n,) with {OPTIMIZERS[name].__name__}."
+    return run
+
+
+fpa = _functional("fpa")
+pso = _functional("pso")
+de = _functional("de")
+random_search = _functional("random")
+
+__all__ = [
+    "DifferentialEvolution", "FPA", "OPTIMIZERS", "OptimizeResult", "Optimizer", "PSO", "RandomSearch",
+    "de", "fpa", "get_optimizer", "pso", "random_search", "run_optimizer",
+]

@@ -1,0 +1,158 @@
+"""The optimizer protocol: ask for a population, tell its costs — and capture or restore the full
+state after any iteration.
+
+Every optimizer runs for a fixed number of iterations; iteration 0 evaluates the initial
+population, so a run costs exactly ``population × iterations`` evaluations (Table 2's
+200 × 300 = 60,000 simulations).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+
+class Optimizer:
+    """Base of the population optimizers. Subclasses implement ``_initial``, ``_propose`` and
+    ``_accept``, and list their array state in ``state_arrays``."""
+
+    name: ClassVar[str] = "base"
+    defaults: ClassVar[dict[str, float]] = {}
+    state_arrays: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper: float):
+        self.lower = np.asarray(lower, dtype=float).copy()
+        self.upper = np.asarray(upper, dtype=float).copy()
+        if self.lower.shape != self.upper.shape or self.lower.ndim != 1:
+            raise ValueError("lower and upper must be 1-D arrays of the same length")
+        if np.any(self.lower >= self.upper):
+            raise ValueError("every lower bound must be below its upper bound")
+        if int(population) < 4:
+            raise ValueError("population must be at least 4")
+        if int(iterations) < 1:
+            raise ValueError("iterations must be at least 1")
+        unknown = set(hyper) - set(self.defaults)
+        if unknown:
+            raise ValueError(
+                f"{self.name} has no hyper-parameter(s) {', '.join(sorted(unknown))}; "
+                f"known: {', '.join(self.defaults) or 'none'}"
+            )
+        self.params: dict[str, float] = {**self.defaults, **{k: float(v) for k, v in hyper.items()}}
+        self.population = int(population)
+        self.iterations = int(iterations)
+        self.seed = int(seed)
+        self.dim = len(self.lower)
+        self.rng = np.random.default_rng(self.seed)
+        self.iteration = 0
+        self.nfev = 0
+        self.best_x = np.full(self.dim, np.nan)
+        self.best_f = np.inf
+        self.best_history: list[float] = []
+        self.mean_history: list[float] = []
+        self.elapsed_s = 0.0
+
+    # -- the protocol ---------------------------------------------------------------------------
+    def ask(self) -> np.ndarray:
+        """The next population to evaluate, (population, dim), inside the bounds."""
+        if self.iteration == 0:
+            return self._initial()
+        return np.clip(self._propose(), self.lower, self.upper)
+
+    def tell(self, x: np.ndarray, f: np.ndarray) -> None:
+        """Costs of the population last asked for. Non-finite costs count as +inf."""
+        f = np.asarray(f, dtype=float).reshape(-1)
+        f = np.where(np.isfinite(f), f, np.inf)
+        mean = self._accept(np.asarray(x, dtype=float), f)
+        i = int(np.argmin(f))
+        if f[i] < self.best_f:
+            self.best_f = float(f[i])
+            self.best_x = np.array(x[i], dtype=float)
+        self.nfev += len(f)
+        self.iteration += 1
+        self.best_history.append(float(self.best_f))
+        self.mean_history.append(float(mean))
+
+    def done(self) -> bool:
+        return self.iteration >= self.iterations
+
+    def hyper(self) -> dict[str, float]:
+        return dict(self.params)
+
+    # -- to implement ---------------------------------------------------------------------------
+    def _uniform(self, n: int) -> np.ndarray:
+        return self.lower + self.rng.random((n, self.dim)) * (self.upper - self.lower)
+
+    def _initial(self) -> np.ndarray:
+        return self._uniform(self.population)
+
+    def _propose(self) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _accept(self, x: np.ndarray, f: np.ndarray) -> float:  # pragma: no cover - abstract
+        """Update the population with the evaluated ``x``, ``f``; return the population's mean cost."""
+        raise NotImplementedError
+
+    # -- checkpoints ----------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to continue exactly: JSON-serialisable (floats round-trip exactly)."""
+        return {
+            "name": self.name,
+            "iteration": self.iteration,
+            "nfev": self.nfev,
+            "best_x": self.best_x.tolist(),
+            "best_f": self.best_f,
+            "best_history": list(self.best_history),
+            "mean_history": list(self.mean_history),
+            "elapsed_s": self.elapsed_s,
+            "rng": self.rng.bit_generator.state,
+            "arrays": {k: _to_json(getattr(self, k, None)) for k in self.state_arrays},
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        if state.get("name") != self.name:
+            raise ValueError(f"checkpoint is for {state.get('name')!r}, not {self.name!r}")
+        self.iteration = int(state["iteration"])
+        self.nfev = int(state["nfev"])
+        self.best_x = np.asarray(state["best_x"], dtype=float)
+        self.best_f = float(state["best_f"])
+        self.best_history = [float(v) for v in state["best_history"]]
+        self.mean_history = [float(v) for v in state["mean_history"]]
+        self.elapsed_s = float(state.get("elapsed_s", 0.0))
+        self.rng.bit_generator.state = state["rng"]
+        for k in self.state_arrays:
+            v = state["arrays"].get(k)
+            setattr(self, k, None if v is None else np.asarray(v, dtype=float))
+
+
+def _to_json(a):
+    return None if a is None else np.asarray(a).tolist()
+
+
+@dataclass
+class OptimizeResult:
+    """What the functional optimizers return (scipy-like names)."""
+
+    x: np.ndarray
+    fun: float
+    history: list[float]
+    mean_history: list[float]
+    nfev: int
+    nit: int
+    algorithm: str
+    params: dict[str, float] = field(default_factory=dict)
+
+
+def run_optimizer(opt: Optimizer, objective, callback=None) -> OptimizeResult:
+    """Drive ``opt`` to the end on a vectorised ``objective`` (n, d) → (n,)."""
+    while not opt.done():
+        x = opt.ask()
+        opt.tell(x, objective(x))
+        if callback is not None and callback(opt):
+            break
+    return OptimizeResult(
+        x=opt.best_x.copy(), fun=float(opt.best_f), history=list(opt.best_history),
+        mean_history=list(opt.mean_history), nfev=opt.nfev, nit=opt.iteration,
+        algorithm=opt.name, params=opt.hyper(),
+    )

@@ -1,0 +1,49 @@
+"""Baselines a reviewer asks for, at the same evaluation budget: differential evolution and
+uniform random search."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from quadtune.optim.base import Optimizer
+
+
+class DifferentialEvolution(Optimizer):
+    """DE/rand/1/bin (Storn & Price 1997): mutant x_r1 + F (x_r2 − x_r3), binomial crossover with
+    rate CR and one forced dimension, greedy selection (≤)."""
+
+    name = "de"
+    defaults = {"F": 0.5, "CR": 0.9}
+    state_arrays = ("x", "fx")
+
+    def _propose(self):
+        n, d = self.population, self.dim
+        keys = self.rng.random((n, n))
+        np.fill_diagonal(keys, 2.0)  # never pick oneself
+        r = np.argsort(keys, axis=1)[:, :3]
+        mutant = self.x[r[:, 0]] + self.params["F"] * (self.x[r[:, 1]] - self.x[r[:, 2]])
+        cross = self.rng.random((n, d)) < self.params["CR"]
+        cross[np.arange(n), self.rng.integers(0, d, size=n)] = True
+        return np.where(cross, mutant, self.x)
+
+    def _accept(self, x, f):
+        if self.iteration == 0:
+            self.x, self.fx = x.copy(), f.copy()
+        else:
+            better = f <= self.fx
+            self.x[better] = x[better]
+            self.fx[better] = f[better]
+        return float(np.mean(self.fx))
+
+
+class RandomSearch(Optimizer):
+    """Uniform samples in the bounds, population by population: the floor every tuner must beat."""
+
+    name = "random"
+    defaults: dict[str, float] = {}
+
+    def _propose(self):
+        return self._uniform(self.population)
+
+    def _accept(self, x, f):
+        return float(np.mean(f))
