@@ -148,7 +148,8 @@ def _cmd_evaluate(args) -> int:
         winds = [None, 0 if args.wind is None else args.wind]
     rows = evaluate_gains(gains, scenarios, winds)
     if args.json:
-        print(json.dumps([{"scenario": e.scenario, "wind_seed": e.wind_seed, "diverged": e.diverged, **e.metrics} for e in rows], indent=2))
+        doc = [{"scenario": e.scenario, "wind_seed": e.wind_seed, "diverged": e.diverged, **e.metrics} for e in rows]
+        print(json.dumps(doc, indent=2))
         return 0
     cols = ("rmse", "mae", "iae", "itae")
     print(f"{'scenario':<12}{'wind':<6}" + "".join(f"{c:>12}" for c in cols))

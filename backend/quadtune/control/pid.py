@@ -72,9 +72,10 @@ def cascaded_pid(s, trig, r, rdot, gains, integ, p, dt):  # pragma: no cover - j
     """One controller evaluation (held through the RK4 stages, DESIGN.md).
 
     Position loop → (phi_d, theta_d) by eq. 4, altitude loop → U_z, attitude loop (psi_d = 0) →
-    (U_phi, U_theta, U_psi). ``s`` is the 12-tuple state and ``trig`` its ``attitude_trig``, ``r``/``rdot`` the 3-tuple reference and
-    its rate, ``integ`` the 6-tuple of error integrals (x, y, z, phi, theta, psi), advanced by e·dt
-    here, once per step. Returns (controls 4-tuple, new integrals 6-tuple)."""
+    (U_phi, U_theta, U_psi). ``s`` is the 12-tuple state and ``trig`` its ``attitude_trig``,
+    ``r``/``rdot`` the 3-tuple reference and its rate, ``integ`` the 6-tuple of error integrals
+    (x, y, z, phi, theta, psi), advanced by e·dt here, once per step.
+    Returns (controls 4-tuple, new integrals 6-tuple)."""
     ex = r[0] - s[X]
     ey = r[1] - s[Y]
     ez = r[2] - s[Z]

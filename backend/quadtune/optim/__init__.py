@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from quadtune.optim.base import OptimizeResult, Optimizer, run_optimizer
+from quadtune.optim.base import Optimizer, OptimizeResult, run_optimizer
 from quadtune.optim.baselines import DifferentialEvolution, RandomSearch
 from quadtune.optim.fpa import FPA
 from quadtune.optim.pso import PSO
@@ -10,7 +10,9 @@ from quadtune.optim.pso import PSO
 OPTIMIZERS: dict[str, type[Optimizer]] = {c.name: c for c in (FPA, PSO, DifferentialEvolution, RandomSearch)}
 
 
-def get_optimizer(name: str, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper) -> Optimizer:
+def get_optimizer(
+    name: str, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper
+) -> Optimizer:
     """An optimizer by name: ``fpa``, ``pso``, ``de`` or ``random``."""
     try:
         cls = OPTIMIZERS[name]
@@ -20,8 +22,11 @@ def get_optimizer(name: str, lower, upper, population: int = 200, iterations: in
 
 
 def _functional(name: str):
-    def run(objective, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, callback=None, **hyper) -> OptimizeResult:
-        return run_optimizer(get_optimizer(name, lower, upper, population, iterations, seed, **hyper), objective, callback)
+    def run(
+        objective, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, callback=None, **hyper
+    ) -> OptimizeResult:
+        opt = get_optimizer(name, lower, upper, population, iterations, seed, **hyper)
+        return run_optimizer(opt, objective, callback)
 
     run.__name__ = name
     run.__doc__ = f"Minimise a vectorised ``objective`` (n, d) → (n,) with {OPTIMIZERS[name].__name__}."

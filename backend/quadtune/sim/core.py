@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadtune.control.pid import gains_from_any
-from quadtune.model.params import PHI, PSI, THETA, X, Y, Z, QuadParams
+from quadtune.model.params import PHI, PSI, THETA, QuadParams, X, Y, Z
 from quadtune.model.wind import WindConfig, wind_forces
 from quadtune.scenarios import Scenario, get_scenario
 from quadtune.sim.kernel import N_OUT, OUT_DIVERGED, OUT_STEPS, simulate_batch_kernel

@@ -61,7 +61,7 @@ def diverged(s, ref, k, max_distance):  # pragma: no cover - jitted
 
 
 @jit
-def simulate_one(ga, ref, refdot, force, pa, dt, os_dir, max_distance, record, states, controls, out):  # pragma: no cover - jitted
+def simulate_one(ga, ref, refdot, force, pa, dt, os_dir, max_distance, record, states, controls, out):
     """Fly one gain vector from the zero state (paper section 3.3) over the grid of ``ref``."""
     n_steps = ref.shape[0] - 1
     # Tuples, not arrays: loop-invariant values the compiler can keep in registers and hoist.
@@ -101,11 +101,15 @@ def simulate_one(ga, ref, refdot, force, pa, dt, os_dir, max_distance, record, s
 
 
 @jit(parallel=True)
-def simulate_batch_kernel(gains, ref, refdot, force, p, dt, os_dir, max_distance, record, states, controls, out):  # pragma: no cover - jitted
+def simulate_batch_kernel(
+    gains, ref, refdot, force, p, dt, os_dir, max_distance, record, states, controls, out
+):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) on the reference grid ``ref``/``refdot`` (N+1, 3) with per-step
     external forces ``force`` (N+1, 3). Writes ``out`` (n, N_OUT) and, if ``record``, ``states``
     (n, N+1, 12) and ``controls`` (n, N, 4)."""
     n = gains.shape[0]
     for i in prange(n):
         j = i * record  # without recording, every candidate shares the 1-row dummy arrays
-        simulate_one(gains[i], ref, refdot, force, p, dt, os_dir, max_distance, record, states[j], controls[j], out[i])
+        simulate_one(
+            gains[i], ref, refdot, force, p, dt, os_dir, max_distance, record, states[j], controls[j], out[i]
+        )

@@ -1,0 +1,7 @@
+"""``python -m quadtune``: the command line."""
+
+import sys
+
+from quadtune.cli import main
+
+sys.exit(main())

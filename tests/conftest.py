@@ -1,0 +1,25 @@
+"""Shared fixtures. Test artefacts (screenshots, reports) go to ``test-artifacts/`` at the root."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ARTIFACTS = ROOT / "test-artifacts"
+
+# A hand-picked stable gain vector ([kp, ki, kd] for x, y, z, phi, theta, psi).
+STABLE_GAINS = np.array([2, 0.5, 2, 2, 0.5, 2, 6, 1, 3, 2, 0.2, 0.5, 2, 0.2, 0.5, 2, 0.1, 0.5], dtype=float)
+
+
+@pytest.fixture
+def stable_gains() -> np.ndarray:
+    return STABLE_GAINS.copy()
+
+
+@pytest.fixture(scope="session")
+def artifacts_dir() -> Path:
+    ARTIFACTS.mkdir(exist_ok=True)
+    return ARTIFACTS

@@ -1,0 +1,62 @@
+"""The command line: real subprocesses, exit codes and one-line messages."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "quadtune.cli", *args], capture_output=True, text=True, timeout=120, cwd=cwd
+    )
+
+
+def test_tune_then_evaluate(tmp_path):
+    out = tmp_path / "gains.json"
+    r = run("tune", "-a", "pso", "-n", "12", "-i", "3", "--seed", "4", "-q", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    assert len(doc["gains"]) == 18 and doc["evaluations"] == 36 and doc["code_version"]
+    r = run("evaluate", str(out), "-s", "step", "-s", "circle", "--both")
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0].split() == ["scenario", "wind", "rmse", "mae", "iae", "itae"]
+    assert sum(line.startswith("circle") for line in lines) == 2
+    r = run("evaluate", str(out), "-s", "lemniscate", "--json")
+    rows = json.loads(r.stdout)
+    assert rows[0]["scenario"] == "lemniscate" and rows[0]["rmse"] > 0
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["tune", "-a", "ga"], "invalid choice"),
+        (["tune", "-n", "0"], "at least 1"),
+        (["tune", "-s", "square", "-n", "8", "-i", "1"], "unknown scenario"),
+        (["tune", "--hyper", "gamma", "-n", "8", "-i", "1"], "NAME=VALUE"),
+        (["tune", "-a", "pso", "--hyper", "gamma=1", "-n", "8", "-i", "1"], "no hyper-parameter"),
+        (["evaluate", "/no/such/file.json"], "cannot read gains file"),
+        (["evaluate", "--wind", "strong", "x.json"], "wind is a seed"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(args, needle):
+    r = run(*args)
+    assert r.returncode == 2
+    assert needle in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_bad_gains_file(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("[1, 2, 3]")
+    r = run("evaluate", str(bad))
+    assert r.returncode == 2 and "expected 18 gains" in r.stderr
+    bad.write_text("{not json")
+    r = run("evaluate", str(bad))
+    assert r.returncode == 2 and "not JSON" in r.stderr
