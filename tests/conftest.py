@@ -14,6 +14,14 @@ ARTIFACTS = ROOT / "test-artifacts"
 STABLE_GAINS = np.array([2, 0.5, 2, 2, 0.5, 2, 6, 1, 3, 2, 0.2, 0.5, 2, 0.2, 0.5, 2, 0.1, 0.5], dtype=float)
 
 
+def pytest_sessionstart(session):
+    """Compile the kernel once, up front, into numba's on-disk cache, so that the servers, workers
+    and CLI processes the tests start load it instead of each compiling it again."""
+    from quadtune import simulate
+
+    simulate(STABLE_GAINS, "step", duration=0.1)
+
+
 @pytest.fixture
 def stable_gains() -> np.ndarray:
     return STABLE_GAINS.copy()
