@@ -1,0 +1,169 @@
+"""The playback scene without a browser: which nodes exist, and where the body is at a time.
+
+Flights come from ``evaluate_gains`` through the in-memory ViewerSource, the same path the
+service stores them by; the scene is built on a recording fake of viser's SceneApi.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from quadtune.viewer import MemoryViewerSource, RunSpec, Selection, build_scene, pose_at, rotation_matrix
+from quadtune.viewer.pose import euler_to_wxyz, wxyz_to_matrix
+from quadtune.viewer.scene import ROOT, camera_framing
+from quadtune.viewer.server import load_runs
+from quadtune.viewer.source import resolve
+
+from .conftest import STABLE_GAINS
+
+
+class FakeHandle:
+    """Stands in for a viser scene handle: remembers how it was made and what was assigned."""
+
+    def __init__(self, kind: str, name: str, args: tuple, kwargs: dict) -> None:
+        self.kind, self.name, self.args, self.kwargs = kind, name, args, kwargs
+        self.position = np.asarray(kwargs.get("position", (0.0, 0.0, 0.0)), float)
+        self.wxyz = np.asarray(kwargs.get("wxyz", (1.0, 0.0, 0.0, 0.0)), float)
+        self.points = kwargs.get("points", args[0] if args and isinstance(args[0], np.ndarray) else None)
+        self.removed = False
+
+    def remove(self) -> None:
+        self.removed = True
+
+
+class FakeScene:
+    """Records every ``add_*`` call by node name (the SceneTarget protocol)."""
+
+    def __init__(self) -> None:
+        self.nodes: dict[str, FakeHandle] = {}
+
+    def __getattr__(self, attr: str):
+        if not attr.startswith("add_"):
+            raise AttributeError(attr)
+
+        def add(name: str, *args, **kwargs) -> FakeHandle:
+            assert name not in self.nodes, f"{name} added twice"
+            self.nodes[name] = FakeHandle(attr[4:], name, args, kwargs)
+            return self.nodes[name]
+
+        return add
+
+
+@pytest.fixture(scope="module")
+def source() -> MemoryViewerSource:
+    src = MemoryViewerSource()
+    src.add_gains(1, STABLE_GAINS, scenarios=("circle", "lemniscate"), label="stable", algorithm="fpa")
+    src.add_gains(2, STABLE_GAINS * 1.3, scenarios=("circle",), wind_seeds=(None,), label="stiffer", algorithm="pso")
+    return src
+
+
+def _runs(source, jobs, scenario="circle", wind=False) -> list[RunSpec]:
+    return load_runs(source, Selection(tuple(jobs), scenario, wind))
+
+
+def test_nodes_of_two_runs_without_wind(source):
+    scene = FakeScene()
+    built = build_scene(scene, _runs(source, [1, 2]))
+    names = set(scene.nodes)
+    assert {f"{ROOT}/grid", f"{ROOT}/reference", f"{ROOT}/reference_marker"} <= names
+    for i in (0, 1):
+        base = f"{ROOT}/runs/{i}"
+        body = [f"{base}/body/{p}" for p in ("arm_0", "arm_1", "rotor_0", "rotor_1", "rotor_2", "rotor_3", "heading")]
+        assert {f"{base}/path", f"{base}/body", f"{base}/label", f"{base}/error", *body} <= names
+        assert f"{base}/wind" not in names
+    assert not any("/runs/2" in n for n in names)
+    assert built.names == names
+    # Each run has its own colour and label; the flown path follows the stored positions.
+    assert scene.nodes[f"{ROOT}/runs/0/path"].args[1] != scene.nodes[f"{ROOT}/runs/1/path"].args[1]
+    assert [scene.nodes[f"{ROOT}/runs/{i}/label"].args[0] for i in (0, 1)] == ["stable", "stiffer"]
+    segs = scene.nodes[f"{ROOT}/runs/0/path"].args[0]
+    traj = built.runs[0].trajectory
+    np.testing.assert_allclose(segs[0, 0], traj.position[0], atol=1e-6)
+    np.testing.assert_allclose(segs[-1, 1], traj.position[-1], atol=1e-5)
+
+
+def test_wind_arrow_only_with_wind(source):
+    calm, windy = FakeScene(), FakeScene()
+    build_scene(calm, _runs(source, [1], wind=False))
+    built = build_scene(windy, _runs(source, [1], wind=True))
+    assert f"{ROOT}/runs/0/wind" not in calm.nodes
+    arrow = windy.nodes[f"{ROOT}/runs/0/wind"]
+    t = 7.3
+    pose = built.set_time(t)[0]
+    assert np.linalg.norm(pose.wind_force) > 0  # eq. 18-20: the mean wind alone is about 1 m/s
+    np.testing.assert_allclose(arrow.points[0, 0], pose.position, atol=1e-5)
+    np.testing.assert_allclose(arrow.points[0, 1] - arrow.points[0, 0], pose.wind_force * built.wind_scale, atol=1e-5)
+    k = int(np.searchsorted(built.runs[0].trajectory.t, t, side="right") - 1)
+    np.testing.assert_allclose(pose.wind_force, built.runs[0].trajectory.wind_force[k])
+
+
+@pytest.mark.parametrize("wind", [False, True])
+def test_body_pose_matches_stored_state(source, wind):
+    scene = FakeScene()
+    built = build_scene(scene, _runs(source, [1], "lemniscate", wind))
+    traj = built.runs[0].trajectory
+    body = scene.nodes[f"{ROOT}/runs/0/body"]
+    for k in (0, 1234, len(traj.t) - 1):  # at stored samples the pose is the stored state itself
+        built.set_time(float(traj.t[k]))
+        np.testing.assert_allclose(body.position, traj.position[k], atol=1e-9)
+        phi, theta, psi = traj.attitude[k]
+        rot = wxyz_to_matrix(body.wxyz)
+        np.testing.assert_allclose(rot, rotation_matrix(phi, theta, psi), atol=1e-9)
+        # Third column = eq. 1's thrust direction.
+        thrust = [np.cos(phi) * np.sin(theta) * np.cos(psi) + np.sin(phi) * np.sin(psi),
+                  np.cos(phi) * np.sin(theta) * np.sin(psi) - np.sin(phi) * np.cos(psi),
+                  np.cos(phi) * np.cos(theta)]
+        np.testing.assert_allclose(rot[:, 2], thrust, atol=1e-9)
+        err = scene.nodes[f"{ROOT}/runs/0/error"].points[0]
+        np.testing.assert_allclose(err[0], traj.position[k], atol=1e-5)
+        np.testing.assert_allclose(err[1], traj.reference[k], atol=1e-5)
+        np.testing.assert_allclose(scene.nodes[f"{ROOT}/reference_marker"].position, traj.reference[k])
+    # Between samples: linear interpolation of the stored state.
+    t = 0.5 * (traj.t[500] + traj.t[501])
+    built.set_time(t)
+    np.testing.assert_allclose(body.position, 0.5 * (traj.position[500] + traj.position[501]), atol=1e-9)
+    assert pose_at(traj, t).error_norm == pytest.approx(
+        np.linalg.norm(0.5 * (traj.reference[500] + traj.reference[501] - traj.position[500] - traj.position[501])))
+
+
+def test_quaternion_convention():
+    """ZYX: yaw turns the nose (+x body) in the xy plane; roll alone tilts thrust toward -y."""
+    rng = np.random.default_rng(0)
+    for phi, theta, psi in rng.uniform(-1.2, 1.2, size=(20, 3)):
+        np.testing.assert_allclose(wxyz_to_matrix(euler_to_wxyz(phi, theta, psi)),
+                                   rotation_matrix(phi, theta, psi), atol=1e-12)
+    nose = rotation_matrix(0.0, 0.0, 0.7) @ [1.0, 0.0, 0.0]
+    assert np.arctan2(nose[1], nose[0]) == pytest.approx(0.7)
+    assert (rotation_matrix(0.3, 0.0, 0.0) @ [0.0, 0.0, 1.0])[1] < 0
+
+
+def test_runs_in_sync_and_camera_framing(source):
+    built = build_scene(FakeScene(), _runs(source, [1, 2]))
+    poses = built.set_time(12.0)
+    assert [p.t for p in poses] == [12.0, 12.0]
+    assert not np.allclose(poses[0].position, poses[1].position)  # different gains, different flights
+    assert built.set_time(1e9)[0].t == built.t1 == pytest.approx(30.0)
+    position, look_at = camera_framing(built.runs)
+    pts = np.vstack([r.trajectory.position for r in built.runs])
+    assert np.all(np.linalg.norm(pts - position, axis=1) > 1.0)  # the camera is outside the flight
+    np.testing.assert_allclose(look_at[:2], 0.5 * (pts.min(0) + pts.max(0))[:2], atol=0.5)
+
+
+def test_remove_clears_every_node(source):
+    scene = FakeScene()
+    built = build_scene(scene, _runs(source, [1], wind=True))
+    built.remove()
+    assert all(h.removed for h in scene.nodes.values()) and not built.nodes
+
+
+def test_selection_path_and_defaults(source):
+    sel = Selection((1, 2), "lemniscate", False)
+    assert Selection.from_path(sel.to_path()) == sel
+    assert Selection.from_path("/select/3/my%20path/1") == Selection((3,), "my path", True)
+    assert Selection.from_path("/") is None and Selection.from_path(None) is None
+    assert Selection.from_query("1, 2,x", "circle", "1") == Selection((1, 2), "circle", True)
+    jobs = source.list_jobs()
+    assert resolve(None, jobs) == Selection((2,), "circle", False)  # newest job holding the scenario
+    assert resolve(Selection((1, 99), None, True), jobs) == Selection((1,), "circle", True)
+    assert load_runs(source, Selection((1, 2), "lemniscate", False))[0].key == "job1"  # job 2 has none
