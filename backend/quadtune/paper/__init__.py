@@ -1,0 +1,105 @@
+"""The paper's protocol as one experiment: tune with FPA and PSO over seeds (Table 2's settings),
+evaluate on step, circle and lemniscate without and with wind, and write a report folder with the
+analogues of Tables 3–4 and Figures 3–9 beside the paper's own numbers.
+
+``run_protocol(config)`` is the Python API; ``run_paper_cli(args)`` serves ``quadtune paper``.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import sys
+import time
+from pathlib import Path
+
+from quadtune.paper.config import EXPERIMENTS_DIR, ProtocolConfig
+
+__all__ = ["EXPERIMENTS_DIR", "ProtocolConfig", "run_paper_cli", "run_protocol"]
+
+
+def _default_out(config: ProtocolConfig) -> Path:
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%dT%H%M%SZ")
+    return Path("reports") / f"{config.name}-{stamp}"
+
+
+def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None) -> Path:
+    """Run every (algorithm, seed), aggregate, and write the report folder; returns its path.
+
+    ``config`` is a ``ProtocolConfig``, its dict form, or the path of a JSON protocol file."""
+    from quadtune.paper.aggregate import aggregate
+    from quadtune.paper.report import machine, write_report
+    from quadtune.paper.runner import choose_workers, run_all
+    from quadtune.version import code_version
+
+    if isinstance(config, dict):
+        config = ProtocolConfig.from_dict(config)
+    elif isinstance(config, (str, Path)):
+        config = ProtocolConfig.load(config)
+    out = Path(config.out) if config.out else _default_out(config)
+    t0 = time.perf_counter()
+    runs = run_all(config, progress)
+    tuned_s = time.perf_counter() - t0
+    agg = aggregate(runs, list(config.algorithms), list(config.scenarios))
+    meta = {
+        "config": config.to_dict(),
+        "code_version": code_version(),
+        "workers": choose_workers(config),
+        "machine": machine(),
+        "tuning_and_evaluation_wall_s": tuned_s,
+        "run_wall_sum_s": sum(r["wall_s"] for r in runs),
+        "wall_s": tuned_s,  # updated below once the report is written
+        "finished_at": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+    }
+    write_report(out, runs, agg, config, meta)
+    # The figures take a few seconds more: record the total in the written report and results.
+    _patch_wall(out, time.perf_counter() - t0, tuned_s)
+    return out
+
+
+def _patch_wall(out: Path, total: float, tuned: float) -> None:
+    """Put the total wall time (tuning, evaluation, figures) into the written report and results."""
+    import json
+
+    res = json.loads((out / "results.json").read_text())
+    res["wall_s"] = total
+    (out / "results.json").write_text(json.dumps(res, indent=1, allow_nan=False))
+    for name in ("report.md", "report.html"):
+        p = out / name
+        p.write_text(p.read_text().replace(f"wall time: {tuned:.1f} s", f"wall time: {total:.1f} s", 1))
+
+
+def config_from_args(args) -> ProtocolConfig:
+    """The protocol file (``--config``; ``--quick`` → experiments/paper-quick.json; else the paper's
+    defaults) with the command line's overrides on top. Raises ValueError with a one-line message."""
+    if args.config:
+        base = ProtocolConfig.load(args.config)
+    elif args.quick:
+        base = ProtocolConfig.load(EXPERIMENTS_DIR / "paper-quick.json")
+    else:
+        base = ProtocolConfig()
+    algorithms = None
+    # cli.py's default is "fpa,pso": it overrides a protocol file only when the user changed it.
+    if args.algorithms and (not (args.config or args.quick) or args.algorithms != "fpa,pso"):
+        algorithms = tuple(a.strip() for a in args.algorithms.split(",") if a.strip())
+        if not algorithms:
+            raise ValueError("--algorithms needs at least one name")
+    return base.with_overrides(
+        algorithms=algorithms,
+        seeds=tuple(args.seeds) if args.seeds is not None else None,
+        population=args.population,
+        iterations=args.iterations,
+        out=args.out,
+    )
+
+
+def run_paper_cli(args) -> int:
+    """``quadtune paper``: bad values raise ``quadtune.cli.UsageError`` (exit status 2)."""
+    from quadtune.cli import UsageError
+
+    try:
+        config = config_from_args(args)
+    except (ValueError, TypeError) as exc:
+        raise UsageError(str(exc).splitlines()[0]) from None
+    out = run_protocol(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(f"wrote {out / 'report.md'} ({out / 'report.html'}, results.json, figures/)")
+    return 0

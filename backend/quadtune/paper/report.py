@@ -1,0 +1,156 @@
+"""Write the report folder: report.md, report.html, results.json, plotly figures (Figures 3–9's
+analogues, convergence, box plots) and the one local copy of plotly.js they share."""
+
+from __future__ import annotations
+
+import html
+import json
+import platform
+from pathlib import Path
+
+from quadtune import figures
+from quadtune.evaluation import evaluate_gains
+from quadtune.paper.tables import Table, convergence_table, cost_table, gains_table, table3, table4
+from quadtune.scenarios import get_scenario
+
+# The paper's figure numbers for its scenarios (without wind: 3, 4, 5; wind forces: 6, 8; with wind: 7, 9).
+PAPER_FIGURES = {("step", False): 3, ("circle", False): 4, ("lemniscate", False): 5,
+                 ("circle", True): 7, ("lemniscate", True): 9}
+PAPER_WIND_FIGURES = {"circle": 6, "lemniscate": 8}
+
+DIFFERENCES = """\
+- **Roll reference (eq. 4).** The paper prints φ_d = (U_y cos ψ − U_x sin ψ)/g, which makes y unstable under
+  eq. 1; we use the standard inversion φ_d = (U_x sin ψ − U_y cos ψ)/g, θ_d = (U_x cos ψ + U_y sin ψ)/g.
+- **FPA direction (eq. 8).** The paper writes L·(x − g*), which moves away from the best; we use Yang's canonical
+  x + γ·L ⊙ (g* − x) with a Mantegna Lévy step (λ = 1.5) and an explicit step scale γ (default from
+  `experiments/gamma_sweep.py`).
+- **Objective (eq. 6).** α is taken outside the integral: J = Σ ∫ t·|e_i| dt + α·Σ OS_i with the overshoot OS_i in
+  metres, added once (α = {alpha} per metre).
+- **Thrust.** "U_z directly regulates the altitude" is read as gravity feed-forward with tilt compensation.
+- **PID details.** Zero-order hold of the controller over each RK4 step, derivative on measurement with
+  reference-rate feed-forward, integral accumulated per step.
+- **PSO.** Inertia-weight, synchronous, velocity clamped to 0.2·(ub − lb), positions clipped (no periodic wrap).
+- **Durations** (not stated in the paper): step 10 s, circle and lemniscate 30 s.
+- **Settling time and overshoot** (not defined in the paper): initial value subtracted, 2 % band, from t = 0.
+- **Statistics.** The paper reports one run per algorithm; we report mean ± std, best and median over seeds and a
+  two-sided Wilcoxon rank-sum p-value. "Best" is the minimum over seeds of each figure separately.
+- **Wind.** One wind realisation (seed {wind_seed}) for every "with wind" flight, eq. 18–20 with DESIGN.md's
+  signed drag F = ½ρC_dA·V|V|.
+"""
+
+
+def _flights(runs: list[dict], agg: dict, scenario: str, wind: bool, wind_seed: int) -> dict:
+    """Best-seed flights of each algorithm on one scenario, keyed by algorithm label."""
+    out = {}
+    for a in agg["algorithms"]:
+        run = next(r for r in runs if r["algorithm"] == a and r["seed"] == agg["best_seed"][a])
+        ev = evaluate_gains(run["gains"], [scenario], [wind_seed if wind else None])[0]
+        out[f"{a.upper()} (seed {run['seed']})"] = ev.result
+    return out
+
+
+def write_figures(
+    folder: Path, runs: list[dict], agg: dict, scenarios: list[str], wind_seed: int
+) -> list[tuple[str, str]]:
+    """Every figure file, as (caption, relative path), in report order."""
+    fig_dir = folder / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    made: list[tuple[str, str]] = []
+
+    def save(fig, name: str, caption: str) -> None:
+        figures.write_figure(fig, fig_dir / name)
+        made.append((caption, f"figures/{name}"))
+
+    curves = {a.upper(): agg["convergence"][a] for a in agg["algorithms"]}
+    save(figures.convergence(curves, "Convergence of the best J (eq. 6) over seeds"), "convergence.html",
+         "Convergence: best J per iteration, median and mean over seeds with the min–max band")
+    save(figures.box_over_seeds({a.upper(): agg["cost"][a]["values"] for a in agg["algorithms"]},
+                                "Tuned J over seeds", "J (eq. 6)"), "box_cost.html", "Tuned J over seeds (box plot)")
+    for scen in scenarios:
+        if get_scenario(scen).kind == "step":
+            continue
+        vals = {a.upper(): agg["metrics"][a][scen]["no_wind"]["itae"]["values"] for a in agg["algorithms"]}
+        save(figures.box_over_seeds(vals, f"ITAE on {scen} over seeds", "ITAE [m s²]"), f"box_itae_{scen}.html",
+             f"ITAE on {scen} over seeds (box plot)")
+    for wind in (False, True):
+        for scen in scenarios:
+            flights = _flights(runs, agg, scen, wind, wind_seed)
+            num = PAPER_FIGURES.get((scen, wind))
+            label = f"Figure {num} analogue: " if num else ""
+            w = " under wind" if wind else ""
+            tag = f"{scen}{'_wind' if wind else ''}"
+            if wind and scen in PAPER_WIND_FIGURES:
+                first = next(iter(flights.values()))
+                n = PAPER_WIND_FIGURES[scen]
+                save(figures.wind_forces(first, f"Wind forces during {scen} tracking (seed {wind_seed})"),
+                     f"fig{n}_wind_forces_{scen}.html", f"Figure {n} analogue: wind forces on {scen} (eq. 18–20)")
+            prefix = f"fig{num}_" if num else ""
+            save(figures.trajectory_3d(flights, f"{scen}{w}: 3-D motion"), f"{prefix}{tag}_3d.html",
+                 f"{label}{scen}{w}, 3-D motion (best seeds)")
+            save(figures.positions_vs_time(flights, f"{scen}{w}: x, y, z against time"), f"{prefix}{tag}_xyz.html",
+                 f"{label}{scen}{w}, x, y, z against time (best seeds)")
+    return made
+
+
+def tables_for(runs: list[dict], agg: dict, config) -> list[Table]:
+    n = len(config.seeds)
+    tracking = [s for s in config.scenarios if get_scenario(s).kind != "step"]
+    steps = [s for s in config.scenarios if get_scenario(s).kind == "step"]
+    out = [cost_table(agg)]
+    for s in steps:
+        out += [table3(agg, n, False, s), table3(agg, n, True, s)]
+    if tracking:
+        out += [table4(agg, n, tracking, False), table4(agg, n, tracking, True)]
+    out += [convergence_table(agg), gains_table(runs, agg)]
+    return out
+
+
+def _header_lines(meta: dict) -> list[str]:
+    c = meta["config"]
+    return [
+        f"- code version: `{meta['code_version']}`",
+        f"- algorithms: {', '.join(c['algorithms'])}; seeds: {c['seeds']}; population {c['population']} × "
+        f"{c['iterations']} iterations; tuned on `{c['tuning_scenario']}` (eq. 6, α = {c['alpha']})",
+        f"- evaluated on {', '.join(c['scenarios'])}, without wind and with wind seed {c['wind_seed']}",
+        f"- wall time: {meta['wall_s']:.1f} s on {meta['machine']['cpus']} CPU(s), {meta['workers']} worker "
+        f"process(es); sum of per-run times {meta['run_wall_sum_s']:.1f} s",
+    ]
+
+
+def write_report(folder: Path, runs: list[dict], agg: dict, config, meta: dict) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    made = write_figures(folder, runs, agg, list(config.scenarios), config.wind_seed)
+    tables = tables_for(runs, agg, config)
+    diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed)
+    config_json = json.dumps(meta["config"], indent=2)
+
+    md = [f"# Paper protocol report: {config.name}", "", *_header_lines(meta), "",
+          "Our numbers beside the paper's (its Tables 3 and 4 report a single run per algorithm).", ""]
+    md += [t.markdown() for t in tables]
+    md += ["## Figures", ""] + [f"- [{cap}]({path})" for cap, path in made] + [""]
+    md += ["## Differences from the paper", "", diffs, "## Configuration", "", "```json", config_json, "```", ""]
+    (folder / "report.md").write_text("\n".join(md))
+
+    style = ("body{font-family:sans-serif;max-width:1300px;margin:auto;padding:1em}"
+             "table{border-collapse:collapse;margin:.5em 0;font-size:13px}"
+             "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
+             "iframe{width:100%;height:560px;border:1px solid #ddd}.note{font-size:12px;color:#555}")
+    body = [f"<h1>Paper protocol report: {html.escape(config.name)}</h1><ul>"]
+    body += [f"<li>{html.escape(line[2:])}</li>" for line in _header_lines(meta)] + ["</ul>"]
+    body += [t.html() for t in tables]
+    body += ["<h2>Figures</h2>"]
+    body += [f"<h4>{html.escape(cap)}</h4><iframe src='{path}' loading='lazy'></iframe>" for cap, path in made]
+    body += ["<h2>Differences from the paper</h2><pre style='white-space:pre-wrap'>" + html.escape(diffs) + "</pre>",
+             "<h2>Configuration</h2><pre>" + html.escape(config_json) + "</pre>"]
+    page = (f"<!doctype html><html><head><meta charset='utf-8'><title>quadtune paper report</title>"
+            f"<style>{style}</style></head><body>{''.join(body)}</body></html>")
+    (folder / "report.html").write_text(page)
+
+    results = {**meta, "runs": runs, "aggregate": agg, "figures": [{"caption": c, "path": p} for c, p in made]}
+    (folder / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False))
+
+
+def machine() -> dict:
+    import os
+
+    return {"cpus": os.cpu_count(), "python": platform.python_version(), "platform": platform.platform()}
