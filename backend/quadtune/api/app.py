@@ -1,0 +1,102 @@
+"""The FastAPI application factory: store + job manager + routers + static files."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from pathlib import Path
+
+from fastapi import FastAPI, Request
+from fastapi.responses import FileResponse, JSONResponse
+from fastapi.staticfiles import StaticFiles
+
+from quadtune.api.deps import STATE_CHANGING, token_ok
+from quadtune.api.routers import events, experiments, export, info, jobs
+from quadtune.api.settings import Settings
+from quadtune.jobs import JobManager, LocalProcessExecutor
+from quadtune.store import open_store
+from quadtune.store.viewer_source import StoreViewerSource
+from quadtune.version import __version__
+
+log = logging.getLogger("quadtune.api")
+REPO_ROOT = Path(__file__).resolve().parents[3]
+
+
+def plotly_js() -> Path | None:
+    """The plotly package's own bundled plotly.min.js (no CDN anywhere)."""
+    try:
+        import plotly
+    except ImportError:
+        return None
+    path = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
+    return path if path.is_file() else None
+
+
+def _start_viewer(app: FastAPI, settings: Settings) -> None:
+    """The viser 3-D viewer (contract 3), when installed and wanted; the service runs without it."""
+    app.state.viewer = None
+    if not settings.viewer:
+        return
+    try:
+        from quadtune.viewer import start_viewer
+    except ImportError:
+        log.info("quadtune.viewer is not installed: running without the 3-D viewer")
+        return
+    try:
+        app.state.viewer = start_viewer(app.state.viewer_source, host=settings.host, port=settings.viser_port)
+    except Exception:  # noqa: BLE001 - the service is useful without playback
+        log.exception("the 3-D viewer did not start")
+
+
+def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
+    settings = settings or Settings()
+    Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
+    engine, factory = open_store(settings.url())
+    manager = JobManager(factory, executor or LocalProcessExecutor(settings.workers, settings.checkpoint_every_s))
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI):
+        manager.start()
+        _start_viewer(app, settings)
+        try:
+            yield
+        finally:
+            manager.stop()  # running jobs checkpoint and return to the queue
+            if app.state.viewer is not None:
+                with contextlib.suppress(Exception):
+                    app.state.viewer.stop()
+            engine.dispose()
+
+    app = FastAPI(title="quadtune", version=__version__, lifespan=lifespan,
+                  description="Tune a quadrotor's cascaded PID gains; track and compare tuning runs.")
+    app.state.settings = settings
+    app.state.engine = engine
+    app.state.session_factory = factory
+    app.state.manager = manager
+    app.state.viewer = None
+    app.state.viewer_source = StoreViewerSource(factory)
+
+    @app.middleware("http")
+    async def require_token(request: Request, call_next):
+        if request.method in STATE_CHANGING and not token_ok(request, settings.api_token):
+            return JSONResponse({"detail": "missing or wrong API token"}, status_code=401,
+                                headers={"WWW-Authenticate": "Bearer"})
+        return await call_next(request)
+
+    for r in (info.router, jobs.router, experiments.router, events.router, export.router):
+        app.include_router(r)
+    with contextlib.suppress(ImportError):
+        from quadtune.viewer.routes import router as viewer_router
+
+        app.include_router(viewer_router)
+
+    plotly_path = plotly_js()
+    if plotly_path is not None:
+        @app.get("/vendor/plotly.min.js", include_in_schema=False)
+        def plotly_min_js() -> FileResponse:
+            return FileResponse(plotly_path, media_type="application/javascript")
+
+    frontend = settings.frontend_dir or REPO_ROOT / "frontend"
+    if Path(frontend).is_dir():
+        app.mount("/", StaticFiles(directory=frontend, html=True), name="frontend")
+    return app

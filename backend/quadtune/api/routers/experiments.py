@@ -1,0 +1,72 @@
+"""``/api/experiments`` (batches: algorithms × seeds × scenarios) and the comparisons."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, HTTPException, Query, Response
+from sqlalchemy.orm import Session
+
+from quadtune.api.deps import ManagerDep, SessionDep, command, parse_ids
+from quadtune.api.schemas import ExperimentCreate
+from quadtune.jobs import normalize_config
+from quadtune.scenarios import get_scenario
+from quadtune.store import repository as repo
+from quadtune.store.comparison import compare_jobs
+from quadtune.store.models import Experiment
+
+router = APIRouter(prefix="/api", tags=["experiments"])
+
+
+def _exp_or_404(s: Session, exp_id: int) -> Experiment:
+    exp = s.get(Experiment, exp_id)
+    if exp is None:
+        raise HTTPException(404, f"experiment {exp_id} not found")
+    return exp
+
+
+@router.post("/experiments", status_code=201)
+def create(body: ExperimentCreate, m: ManagerDep) -> dict:
+    jobs = []
+    for scen in body.scenarios:  # queued in this order: scenario, algorithm, seed
+        name = get_scenario(scen).name
+        for alg in body.algorithms:
+            for seed in body.seeds:
+                cfg = normalize_config(alg, [scen], body.population, body.iterations, seed, wind_seeds=body.wind_seeds,
+                                       alpha=body.alpha, duration=body.duration, hyper=body.hyper.get(alg))
+                jobs.append((cfg, f"{alg} {name} seed {seed}"))
+    return m.submit_batch(body.name, body.preset, body.model_dump(), jobs)
+
+
+@router.get("/experiments")
+def list_experiments(s: SessionDep) -> list[dict]:
+    return [repo.experiment_dict(s, e) for e in repo.list_experiments(s)]
+
+
+@router.get("/experiments/{exp_id}")
+def get_experiment(exp_id: int, s: SessionDep) -> dict:
+    exp = _exp_or_404(s, exp_id)
+    out = repo.experiment_dict(s, exp)
+    jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000, newest_first=False)
+    out["jobs"] = repo.jobs_dicts(s, jobs)
+    return out
+
+
+@router.delete("/experiments/{exp_id}", status_code=204)
+def delete_experiment(exp_id: int, m: ManagerDep) -> Response:
+    command(m.delete_experiment, exp_id)
+    return Response(status_code=204)
+
+
+@router.get("/experiments/{exp_id}/comparison")
+def experiment_comparison(exp_id: int, s: SessionDep) -> dict:
+    _exp_or_404(s, exp_id)
+    jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000)
+    return compare_jobs(s, [j.id for j in jobs])
+
+
+@router.get("/compare")
+def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> dict:
+    ids = parse_ids(jobs) or []
+    missing = [i for i in ids if repo.get_job(s, i) is None]
+    if missing:
+        raise HTTPException(404, f"job(s) {', '.join(map(str, missing))} not found")
+    return compare_jobs(s, ids)

@@ -1,0 +1,64 @@
+"""``/api/export/{jobs,convergence,metrics}.{csv,json}``: the stored rows, flat, for other tools."""
+
+from __future__ import annotations
+
+import csv
+import io
+from typing import Literal
+
+from fastapi import APIRouter
+from fastapi.responses import JSONResponse, Response
+from sqlalchemy.orm import Session
+
+from quadtune.api.deps import SessionDep, parse_ids
+from quadtune.control import GAIN_NAMES
+from quadtune.store import repository as repo
+from quadtune.store.serialize import convergence_to_dict
+
+router = APIRouter(prefix="/api/export", tags=["export"])
+JOB_COLUMNS = ("id", "experiment_id", "label", "status", "algorithm", "scenario", "population", "iterations", "seed",
+               "alpha", "wind_seeds", "created_at", "started_at", "finished_at", "elapsed_s", "evaluations",
+               "best_cost", *GAIN_NAMES, "code_version")
+
+
+def _jobs(s: Session, experiment_id: int | None, jobs: str | None):
+    found, _ = repo.list_jobs(s, experiment_id=experiment_id, ids=parse_ids(jobs), limit=100_000, newest_first=False)
+    return found
+
+
+def _job_rows(s: Session, jobs) -> list[dict]:
+    rows = []
+    for d in repo.jobs_dicts(s, jobs):
+        gains = d["gains"] or [None] * len(GAIN_NAMES)
+        row = {k: d[k] for k in JOB_COLUMNS if k in d}
+        row["wind_seeds"] = " ".join(map(str, d["wind_seeds"]))
+        row.update(dict(zip(GAIN_NAMES, gains, strict=True)))
+        rows.append({k: row.get(k) for k in JOB_COLUMNS})
+    return rows
+
+
+def _render(rows: list[dict], fmt: str, name: str) -> Response:
+    if fmt == "json":
+        return JSONResponse(rows)
+    buf = io.StringIO()
+    if rows:
+        w = csv.DictWriter(buf, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return Response(buf.getvalue(), media_type="text/csv",
+                    headers={"Content-Disposition": f'attachment; filename="{name}.csv"'})
+
+
+@router.get("/{kind}.{fmt}")
+def export(kind: Literal["jobs", "convergence", "metrics"], fmt: Literal["csv", "json"], s: SessionDep,
+           experiment_id: int | None = None, jobs: str | None = None) -> Response:
+    found = _jobs(s, experiment_id, jobs)
+    if kind == "jobs":
+        rows = _job_rows(s, found)
+    elif kind == "convergence":
+        rows = [{"job_id": r.job_id, **convergence_to_dict(r)} for r in repo.convergence(s, [j.id for j in found])]
+    else:
+        by_id = {j.id: j for j in found}
+        rows = [{"job_id": r.job_id, "algorithm": by_id[r.job_id].algorithm, "seed": by_id[r.job_id].seed,
+                 **r.to_dict()} for r in repo.evaluations(s, list(by_id))]
+    return _render(rows, fmt, kind)

@@ -1,0 +1,50 @@
+"""``/api/info`` and ``/api/meta``: what the service is, and what a submission form needs."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request
+
+from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
+from quadtune.evaluation import METRIC_FIELDS
+from quadtune.jobs import config as jc
+from quadtune.optim import OPTIMIZERS
+from quadtune.scenarios import PAPER_SCENARIOS, SCENARIOS
+from quadtune.version import __version__, code_version
+
+router = APIRouter(prefix="/api", tags=["info"])
+
+
+@router.get("/info")
+def info(request: Request) -> dict:
+    st = request.app.state
+    viewer = getattr(st, "viewer", None)
+    return {
+        "name": "quadtune",
+        "version": __version__,
+        "code_version": code_version(),
+        "workers": st.settings.workers,
+        "viser_url": getattr(viewer, "url", None) if viewer is not None else None,
+        "database": st.engine.dialect.name,
+        "token_required": bool(st.settings.api_token),
+    }
+
+
+@router.get("/meta")
+def meta() -> dict:
+    return {
+        "algorithms": {name: {"defaults": dict(cls.defaults)} for name, cls in OPTIMIZERS.items()},
+        "scenarios": list(SCENARIOS),
+        "paper_scenarios": list(PAPER_SCENARIOS),
+        "gain_names": list(GAIN_NAMES),
+        "lower_bounds": [float(v) for v in LOWER_BOUNDS],
+        "upper_bounds": [float(v) for v in UPPER_BOUNDS],
+        "metric_fields": list(METRIC_FIELDS),
+        "limits": {
+            "population_min": jc.POPULATION_MIN, "population_max": jc.POPULATION_MAX,
+            "iterations_min": jc.ITERATIONS_MIN, "iterations_max": jc.ITERATIONS_MAX,
+            "budget_max": jc.BUDGET_MAX, "seeds_max": jc.SEEDS_MAX, "wind_seeds_max": jc.WIND_SEEDS_MAX,
+            "batch_jobs_max": jc.BATCH_JOBS_MAX,
+        },
+        "defaults": dict(jc.DEFAULTS),
+        "presets": {"paper": dict(jc.PAPER_PRESET)},
+    }

@@ -1,0 +1,78 @@
+"""A job's configuration: normalised once at submission, stored whole with the job, and turned
+into ``quadtune.tune`` arguments by the runner — so a stored config replays the exact run."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
+from quadtune.evaluation import DEFAULT_WIND_SEED
+from quadtune.optim import OPTIMIZERS
+from quadtune.scenarios import get_scenario
+from quadtune.tuning import DEFAULT_ALPHA
+
+# Budget limits (docs/api.md): one request cannot occupy the machine for days.
+POPULATION_MIN, POPULATION_MAX = 4, 1000
+ITERATIONS_MIN, ITERATIONS_MAX = 1, 2000
+BUDGET_MAX = 600_000  # population × iterations: ten paper-scale runs, about 4 minutes on 2 cores
+SEEDS_MAX = 100
+WIND_SEEDS_MAX = 10
+BATCH_JOBS_MAX = 500
+DEFAULTS = {"algorithm": "fpa", "scenario": "step", "population": 200, "iterations": 300, "seed": 0,
+            "alpha": DEFAULT_ALPHA, "wind_seeds": []}
+PAPER_PRESET = {"algorithms": ["fpa", "pso"], "scenarios": ["step"], "population": 200, "iterations": 300,
+                "seeds": list(range(10))}
+
+
+def normalize_config(
+    algorithm: str,
+    scenarios: Sequence[str | dict],
+    population: int,
+    iterations: int,
+    seed: int,
+    *,
+    wind_seeds: Sequence[int] = (),
+    alpha: float = DEFAULT_ALPHA,
+    duration: float | None = None,
+    hyper: dict | None = None,
+    lower: Sequence[float] | None = None,
+    upper: Sequence[float] | None = None,
+) -> dict:
+    """The full, explicit JSON config of one job (defaults filled in, scenarios as specs)."""
+    if algorithm not in OPTIMIZERS:
+        raise ValueError(f"unknown algorithm {algorithm!r}")
+    defaults = OPTIMIZERS[algorithm].defaults
+    full_hyper = {**defaults, **{k: float(v) for k, v in (hyper or {}).items()}}
+    wind = [int(w) for w in wind_seeds]
+    return {
+        "algorithm": algorithm,
+        "scenarios": [get_scenario(s).to_dict() for s in scenarios],
+        "population": int(population),
+        "iterations": int(iterations),
+        "seed": int(seed),
+        "wind_seeds": wind,
+        "alpha": float(alpha),
+        "duration": None if duration is None else float(duration),
+        "hyper": full_hyper,
+        "lower": [float(v) for v in (LOWER_BOUNDS if lower is None else lower)],
+        "upper": [float(v) for v in (UPPER_BOUNDS if upper is None else upper)],
+        # evaluations "with wind" use the first tuning wind seed, else the library's default realisation
+        "eval_wind_seed": wind[0] if wind else DEFAULT_WIND_SEED,
+    }
+
+
+def tune_kwargs(config: dict) -> dict:
+    """Keyword arguments of ``quadtune.tune`` for a stored config (the one definition of a run)."""
+    return {
+        "algorithm": config["algorithm"],
+        "scenario": list(config["scenarios"]),
+        "population": config["population"],
+        "iterations": config["iterations"],
+        "seed": config["seed"],
+        "wind": list(config["wind_seeds"]) or None,
+        "alpha": config["alpha"],
+        "duration": config["duration"],
+        "lower": config["lower"],
+        "upper": config["upper"],
+        "hyper": config["hyper"],
+    }

@@ -1,0 +1,51 @@
+"""A small publish/subscribe hub: the manager's threads publish, SSE responses (asyncio) consume."""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+from dataclasses import dataclass
+
+SUBSCRIBER_BACKLOG = 2000  # a client that falls this far behind loses events rather than memory
+
+
+@dataclass
+class _Subscriber:
+    loop: asyncio.AbstractEventLoop
+    queue: asyncio.Queue
+    job_id: int | None
+
+
+class EventBus:
+    def __init__(self) -> None:
+        self._subs: list[_Subscriber] = []
+        self._lock = threading.Lock()
+
+    def subscribe(self, job_id: int | None = None) -> _Subscriber:
+        sub = _Subscriber(asyncio.get_running_loop(), asyncio.Queue(SUBSCRIBER_BACKLOG), job_id)
+        with self._lock:
+            self._subs.append(sub)
+        return sub
+
+    def unsubscribe(self, sub: _Subscriber) -> None:
+        with self._lock:
+            if sub in self._subs:
+                self._subs.remove(sub)
+
+    def publish(self, kind: str, data: dict) -> None:
+        """Thread-safe: from any thread, to every subscriber's event loop."""
+        job_id = data.get("job_id", data.get("id"))
+        with self._lock:
+            subs = list(self._subs)
+        for sub in subs:
+            if sub.job_id is not None and sub.job_id != job_id:
+                continue
+            try:
+                sub.loop.call_soon_threadsafe(_put, sub.queue, (kind, data))
+            except RuntimeError:  # loop closed
+                self.unsubscribe(sub)
+
+
+def _put(q: asyncio.Queue, item) -> None:
+    if not q.full():
+        q.put_nowait(item)

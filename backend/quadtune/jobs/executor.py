@@ -1,0 +1,178 @@
+"""Where jobs execute: the ``Executor`` interface and the local worker-process pool.
+
+The manager (service process) hands an executor ``Task``s and reads back the runner's messages
+(see ``quadtune.jobs.runner``); it never cares where a task runs. A Dask-distributed executor
+implements the same five methods: ``submit`` becomes ``client.submit(run_job, ...)`` with a
+``distributed.Queue`` as ``emit``, ``stop_job`` sets a ``distributed.Variable`` that
+``stop_requested`` reads, and ``messages`` drains the queue. Nothing else changes: workers
+still never touch the database.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+import queue
+import signal
+from dataclasses import dataclass
+from typing import Protocol
+
+from quadtune.jobs.runner import STOP_NONE, STOP_SHUTDOWN
+
+
+@dataclass
+class Task:
+    job_id: int
+    config: dict
+    state: dict | None
+
+
+class Executor(Protocol):
+    def start(self) -> None: ...
+
+    def free_slots(self) -> int: ...
+
+    def submit(self, task: Task) -> None: ...
+
+    def stop_job(self, job_id: int, reason: int) -> bool: ...
+
+    def messages(self, timeout: float) -> list[tuple]: ...
+
+    def shutdown(self) -> None: ...
+
+
+def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads: int, ckpt_s: float) -> None:
+    """A worker process: run tasks from ``inbox`` one at a time, forever."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the service decides
+
+    def _on_term(_sig, _frame):  # a stray SIGTERM stops the current job gracefully (checkpoint first)
+        stop_flag.value = STOP_SHUTDOWN
+
+    signal.signal(signal.SIGTERM, _on_term)
+    import numba
+
+    from quadtune.jobs.runner import run_job
+
+    with contextlib.suppress(ValueError):
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+
+    def orphaned() -> bool:
+        return os.getppid() != parent_pid
+
+    def stop_requested() -> int:
+        if orphaned():  # the service died (SIGKILL): leave now; the restart resumes from the checkpoint
+            os._exit(3)
+        return int(stop_flag.value)
+
+    outbox.put(("ready", index, os.getpid()))
+    while True:
+        try:
+            task = inbox.get(timeout=1.0)
+        except queue.Empty:
+            if orphaned():
+                os._exit(3)
+            continue
+        if task is None:
+            return
+        run_job(task.job_id, task.config, task.state, outbox.put, stop_requested, ckpt_s)
+        outbox.put(("idle", index, task.job_id))
+
+
+@dataclass
+class _Slot:
+    process: mp.process.BaseProcess
+    inbox: object
+    stop_flag: object
+    job_id: int | None = None
+
+
+class LocalProcessExecutor:
+    """``workers`` long-lived processes (spawned: no inherited threads or sockets), one job each."""
+
+    def __init__(self, workers: int, checkpoint_every_s: float = 2.0):
+        self.workers = max(1, int(workers))
+        self.checkpoint_every_s = checkpoint_every_s
+        self._ctx = mp.get_context("spawn")
+        self._outbox = self._ctx.Queue()
+        self._slots: list[_Slot] = []
+        self._threads = max(1, (os.cpu_count() or 1) // self.workers)
+        self._closing = False
+
+    def _spawn(self, index: int) -> _Slot:
+        inbox = self._ctx.Queue()
+        flag = self._ctx.Value("i", STOP_NONE, lock=False)
+        proc = self._ctx.Process(
+            target=_worker_main, name=f"quadtune-worker-{index}", daemon=True,
+            args=(index, inbox, self._outbox, flag, os.getpid(), self._threads, self.checkpoint_every_s),
+        )
+        proc.start()
+        return _Slot(proc, inbox, flag)
+
+    def start(self) -> None:
+        self._slots = [self._spawn(i) for i in range(self.workers)]
+
+    def free_slots(self) -> int:
+        return sum(1 for s in self._slots if s.job_id is None and s.process.is_alive())
+
+    def busy_jobs(self) -> list[int]:
+        return [s.job_id for s in self._slots if s.job_id is not None]
+
+    def submit(self, task: Task) -> None:
+        for slot in self._slots:
+            if slot.job_id is None and slot.process.is_alive():
+                slot.stop_flag.value = STOP_NONE
+                slot.job_id = task.job_id
+                slot.inbox.put(task)
+                return
+        raise RuntimeError("no free worker")
+
+    def stop_job(self, job_id: int, reason: int) -> bool:
+        for slot in self._slots:
+            if slot.job_id == job_id:
+                slot.stop_flag.value = reason
+                return True
+        return False
+
+    def messages(self, timeout: float) -> list[tuple]:
+        """Runner messages (and the pool's own ``("idle", ...)``/``("died", job_id, text)``)."""
+        out: list[tuple] = []
+        try:
+            out.append(self._outbox.get(timeout=timeout))
+            while len(out) < 500:
+                out.append(self._outbox.get_nowait())
+        except queue.Empty:
+            pass
+        for msg in out:
+            if msg[0] == "idle":
+                self._slots[msg[1]].job_id = None
+        out.extend(self._reap())
+        return out
+
+    def _reap(self) -> list[tuple]:
+        """Replace dead workers; a job that was on one is reported failed."""
+        died: list[tuple] = []
+        if self._closing:
+            return died
+        for i, slot in enumerate(self._slots):
+            if not slot.process.is_alive():
+                if slot.job_id is not None:
+                    died.append(("failed", slot.job_id, f"worker process died (exit code {slot.process.exitcode})"))
+                self._slots[i] = self._spawn(i)
+        return died
+
+    def shutdown(self) -> None:
+        self._closing = True
+        for slot in self._slots:
+            with contextlib.suppress(Exception):
+                slot.inbox.put(None)
+        for slot in self._slots:
+            slot.process.join(timeout=5)
+            if slot.process.is_alive():
+                slot.process.kill()
+                slot.process.join(timeout=5)
+            with contextlib.suppress(Exception):
+                slot.inbox.close()
+        with contextlib.suppress(Exception):
+            self._outbox.close()
+        self._slots = []

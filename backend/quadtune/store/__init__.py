@@ -1,0 +1,6 @@
+"""The SQLite (or any SQLAlchemy) store of experiments, jobs and their results."""
+
+from quadtune.store.db import make_engine, open_store, sqlite_url
+from quadtune.store.migrations import SCHEMA_VERSION, migrate
+
+__all__ = ["SCHEMA_VERSION", "make_engine", "migrate", "open_store", "sqlite_url"]

@@ -1,0 +1,169 @@
+"""The tables (SQLAlchemy 2 declarative): experiments, jobs, convergence rows, results, evaluations,
+trajectories and checkpoints.
+
+Gains and metrics are typed numeric columns named after ``GAIN_NAMES`` and ``METRIC_FIELDS`` so
+that SQL (and any SQL tool) can sort, filter and aggregate them; configuration that is only ever
+read back whole (scenario specs, bounds, hyper-parameters) is JSON.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+
+from sqlalchemy import (
+    JSON,
+    Boolean,
+    Column,
+    DateTime,
+    Float,
+    ForeignKey,
+    Integer,
+    LargeBinary,
+    String,
+    Table,
+    Text,
+    UniqueConstraint,
+)
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+
+from quadtune.control import GAIN_NAMES
+from quadtune.evaluation import METRIC_FIELDS
+
+JOB_STATUSES = ("queued", "running", "succeeded", "failed", "cancelled")
+FINISHED = ("succeeded", "failed", "cancelled")
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC)
+
+
+class Base(DeclarativeBase):
+    pass
+
+
+class SchemaVersion(Base):
+    """One row: the schema version this database is at (see ``store.migrations``)."""
+
+    __tablename__ = "schema_version"
+    version: Mapped[int] = mapped_column(Integer, primary_key=True)
+
+
+class Experiment(Base):
+    __tablename__ = "experiments"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    name: Mapped[str] = mapped_column(String(200))
+    preset: Mapped[str | None] = mapped_column(String(40), nullable=True)
+    config: Mapped[dict] = mapped_column(JSON)
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+
+
+class Job(Base):
+    __tablename__ = "jobs"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    experiment_id: Mapped[int | None] = mapped_column(
+        ForeignKey("experiments.id", ondelete="CASCADE"), nullable=True, index=True
+    )
+    label: Mapped[str] = mapped_column(String(200), default="")
+    status: Mapped[str] = mapped_column(String(16), index=True, default="queued")
+    algorithm: Mapped[str] = mapped_column(String(40), index=True)
+    scenario: Mapped[str] = mapped_column(String(40), index=True)  # first tuning scenario's name
+    scenarios: Mapped[list] = mapped_column(JSON)
+    population: Mapped[int] = mapped_column(Integer)
+    iterations: Mapped[int] = mapped_column(Integer)
+    seed: Mapped[int] = mapped_column(Integer)
+    wind_seeds: Mapped[list] = mapped_column(JSON)
+    alpha: Mapped[float] = mapped_column(Float)
+    duration: Mapped[float | None] = mapped_column(Float, nullable=True)
+    hyper: Mapped[dict] = mapped_column(JSON)
+    lower: Mapped[list] = mapped_column(JSON)
+    upper: Mapped[list] = mapped_column(JSON)
+    config: Mapped[dict] = mapped_column(JSON)
+    code_version: Mapped[str] = mapped_column(String(80))
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    started_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+    finished_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+    iteration: Mapped[int] = mapped_column(Integer, default=0)  # completed iterations
+    evaluations: Mapped[int] = mapped_column(Integer, default=0)
+    elapsed_s: Mapped[float] = mapped_column(Float, default=0.0)
+    best_cost: Mapped[float | None] = mapped_column(Float, nullable=True)
+    error: Mapped[str | None] = mapped_column(Text, nullable=True)
+    attempts: Mapped[int] = mapped_column(Integer, default=0)
+
+
+class ConvergenceRow(Base):
+    __tablename__ = "convergence"
+    job_id: Mapped[int] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"), primary_key=True)
+    iteration: Mapped[int] = mapped_column(Integer, primary_key=True)  # 0-based
+    best_cost: Mapped[float] = mapped_column(Float)
+    mean_cost: Mapped[float] = mapped_column(Float)
+    evaluations: Mapped[int] = mapped_column(Integer)
+    elapsed_s: Mapped[float] = mapped_column(Float)
+
+
+results_table = Table(
+    "results",
+    Base.metadata,
+    Column("job_id", Integer, ForeignKey("jobs.id", ondelete="CASCADE"), primary_key=True),
+    Column("best_cost", Float, nullable=False),
+    Column("evaluations", Integer, nullable=False),
+    Column("elapsed_s", Float, nullable=False),
+    *[Column(name, Float, nullable=False) for name in GAIN_NAMES],
+)
+
+
+class Result(Base):
+    """The best gains (18 numeric columns, ``GAIN_NAMES``) and cost of a succeeded job."""
+
+    __table__ = results_table
+
+    @property
+    def gains(self) -> list[float]:
+        return [float(getattr(self, n)) for n in GAIN_NAMES]
+
+
+evaluations_table = Table(
+    "evaluations",
+    Base.metadata,
+    Column("id", Integer, primary_key=True),
+    Column("job_id", Integer, ForeignKey("jobs.id", ondelete="CASCADE"), nullable=False, index=True),
+    Column("scenario", String(40), nullable=False),
+    Column("wind", Boolean, nullable=False),
+    Column("wind_seed", Integer, nullable=True),
+    Column("diverged", Boolean, nullable=False),
+    *[Column(name, Float, nullable=True) for name in METRIC_FIELDS],
+    UniqueConstraint("job_id", "scenario", "wind", name="uq_evaluation"),
+)
+
+
+class EvaluationRow(Base):
+    """Metrics of a job's best gains on one scenario × wind setting (``METRIC_FIELDS`` columns)."""
+
+    __table__ = evaluations_table
+
+    def to_dict(self) -> dict:
+        out = {"scenario": self.scenario, "wind": bool(self.wind), "wind_seed": self.wind_seed,
+               "diverged": bool(self.diverged)}
+        out.update({name: getattr(self, name) for name in METRIC_FIELDS})
+        return out
+
+
+class TrajectoryRow(Base):
+    """A ``Trajectory.to_bytes()`` blob (compressed float32 npz)."""
+
+    __tablename__ = "trajectories"
+    __table_args__ = (UniqueConstraint("job_id", "scenario", "wind", name="uq_trajectory"),)
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    job_id: Mapped[int] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"), index=True)
+    scenario: Mapped[str] = mapped_column(String(40))
+    wind: Mapped[bool] = mapped_column(Boolean)
+    data: Mapped[bytes] = mapped_column(LargeBinary)
+
+
+class Checkpoint(Base):
+    """The latest optimizer ``state_dict()`` of a job (JSON text: floats round-trip exactly)."""
+
+    __tablename__ = "checkpoints"
+    job_id: Mapped[int] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"), primary_key=True)
+    iteration: Mapped[int] = mapped_column(Integer)  # completed iterations in the state
+    state: Mapped[str] = mapped_column(Text)
+    saved_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)

@@ -1,0 +1,267 @@
+"""Queries and state transitions on the store. Every function takes a ``Session`` and does one short
+unit of work; the caller commits (``with factory.begin() as s``).
+
+State transitions are guarded in SQL (``UPDATE ... WHERE status = ...``) so that a cancel racing a
+dispatch, or two dispatchers, can never both win.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from collections.abc import Iterable, Sequence
+
+from sqlalchemy import delete, func, select, update
+from sqlalchemy.orm import Session
+
+from quadtune.control import GAIN_NAMES
+from quadtune.evaluation import METRIC_FIELDS
+from quadtune.store.models import (
+    FINISHED,
+    Checkpoint,
+    ConvergenceRow,
+    EvaluationRow,
+    Experiment,
+    Job,
+    Result,
+    TrajectoryRow,
+    utcnow,
+)
+from quadtune.store.serialize import experiment_to_dict, job_to_dict
+
+# -- jobs -------------------------------------------------------------------------------------
+
+
+def create_job(s: Session, config: dict, *, code_version: str, experiment_id: int | None = None,
+               label: str = "") -> Job:
+    """A queued job from a normalised config (see ``quadtune.jobs.config``)."""
+    job = Job(
+        experiment_id=experiment_id,
+        label=label or f"{config['algorithm']} seed {config['seed']}",
+        status="queued",
+        algorithm=config["algorithm"],
+        scenario=_scenario_name(config["scenarios"][0]),
+        scenarios=config["scenarios"],
+        population=config["population"],
+        iterations=config["iterations"],
+        seed=config["seed"],
+        wind_seeds=config["wind_seeds"],
+        alpha=config["alpha"],
+        duration=config["duration"],
+        hyper=config["hyper"],
+        lower=config["lower"],
+        upper=config["upper"],
+        config=config,
+        code_version=code_version,
+    )
+    s.add(job)
+    s.flush()
+    return job
+
+
+def _scenario_name(spec: dict | str) -> str:
+    return spec if isinstance(spec, str) else str(spec.get("type"))
+
+
+def get_job(s: Session, job_id: int) -> Job | None:
+    return s.get(Job, job_id)
+
+
+def job_dict(s: Session, job: Job) -> dict:
+    return job_to_dict(job, s.get(Result, job.id))
+
+
+def jobs_dicts(s: Session, jobs: Sequence[Job]) -> list[dict]:
+    ids = [j.id for j in jobs]
+    results = {r.job_id: r for r in s.scalars(select(Result).where(Result.job_id.in_(ids)))} if ids else {}
+    return [job_to_dict(j, results.get(j.id)) for j in jobs]
+
+
+def list_jobs(s: Session, *, status: str | None = None, algorithm: str | None = None, scenario: str | None = None,
+              experiment_id: int | None = None, ids: Iterable[int] | None = None, limit: int = 100,
+              offset: int = 0, newest_first: bool = True) -> tuple[list[Job], int]:
+    q = select(Job)
+    if status:
+        q = q.where(Job.status == status)
+    if algorithm:
+        q = q.where(Job.algorithm == algorithm)
+    if scenario:
+        q = q.where(Job.scenario == scenario)
+    if experiment_id is not None:
+        q = q.where(Job.experiment_id == experiment_id)
+    if ids is not None:
+        q = q.where(Job.id.in_(list(ids)))
+    total = s.scalar(select(func.count()).select_from(q.subquery())) or 0
+    q = q.order_by(Job.id.desc() if newest_first else Job.id.asc()).limit(limit).offset(offset)
+    return list(s.scalars(q)), int(total)
+
+
+def claim_next(s: Session) -> tuple[Job, dict | None] | None:
+    """Mark the oldest queued job running and return it with its checkpoint state (or None).
+
+    Convergence rows past the checkpoint are deleted, so a resumed run appends exactly the rows
+    an uninterrupted one would have written — never duplicates."""
+    while True:
+        job_id = s.scalar(select(Job.id).where(Job.status == "queued").order_by(Job.id).limit(1))
+        if job_id is None:
+            return None
+        claimed = s.execute(
+            update(Job).where(Job.id == job_id, Job.status == "queued")
+            .values(status="running", started_at=func.coalesce(Job.started_at, utcnow()), attempts=Job.attempts + 1,
+                    error=None)
+        ).rowcount
+        if claimed:
+            break
+    ckpt = s.get(Checkpoint, job_id)
+    done = ckpt.iteration if ckpt is not None else 0
+    s.execute(delete(ConvergenceRow).where(ConvergenceRow.job_id == job_id, ConvergenceRow.iteration >= done))
+    job = s.get(Job, job_id)
+    s.refresh(job)
+    if ckpt is None:
+        job.iteration, job.evaluations, job.elapsed_s, job.best_cost = 0, 0, 0.0, None
+        return job, None
+    state = json.loads(ckpt.state)
+    job.iteration = ckpt.iteration
+    job.evaluations = int(state.get("nfev", 0))
+    job.elapsed_s = float(state.get("elapsed_s", 0.0))
+    return job, state
+
+
+def requeue_running(s: Session) -> list[int]:
+    """After a crash or restart: every job left ``running`` goes back to the queue (it resumes from its
+    checkpoint when dispatched)."""
+    ids = list(s.scalars(select(Job.id).where(Job.status == "running")))
+    if ids:
+        s.execute(update(Job).where(Job.id.in_(ids)).values(status="queued"))
+    return ids
+
+
+def record_progress(s: Session, job_id: int, rows: Sequence[dict]) -> None:
+    """Store convergence rows (idempotent per iteration) and the job's running counters."""
+    job = s.get(Job, job_id)
+    if not rows or job is None or job.status != "running":  # cancelled/deleted meanwhile: drop late rows
+        return
+    for r in rows:
+        s.merge(ConvergenceRow(job_id=job_id, iteration=r["iteration"], best_cost=r["best_cost"],
+                               mean_cost=r["mean_cost"], evaluations=r["evaluations"], elapsed_s=r["elapsed_s"]))
+    last = rows[-1]
+    s.execute(update(Job).where(Job.id == job_id, Job.status == "running").values(
+        iteration=last["iteration"] + 1, evaluations=last["evaluations"], elapsed_s=last["elapsed_s"],
+        best_cost=last["best_cost"]))
+
+
+def save_checkpoint(s: Session, job_id: int, iteration: int, state_json: str) -> None:
+    job = s.get(Job, job_id)
+    if job is None or job.status != "running":
+        return
+    s.merge(Checkpoint(job_id=job_id, iteration=iteration, state=state_json, saved_at=utcnow()))
+
+
+def load_checkpoint(s: Session, job_id: int) -> Checkpoint | None:
+    return s.get(Checkpoint, job_id)
+
+
+def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[dict],
+                   trajectories: Sequence[tuple[str, bool, bytes]]) -> bool:
+    """The final result, its evaluations and trajectories, and status succeeded — in one transaction."""
+    job = s.get(Job, job_id)
+    if job is None or job.status != "running":
+        return False
+    s.execute(delete(Result).where(Result.job_id == job_id))
+    s.execute(delete(EvaluationRow).where(EvaluationRow.job_id == job_id))
+    s.execute(delete(TrajectoryRow).where(TrajectoryRow.job_id == job_id))
+    s.add(Result(job_id=job_id, best_cost=result["cost"], evaluations=result["evaluations"],
+                 elapsed_s=result["elapsed_s"], **dict(zip(GAIN_NAMES, result["gains"], strict=True))))
+    for e in evaluations:
+        s.add(EvaluationRow(job_id=job_id, scenario=e["scenario"], wind=e["wind"], wind_seed=e["wind_seed"],
+                            diverged=e["diverged"], **{k: e.get(k) for k in METRIC_FIELDS}))
+    for scenario, wind, data in trajectories:
+        s.add(TrajectoryRow(job_id=job_id, scenario=scenario, wind=wind, data=data))
+    job.status = "succeeded"
+    job.finished_at = utcnow()
+    job.best_cost = result["cost"]
+    job.iteration = job.iterations
+    job.evaluations = result["evaluations"]
+    job.elapsed_s = result["elapsed_s"]
+    job.error = None
+    return True
+
+
+def finish_job(s: Session, job_id: int, status: str, error: str | None = None,
+               from_statuses: Sequence[str] = ("running",)) -> bool:
+    """running → failed | cancelled (or queued → cancelled); False if the job was not in ``from_statuses``."""
+    n = s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
+                  .values(status=status, finished_at=utcnow(), error=error)).rowcount
+    return bool(n)
+
+
+def set_status(s: Session, job_id: int, status: str, from_statuses: Sequence[str]) -> bool:
+    n = s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
+                  .values(status=status)).rowcount
+    return bool(n)
+
+
+def delete_job(s: Session, job_id: int) -> bool:
+    """Delete a finished job and its rows (explicitly, not relying on the database's cascades)."""
+    job = s.get(Job, job_id)
+    if job is None or job.status not in FINISHED:
+        return False
+    for model in (ConvergenceRow, EvaluationRow, TrajectoryRow, Checkpoint, Result):
+        s.execute(delete(model).where(model.job_id == job_id))
+    s.delete(job)
+    return True
+
+
+def convergence(s: Session, job_ids: Sequence[int]) -> list[ConvergenceRow]:
+    return list(s.scalars(select(ConvergenceRow).where(ConvergenceRow.job_id.in_(list(job_ids)))
+                          .order_by(ConvergenceRow.job_id, ConvergenceRow.iteration)))
+
+
+def evaluations(s: Session, job_ids: Sequence[int]) -> list[EvaluationRow]:
+    return list(s.scalars(select(EvaluationRow).where(EvaluationRow.job_id.in_(list(job_ids)))
+                          .order_by(EvaluationRow.job_id, EvaluationRow.id)))
+
+
+def trajectory_blob(s: Session, job_id: int, scenario: str, wind: bool) -> bytes | None:
+    return s.scalar(select(TrajectoryRow.data).where(
+        TrajectoryRow.job_id == job_id, TrajectoryRow.scenario == scenario, TrajectoryRow.wind == wind))
+
+
+def trajectory_index(s: Session) -> dict[int, list[tuple[str, bool]]]:
+    out: dict[int, list[tuple[str, bool]]] = {}
+    for job_id, scen, wind in s.execute(select(TrajectoryRow.job_id, TrajectoryRow.scenario, TrajectoryRow.wind)
+                                        .order_by(TrajectoryRow.job_id, TrajectoryRow.id)):
+        out.setdefault(job_id, []).append((scen, bool(wind)))
+    return out
+
+
+# -- experiments --------------------------------------------------------------------------------
+
+
+def create_experiment(s: Session, name: str, preset: str | None, config: dict) -> Experiment:
+    exp = Experiment(name=name, preset=preset, config=config)
+    s.add(exp)
+    s.flush()
+    return exp
+
+
+def experiment_dict(s: Session, exp: Experiment) -> dict:
+    rows = s.execute(select(Job.id, Job.status).where(Job.experiment_id == exp.id).order_by(Job.id)).all()
+    return experiment_to_dict(exp, [r[0] for r in rows], dict(Counter(r[1] for r in rows)))
+
+
+def list_experiments(s: Session) -> list[Experiment]:
+    return list(s.scalars(select(Experiment).order_by(Experiment.id.desc())))
+
+
+def delete_experiment(s: Session, exp_id: int) -> bool:
+    active = s.scalar(select(func.count()).select_from(Job).where(
+        Job.experiment_id == exp_id, Job.status.in_(["queued", "running"])))
+    if active:
+        return False
+    for job_id in list(s.scalars(select(Job.id).where(Job.experiment_id == exp_id))):
+        delete_job(s, job_id)
+    exp = s.get(Experiment, exp_id)
+    if exp is not None:
+        s.delete(exp)
+    return True

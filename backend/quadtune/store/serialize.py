@@ -1,0 +1,78 @@
+"""Rows → the JSON shapes of docs/api.md (one place, shared by the API, exports and SSE)."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+
+from quadtune.store.models import ConvergenceRow, Experiment, Job, Result
+
+
+def iso(dt: datetime | None) -> str | None:
+    if dt is None:
+        return None
+    if dt.tzinfo is None:  # SQLite hands naive datetimes back; we only ever store UTC
+        dt = dt.replace(tzinfo=UTC)
+    return dt.isoformat()
+
+
+def eta_s(job: Job) -> float | None:
+    """Remaining time of a running job, from its mean time per completed iteration."""
+    if job.status != "running" or job.iteration <= 0 or job.elapsed_s <= 0:
+        return None
+    return float(job.elapsed_s / job.iteration * max(job.iterations - job.iteration, 0))
+
+
+def job_to_dict(job: Job, result: Result | None) -> dict:
+    return {
+        "id": job.id,
+        "experiment_id": job.experiment_id,
+        "label": job.label,
+        "status": job.status,
+        "algorithm": job.algorithm,
+        "scenario": job.scenario,
+        "scenarios": job.scenarios,
+        "population": job.population,
+        "iterations": job.iterations,
+        "seed": job.seed,
+        "wind_seeds": job.wind_seeds,
+        "alpha": job.alpha,
+        "duration": job.duration,
+        "hyper": job.hyper,
+        "lower": job.lower,
+        "upper": job.upper,
+        "created_at": iso(job.created_at),
+        "started_at": iso(job.started_at),
+        "finished_at": iso(job.finished_at),
+        "iteration": job.iteration,
+        "evaluations": job.evaluations,
+        "elapsed_s": job.elapsed_s,
+        "eta_s": eta_s(job),
+        "best_cost": result.best_cost if result is not None else job.best_cost,
+        "gains": result.gains if result is not None else None,
+        "error": job.error,
+        "code_version": job.code_version,
+        "attempts": job.attempts,
+        "config": job.config,
+    }
+
+
+def convergence_to_dict(row: ConvergenceRow) -> dict:
+    return {
+        "iteration": row.iteration,
+        "best_cost": row.best_cost,
+        "mean_cost": row.mean_cost,
+        "evaluations": row.evaluations,
+        "elapsed_s": row.elapsed_s,
+    }
+
+
+def experiment_to_dict(exp: Experiment, job_ids: list[int], status_counts: dict[str, int]) -> dict:
+    return {
+        "id": exp.id,
+        "name": exp.name,
+        "preset": exp.preset,
+        "created_at": iso(exp.created_at),
+        "config": exp.config,
+        "job_ids": job_ids,
+        "status_counts": status_counts,
+    }
