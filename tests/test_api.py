@@ -1,0 +1,227 @@
+"""The REST API against a real ``quadtune serve`` (uvicorn on loopback, SQLite file in tmp)."""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import httpx
+import pytest
+
+from quadtune.control import GAIN_NAMES
+from tests.support.live_server import live_server
+
+SMALL = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 12, "seed": 3}
+FINISHED = {"succeeded", "failed", "cancelled"}
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with live_server(tmp_path_factory.mktemp("api"), workers=2) as srv:
+        yield srv
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    with httpx.Client(base_url=server.url, timeout=30) as c:
+        yield c
+
+
+def wait_status(client, job_id, statuses=FINISHED, timeout=90.0) -> dict:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        job = client.get(f"/api/jobs/{job_id}").json()
+        if job["status"] in statuses:
+            return job
+        time.sleep(0.1)
+    raise AssertionError(f"job {job_id} still {job['status']} after {timeout} s")
+
+
+def read_sse(url: str, stop: threading.Event, sink: list, job_id: int) -> None:
+    with httpx.Client(timeout=httpx.Timeout(60, read=60)) as c, c.stream("GET", f"{url}/api/events",
+                                                                          params={"job_id": job_id}) as r:
+        kind = None
+        for line in r.iter_lines():
+            if line.startswith("event: "):
+                kind = line[7:]
+            elif line.startswith("data: "):
+                sink.append((kind, json.loads(line[6:])))
+                if kind == "job" and sink[-1][1]["status"] in FINISHED:
+                    return
+            if stop.is_set():
+                return
+
+
+def test_info_and_meta(client):
+    info = client.get("/api/info").json()
+    assert info["workers"] == 2 and info["version"] and info["code_version"]
+    assert info["viser_url"] is None  # --no-viewer
+    meta = client.get("/api/meta").json()
+    assert set(meta["algorithms"]) >= {"fpa", "pso", "de", "random"}
+    assert meta["algorithms"]["pso"]["defaults"]["w"] == 0.7
+    assert meta["gain_names"] == list(GAIN_NAMES) and len(meta["upper_bounds"]) == 18
+    assert meta["defaults"]["population"] == 200 and meta["limits"]["budget_max"] == 600_000
+
+
+def test_submit_progress_results(server, client):
+    """Submit, follow SSE progress to the end, then read gains, convergence, evaluations, trajectory."""
+    created = client.post("/api/jobs", json=SMALL)
+    assert created.status_code == 201, created.text
+    job = created.json()
+    assert job["status"] in ("queued", "running") and job["gains"] is None
+    events: list = []
+    stop = threading.Event()
+    t = threading.Thread(target=read_sse, args=(server.url, stop, events, job["id"]), daemon=True)
+    t.start()
+    done = wait_status(client, job["id"])
+    t.join(timeout=20)
+    stop.set()
+    assert done["status"] == "succeeded", done["error"]
+    assert len(done["gains"]) == 18 and done["best_cost"] > 0
+    assert done["iteration"] == 12 and done["evaluations"] == 20 * 12 and done["finished_at"]
+    conv = client.get(f"/api/jobs/{job['id']}/convergence").json()
+    assert [r["iteration"] for r in conv] == list(range(12))
+    assert all(a["best_cost"] >= b["best_cost"] for a, b in zip(conv, conv[1:], strict=False))
+    assert conv[-1]["best_cost"] == done["best_cost"]
+    # SSE: progress events (the job was subscribed to possibly after a few iterations) and the final job event
+    kinds = [k for k, _ in events]
+    assert "progress" in kinds or done["elapsed_s"] < 0.5, kinds
+    finals = [d for k, d in events if k == "job" and d["status"] == "succeeded"]
+    assert finals and finals[-1]["gains"] == done["gains"]
+    evals = client.get(f"/api/jobs/{job['id']}/evaluations").json()
+    assert {(e["scenario"], e["wind"]) for e in evals} == {(s, w) for s in ("step", "circle", "lemniscate")
+                                                           for w in (False, True)}
+    step = next(e for e in evals if e["scenario"] == "step" and not e["wind"])
+    assert isinstance(step["rmse"], float) and isinstance(step["overshoot_pct_x"], float)
+    circle = next(e for e in evals if e["scenario"] == "circle")
+    assert circle["overshoot_pct_x"] is None
+    traj = client.get(f"/api/jobs/{job['id']}/trajectory", params={"scenario": "circle", "wind": "true"}).json()
+    assert traj["job_id"] == job["id"] and traj["wind"] is True and len(traj["t"]) == 3001
+    assert len(traj["position"][0]) == 3 and len(traj["wind_force"]) == 3000
+    assert any(abs(f[0]) > 0 for f in traj["wind_force"])
+    # exports carry the same numbers
+    rows = client.get("/api/export/jobs.json", params={"jobs": str(job["id"])}).json()
+    assert rows[0]["best_cost"] == done["best_cost"] and rows[0]["kp_x"] == done["gains"][0]
+    csv_text = client.get("/api/export/metrics.csv", params={"jobs": str(job["id"])}).text
+    assert csv_text.splitlines()[0].startswith("job_id,algorithm,seed,scenario") and len(csv_text.splitlines()) == 7
+    assert len(client.get("/api/export/convergence.csv", params={"jobs": str(job["id"])}).text.splitlines()) == 13
+
+
+@pytest.mark.parametrize("body,field", [
+    ({"population": 2}, "population"),
+    ({"population": 1001}, "population"),
+    ({"iterations": 0}, "iterations"),
+    ({"population": 1000, "iterations": 1000}, "iterations"),  # budget cap
+    ({"algorithm": "ga"}, "algorithm"),
+    ({"scenario": "moon"}, "scenario"),
+    ({"hyper": {"zeta": 1}}, "hyper"),
+    ({"lower": [0.0] * 17}, "lower"),
+    ({"lower": [1.0] * 18, "upper": [1.0] * 18}, "upper"),
+    ({"seed": -1}, "seed"),
+    ({"nonsense": 1}, "nonsense"),
+])
+def test_validation_names_the_field(client, body, field):
+    r = client.post("/api/jobs", json={**SMALL, **body})
+    assert r.status_code == 422, r.text
+    locs = [e["loc"] for e in r.json()["detail"]]
+    assert any(field in loc for loc in locs), locs
+
+
+def test_experiment_validation(client):
+    r = client.post("/api/experiments", json={"algorithms": ["fpa", "nope"]})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "algorithms"
+    r = client.post("/api/experiments", json={"hyper": {"pso": {"gamma": 1}}})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "hyper"
+
+
+def test_unknown_ids_404(client):
+    for path in ("/api/jobs/99999", "/api/jobs/99999/convergence", "/api/jobs/99999/evaluations",
+                 "/api/jobs/99999/trajectory", "/api/experiments/99999", "/api/experiments/99999/comparison"):
+        assert client.get(path).status_code == 404, path
+    assert client.post("/api/jobs/99999/cancel").status_code == 404
+    assert client.delete("/api/jobs/99999").status_code == 404
+    assert client.get("/api/compare", params={"jobs": "99999"}).status_code == 404
+
+
+def test_cancel_running_and_queued_then_retry_and_delete(client):
+    long = {**SMALL, "population": 40, "iterations": 2000}
+    a = client.post("/api/jobs", json={**long, "seed": 11}).json()
+    b = client.post("/api/jobs", json={**long, "seed": 12}).json()
+    c = client.post("/api/jobs", json={**long, "seed": 13}).json()  # two workers: c waits in the queue
+    wait_status(client, a["id"], {"running"})
+    time.sleep(0.5)
+    assert client.get(f"/api/jobs/{c['id']}").json()["status"] == "queued"
+    cq = client.post(f"/api/jobs/{c['id']}/cancel").json()
+    assert cq["status"] == "cancelled"
+    ca = client.post(f"/api/jobs/{a['id']}/cancel").json()
+    assert ca["status"] == "cancelled"
+    client.post(f"/api/jobs/{b['id']}/cancel")
+    time.sleep(1.0)  # the workers stop within an iteration and free their slots
+    a_now = client.get(f"/api/jobs/{a['id']}").json()
+    assert a_now["status"] == "cancelled" and a_now["iteration"] < 2000
+    assert client.post(f"/api/jobs/{a['id']}/cancel").status_code == 409
+    r = client.post(f"/api/jobs/{a['id']}/retry")
+    assert r.status_code == 201 and r.json()["id"] != a["id"] and r.json()["config"] == a["config"]
+    client.post(f"/api/jobs/{r.json()['id']}/cancel")
+    running = client.post("/api/jobs", json={**long, "seed": 14}).json()
+    assert client.delete(f"/api/jobs/{running['id']}").status_code == 409
+    client.post(f"/api/jobs/{running['id']}/cancel")
+    assert client.delete(f"/api/jobs/{c['id']}").status_code == 204
+    assert client.get(f"/api/jobs/{c['id']}").status_code == 404
+
+
+def test_concurrent_submissions_none_lost(client):
+    """Dozens of submissions at once from threads: every one committed once, with a distinct id."""
+    tiny = {"algorithm": "random", "scenario": "step", "population": 4, "iterations": 1, "label": "burst"}
+    before = client.get("/api/jobs", params={"limit": 1}).json()["total"]
+
+    def post(i: int) -> int:
+        r = client.post("/api/jobs", json={**tiny, "seed": 1000 + i})
+        assert r.status_code == 201, r.text
+        return r.json()["id"]
+
+    with ThreadPoolExecutor(12) as pool:
+        ids = list(pool.map(post, range(36)))
+    assert len(set(ids)) == 36
+    listing = client.get("/api/jobs", params={"limit": 500}).json()
+    assert listing["total"] == before + 36
+    burst = [j for j in listing["items"] if j["label"] == "burst"]
+    assert sorted(j["seed"] for j in burst) == [1000 + i for i in range(36)]
+    for i in ids:
+        client.post(f"/api/jobs/{i}/cancel")  # leave the workers to the other tests
+    page = client.get("/api/jobs", params={"limit": 5, "offset": 5}).json()
+    assert len(page["items"]) == 5 and page["offset"] == 5
+
+
+def test_experiment_batch_and_comparison(client):
+    r = client.post("/api/experiments", json={"name": "t", "algorithms": ["fpa", "pso"], "seeds": [0, 1],
+                                              "scenarios": ["step"], "population": 16, "iterations": 6})
+    assert r.status_code == 201, r.text
+    exp = r.json()
+    assert len(exp["jobs"]) == 4 and {j["algorithm"] for j in exp["jobs"]} == {"fpa", "pso"}
+    for j in exp["jobs"]:
+        assert wait_status(client, j["id"])["status"] == "succeeded"
+    assert client.get("/api/jobs", params={"experiment_id": exp["id"]}).json()["total"] == 4
+    cmp = client.get(f"/api/experiments/{exp['id']}/comparison").json()
+    assert cmp["tuners"] == ["fpa", "pso"] and len(cmp["groups"]) == 2 * 3 * 2
+    g = next(g for g in cmp["groups"] if g["tuner"] == "fpa" and g["scenario"] == "circle" and not g["wind"])
+    assert g["metrics"]["rmse"]["n"] == 2 and len(g["metrics"]["rmse"]["values"]) == 2
+    assert g["paper"]["rmse"] == pytest.approx(0.143865)
+    p = [x for x in cmp["pvalues"] if x["scenario"] == "circle" and x["metric"] == "rmse" and not x["wind"]]
+    assert len(p) == 1 and (p[0]["p"] is None or 0 <= p[0]["p"] <= 1)
+    assert len(cmp["convergence"]["pso"]) == 2 and len(cmp["convergence"]["pso"][0]["best_cost"]) == 6
+    same = client.get("/api/compare", params={"jobs": ",".join(str(j["id"]) for j in exp["jobs"])}).json()
+    assert same == cmp
+    listed = client.get("/api/experiments").json()
+    assert any(e["id"] == exp["id"] and e["status_counts"] == {"succeeded": 4} for e in listed)
+    paper = client.post("/api/experiments", json={"preset": "paper", "seeds": [0], "iterations": 1}).json()
+    assert [(j["algorithm"], j["population"]) for j in paper["jobs"]] == [("fpa", 200), ("pso", 200)]
+    for j in paper["jobs"]:
+        client.post(f"/api/jobs/{j['id']}/cancel")
+
+
+def test_static_files(client):
+    r = client.get("/vendor/plotly.min.js")
+    assert r.status_code == 200 and len(r.content) > 1_000_000

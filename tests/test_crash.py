@@ -1,0 +1,67 @@
+"""Crash safety: SIGKILL the service mid-job, start it again on the same data folder, and the job
+finishes with exactly the gains and cost of an uninterrupted ``quadtune.tune`` with the same seed."""
+
+from __future__ import annotations
+
+import sqlite3
+import time
+
+import httpx
+import numpy as np
+
+from quadtune import tune
+from quadtune.jobs import tune_kwargs
+from tests.support.live_server import live_server
+
+BODY = {"algorithm": "fpa", "scenario": "step", "population": 40, "iterations": 500, "seed": 7}
+
+
+def checkpoint_iteration(db, job_id: int) -> int | None:
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
+    try:
+        row = con.execute("SELECT iteration FROM checkpoints WHERE job_id = ?", (job_id,)).fetchone()
+    finally:
+        con.close()
+    return None if row is None else row[0]
+
+
+def test_sigkill_mid_job_then_resume_is_exact(tmp_path):
+    env = {"QUADTUNE_CHECKPOINT_S": "0.3"}
+    db = tmp_path / "quadtune.sqlite3"
+    with live_server(tmp_path, workers=1, env=env) as srv:
+        c = httpx.Client(base_url=srv.url, timeout=30)
+        job = c.post("/api/jobs", json=BODY).json()
+        queued = c.post("/api/jobs", json={**BODY, "iterations": 5, "seed": 8}).json()  # waits behind it
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            it = checkpoint_iteration(db, job["id"])
+            if it is not None and it >= 30:
+                break
+            time.sleep(0.05)
+        killed_at = c.get(f"/api/jobs/{job['id']}").json()
+        assert killed_at["status"] == "running" and killed_at["iteration"] < BODY["iterations"], killed_at
+        srv.kill()  # SIGKILL the service and its workers: no chance to checkpoint
+        c.close()
+    ckpt_it = checkpoint_iteration(db, job["id"])
+    assert ckpt_it is not None and 30 <= ckpt_it < BODY["iterations"]
+
+    with live_server(tmp_path, workers=1, env=env) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            done = c.get(f"/api/jobs/{job['id']}").json()
+            other = c.get(f"/api/jobs/{queued['id']}").json()
+            if done["status"] == "succeeded" and other["status"] == "succeeded":
+                break
+            assert done["status"] in ("queued", "running", "succeeded"), done
+            time.sleep(0.2)
+        assert done["status"] == "succeeded" and other["status"] == "succeeded"
+        assert done["attempts"] == 2  # resumed, not started again as a new job
+        assert c.get("/api/jobs").json()["total"] == 2
+        conv = c.get(f"/api/jobs/{job['id']}/convergence").json()
+
+    reference = tune(**tune_kwargs(done["config"]))
+    assert done["best_cost"] == reference.cost  # exactly
+    assert np.array_equal(np.array(done["gains"]), reference.gains)
+    assert [r["iteration"] for r in conv] == list(range(BODY["iterations"]))  # none lost, none duplicated
+    assert [r["best_cost"] for r in conv] == reference.best_history
+    assert [r["mean_cost"] for r in conv] == reference.mean_history
