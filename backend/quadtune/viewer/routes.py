@@ -55,7 +55,7 @@ def viewer_info(request: Request, jobs: str | None = None, job: int | None = Non
 
 
 _PAGE = """<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>quadtune 3-D playback</title>
+<html lang="en"><head><meta charset="utf-8"><title>quadtune 3-D playback</title><link rel="icon" href="data:,">
 <style>
 html,body{{margin:0;height:100%;font-family:system-ui,sans-serif}}
 header{{padding:6px 12px;background:#1f2937;color:#f9fafb;display:flex;gap:16px;align-items:center}}

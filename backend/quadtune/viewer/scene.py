@@ -90,7 +90,7 @@ def camera_framing(runs: list[RunSpec]) -> tuple[np.ndarray, np.ndarray]:
     """(camera position, look-at) that shows every path: from the -x, -y side, a little above."""
     centre, size = scene_extent(runs)
     direction = np.array([-0.55, -0.75, 0.55])
-    return centre + direction / np.linalg.norm(direction) * (1.6 * size + 1.0), centre
+    return centre + direction / np.linalg.norm(direction) * (1.15 * size + 0.8), centre
 
 
 @dataclass
@@ -167,7 +167,7 @@ def build_scene(target: SceneTarget, runs: list[RunSpec], *, grid: bool = True) 
     first run."""
     nodes: dict[str, Any] = {}
     centre, size = scene_extent(runs)
-    arm = float(np.clip(0.05 * size, 0.15, 1.0))  # the 0.25-m arm is invisible on a 10-m path
+    arm = float(np.clip(0.07 * size, 0.2, 1.0))  # the 0.25-m arm is invisible on a 10-m path
     if grid:
         side = float(np.ceil(size + 2.0))
         nodes[f"{ROOT}/grid"] = target.add_grid(
@@ -184,7 +184,7 @@ def build_scene(target: SceneTarget, runs: list[RunSpec], *, grid: bool = True) 
         )
     max_force = max((float(np.max(np.linalg.norm(r.trajectory.wind_force, axis=1)))
                      for r in runs if r.wind and len(r.trajectory.wind_force)), default=0.0)
-    wind_scale = 2.5 * arm / max_force if max_force > 0 else 0.0
+    wind_scale = 4.0 * arm / max_force if max_force > 0 else 0.0
     for i, run in enumerate(runs):
         base = f"{ROOT}/runs/{i}"
         color = PALETTE[i % len(PALETTE)]

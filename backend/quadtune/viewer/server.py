@@ -119,8 +119,10 @@ class ClientSession:
             with self._gui["jobs_folder"]:
                 for job in newest:
                     jid = int(job["id"])
+                    label = str(job.get("label") or "")
                     box = self.client.gui.add_checkbox(
-                        f"#{jid} {job.get('label') or ''}".strip(), initial_value=jid in wanted,
+                        label if label.startswith(f"#{jid}") else f"#{jid} {label}".strip(),
+                        initial_value=jid in wanted,
                         hint=f"{job.get('algorithm', '')} seed {job.get('seed', '')} · {job.get('status', '')}",
                     )
                     box.on_update(lambda _: self._on_selection_widgets())
@@ -173,7 +175,7 @@ class ClientSession:
                 return
             with self.client.atomic():
                 poses = self.scene.set_time(t)
-            lines = [f"**t = {t:6.2f} s** of {self.scene.t1:.1f} s"]
+            lines = [f"**t = {t:.2f} s** of {self.scene.t1:.1f} s"]
             for i, (run, pose) in enumerate(zip(self.scene.runs, poses)):
                 r, gr, b = PALETTE[i % len(PALETTE)]
                 swatch = f"<span style='color:rgb({r},{gr},{b})'>■</span>"

@@ -1,0 +1,120 @@
+"""End to end in headless Chromium: a /viewer link opens viser with its selection, the time slider
+poses the bodies, a screenshot shows the scene, and closed tabs leave nothing running.
+
+A real viser server from ``start_viewer`` and a real uvicorn serving the viewer's routes, both on
+loopback, over the in-memory source (the service's own wiring is checked in test_viewer_routes).
+Software WebGL keeps a core busy, so pages are closed as soon as they have been checked.
+"""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+import uvicorn
+from fastapi import FastAPI
+
+from quadtune.viewer import MemoryViewerSource, Selection, pose_at, start_viewer
+from quadtune.viewer.routes import router
+from quadtune.viewer.scene import ROOT
+
+from .conftest import STABLE_GAINS
+from .support.browser import chromium_available, launch_browser
+
+pytestmark = pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed")
+
+
+def wait_for(cond: Callable[[], object], timeout: float, what: str) -> object:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = cond()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+@pytest.fixture(scope="module")
+def stack():
+    source = MemoryViewerSource()
+    source.add_gains(1, STABLE_GAINS, scenarios=("circle",), label="stable", algorithm="fpa")
+    source.add_gains(2, STABLE_GAINS * 1.3, scenarios=("circle",), label="stiffer", algorithm="pso")
+    handle = start_viewer(source, host="127.0.0.1", port=0)
+    app = FastAPI()
+    app.include_router(router)
+    app.state.viewer, app.state.viewer_source = handle, source
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    wait_for(lambda: server.started, 20, "uvicorn")
+    try:
+        yield handle, f"http://127.0.0.1:{port}"
+    finally:
+        server.should_exit = True
+        thread.join(10)
+        handle.stop()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with launch_browser() as b:
+        yield b
+
+
+def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, artifacts_dir):
+    from PIL import Image
+
+    handle, url = stack
+    page = browser.new_page(width=1200, height=800)
+    try:
+        page.goto(f"{url}/viewer?jobs=1,2&scenario=circle&wind=1", timeout=30_000)
+        session = wait_for(lambda: next(iter(handle.sessions.values()), None), 60, "the tab's viser session")
+        assert session.selection == Selection((1, 2), "circle", True)
+        frame = page.frame_locator("#viser")
+        frame.locator("canvas").first.wait_for(timeout=60_000)
+        frame.get_by_text("t = 0.00 s").wait_for(timeout=60_000)
+        wait_for(lambda: session.scene is not None and f"{ROOT}/runs/1/wind" in session.scene.names, 30, "the scene")
+
+        # Move the time slider with the mouse, at about 60 % of its track.
+        track = frame.locator(".mantine-Slider-root").first
+        box = track.bounding_box()
+        page.mouse.click(box["x"] + 0.6 * box["width"], box["y"] + box["height"] / 2)
+        t = wait_for(lambda: (v := float(session._gui["time"].value)) > 5.0 and v, 30, "the slider to move")
+        assert 10.0 < t < 25.0
+        body = session.scene.nodes[f"{ROOT}/runs/0/body"]
+        expected = pose_at(session.scene.runs[0].trajectory, t)
+        wait_for(lambda: np.allclose(body.position, expected.position, atol=1e-9)
+                 and np.allclose(body.wxyz, expected.wxyz, atol=1e-9), 10, "the body posed at the slider's time")
+        frame.get_by_text(f"t = {t:.2f} s").first.wait_for(timeout=30_000)
+        time.sleep(1.0)  # let software WebGL draw the new poses
+        shot = artifacts_dir / "viewer.png"
+        page.screenshot(path=str(shot))
+        pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
+        assert pixels.std() > 15.0 and len(np.unique(pixels.reshape(-1, 3), axis=0)) > 200, "blank screenshot"
+
+        # Play: this tab's clock runs in its own thread and advances the slider.
+        frame.get_by_role("button", name="Play").click()
+        wait_for(lambda: session.thread_alive and float(session._gui["time"].value) > t + 0.3, 20, "playback")
+
+        # A second tab with another selection is independent; closing it removes only its session.
+        other = browser.new_page(width=800, height=600)
+        try:
+            other.goto(f"{handle.url}/?websocket=ws://127.0.0.1:{handle.port}/select/2/circle/0", timeout=30_000)
+            wait_for(lambda: len(handle.sessions) == 2, 60, "the second session")
+            second = next(s for s in handle.sessions.values() if s is not session)
+            assert second.selection == Selection((2,), "circle", False) and not second.playing
+        finally:
+            browser.close_page(other)
+        wait_for(lambda: list(handle.sessions.values()) == [session], 20, "the second tab's session to end")
+        assert session.thread_alive
+    finally:
+        browser.close_page(page)
+    wait_for(lambda: not handle.sessions, 20, "the first tab's session to end")
+    wait_for(lambda: not session.thread_alive, 5, "the playback thread to stop")
