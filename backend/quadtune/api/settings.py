@@ -21,7 +21,9 @@ class Settings:
     api_token: str | None = field(default_factory=lambda: os.environ.get("QUADTUNE_API_TOKEN") or None)
     checkpoint_every_s: float = field(
         default_factory=lambda: float(os.environ.get("QUADTUNE_CHECKPOINT_S", "2.0")))
-    frontend_dir: Path | None = None  # default: <repo>/frontend when present
+    frontend_dir: Path | None = field(  # default: <repo>/frontend when present (an editable install)
+        default_factory=lambda: Path(os.environ["QUADTUNE_FRONTEND_DIR"]) if os.environ.get("QUADTUNE_FRONTEND_DIR")
+        else None)
 
     def url(self) -> str:
         return self.database_url or sqlite_url(self.data_dir)
