@@ -86,7 +86,8 @@ def plain_controller(s, r, rdot, k, integ, p, dt):
 
 
 def plain_simulate(gains, reference, reference_rate, force, params, dt):
-    """Fixed-step RK4 from the zero state, controls and force held over each step. (N+1, 12) states."""
+    """Fixed-step RK4 from the zero state, controls and force held over each step, on Python floats
+    and lists only (the lean way to write it). (N+1, 12) states."""
     k = [float(v) for v in gains]
     p = dict(params)
     s = [0.0] * 12
@@ -104,21 +105,46 @@ def plain_simulate(gains, reference, reference_rate, force, params, dt):
     return np.array(states)
 
 
-def plain_run(gains, scenario: str = SCENARIO, duration: float | None = None, wind=None, dt: float = 0.01):
+def plain_simulate_numpy(gains, reference, reference_rate, force, params, dt):
+    """The same loop with the state as a numpy vector and numpy arithmetic in the RK4 stages: the
+    way a first implementation is usually written (and the one DESIGN.md's 0.35 s figure timed).
+    Small-array numpy calls cost microseconds each, so this is several times slower than floats."""
+    k = np.asarray(gains, dtype=float)
+    p = dict(params)
+    s = np.zeros(12)
+    integ = np.zeros(6)
+    states = np.zeros((len(reference), 12))
+    for n in range(len(reference) - 1):
+        u, integ = plain_controller(s, reference[n], reference_rate[n], k, integ, p, dt)
+        u, integ = np.asarray(u), np.asarray(integ)
+        f = force[n]
+        k1 = np.array(plain_derivative(s, u, f, p))
+        k2 = np.array(plain_derivative(s + 0.5 * dt * k1, u, f, p))
+        k3 = np.array(plain_derivative(s + 0.5 * dt * k2, u, f, p))
+        k4 = np.array(plain_derivative(s + dt * k3, u, f, p))
+        s = s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        states[n + 1] = s
+    return states
+
+
+def plain_run(gains, scenario: str = SCENARIO, duration: float | None = None, wind=None, dt: float = 0.01,
+              numpy_state: bool = False):
     """The plain loop on quadtune's reference grid and wind forces (inputs, not the model)."""
     from quadtune.sim import prepare
 
     setup = prepare(scenario, duration, dt, wind)
     ref, rate, force = setup.reference.tolist(), setup.reference_rate.tolist(), setup.force.tolist()
-    return plain_simulate(gains, ref, rate, force, setup.params.to_dict(), dt)
+    loop = plain_simulate_numpy if numpy_state else plain_simulate
+    return loop(gains, ref, rate, force, setup.params.to_dict(), dt)
 
 
-def max_deviation(gains, scenario: str = SCENARIO, duration: float | None = None, wind=None) -> float:
+def max_deviation(gains, scenario: str = SCENARIO, duration: float | None = None, wind=None,
+                  numpy_state: bool = False) -> float:
     """Largest |state difference| between the plain loop and ``quadtune.simulate`` over the flight."""
     from quadtune import simulate
 
     res = simulate(gains, scenario, duration=duration, wind=wind)
-    ref = plain_run(gains, scenario, duration, wind)
+    ref = plain_run(gains, scenario, duration, wind, numpy_state=numpy_state)
     if res.diverged:
         raise ValueError("compare on gains that do not diverge")
     return float(np.max(np.abs(res.state - ref)))
@@ -169,24 +195,28 @@ def main(argv: list[str] | None = None) -> int:
     print(f"simulations/s, random gains (uniform in Table 2's box):   {sps_random:,.0f}")
 
     sample = stable[:3]
-    dev = max(max_deviation(g) for g in sample)
-    t0 = time.perf_counter()
-    for g in sample:
-        plain_run(g)
-    plain_per_sim = (time.perf_counter() - t0) / len(sample)
-    print(f"plain-Python RK4 loop: {plain_per_sim * 1e3:.0f} ms per 30-s simulation "
-          f"(max |state − quadtune.simulate| = {dev:.1e} on {len(sample)} flights)")
-    ratio = plain_per_sim * sps_stable
-    print(f"kernel vs plain loop, stable gains: {ratio:,.0f}×")
+    per_sim = {}
+    for numpy_state, label in ((False, "floats"), (True, "numpy state")):
+        dev = max(max_deviation(g, numpy_state=numpy_state) for g in sample)
+        t0 = time.perf_counter()
+        for g in sample:
+            plain_run(g, numpy_state=numpy_state)
+        per_sim[label] = (time.perf_counter() - t0) / len(sample)
+        print(f"plain-Python RK4 loop ({label}): {per_sim[label] * 1e3:.0f} ms per 30-s simulation "
+              f"(max |state − quadtune.simulate| = {dev:.1e} on {len(sample)} flights); "
+              f"kernel at population 200, stable gains: {per_sim[label] * sps_stable:,.0f}× faster")
+    plain_per_sim = per_sim["numpy state"]
 
     if not args.quick:
         for alg in ("fpa", "pso"):
             tune(alg, SCENARIO, 8, 1, 0)
             r = tune(alg, SCENARIO, POPULATION, 300, 0)
             plain_total = r.evaluations * plain_per_sim
+            floats_total = r.evaluations * per_sim["floats"]
             print(f"paper-scale tuning {alg.upper()} 200 × 300 on the 30-s circle: {r.elapsed_s:.1f} s wall "
-                  f"({r.evaluations / r.elapsed_s:,.0f} sims/s; the plain loop would take "
-                  f"{plain_total / 3600:.1f} h, ratio {plain_total / r.elapsed_s:,.0f}×)")
+                  f"({r.evaluations / r.elapsed_s:,.0f} sims/s); the plain loops would take "
+                  f"{plain_total / 3600:.1f} h (numpy state, {plain_total / r.elapsed_s:,.0f}×) and "
+                  f"{floats_total / 3600:.1f} h (floats, {floats_total / r.elapsed_s:,.0f}×)")
     wall, inside = startup_seconds()
     print(f"second process start-up (warm numba cache): {wall:.2f} s wall, {inside:.2f} s import + first simulate")
     return 0

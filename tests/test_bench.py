@@ -23,6 +23,7 @@ def bench():
 def test_plain_reference_agrees_with_simulate(bench, stable_gains, scenario, duration, wind):
     for gains in (stable_gains, bench.STABLE_GAINS):
         assert bench.max_deviation(gains, scenario, duration, wind) < 1e-9
+    assert bench.max_deviation(stable_gains, scenario, duration, wind, numpy_state=True) < 1e-9
 
 
 def test_the_comparison_can_fail(bench, stable_gains):

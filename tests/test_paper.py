@@ -37,7 +37,7 @@ def test_report_folder_has_tables_with_the_papers_numbers(report):
     # Every Table 4 row ends in a p-value cell: a number (two seeds a side is enough for the exact test).
     rows = [line for line in md.splitlines() if line.startswith("| circle | RMSE")]
     assert len(rows) == 2  # without and with wind
-    assert all(re.search(r"\| \d\.\d{3} \|$", r) for r in rows), rows
+    assert all(re.search(r"\| \d\.\d{3}( \((FPA|PSO) lower\))? \|$", r) for r in rows), rows
     assert "p (FPA vs PSO)" in md
     html_page = (report / "report.html").read_text()
     assert "<table>" in html_page and "Table 4 analogue" in html_page

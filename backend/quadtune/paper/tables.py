@@ -57,8 +57,17 @@ def fmt_p(p: float | None) -> str:
     return f"{p:.2e}" if p < 1e-3 else f"{p:.3f}"
 
 
+def p_cell(p: float | None, a_stats: dict, b_stats: dict, pair: list[str]) -> str:
+    """The p-value, and below 0.05 which algorithm has the lower median (every metric: lower is better)."""
+    text = fmt_p(p)
+    if p is not None and p < 0.05 and a_stats["median"] is not None and b_stats["median"] is not None:
+        lower = pair[0] if a_stats["median"] < b_stats["median"] else pair[1]
+        text += f" ({lower.upper()} lower)"
+    return text
+
+
 def _summary_cells(s: dict, n_total: int, paper: float | None, with_paper: bool) -> list[str]:
-    mean = "—" if s["mean"] is None else f"{fmt(s['mean'])} ± {fmt(s['std'])}"
+    mean = "—" if s["mean"] is None else f"{fmt(s['mean'])} ± {fmt(s['std'], 3)}"
     if 0 < s["n"] < n_total or s["n"] == 0:
         mean += f" (n={s['n']}/{n_total})"
     cells = [mean, fmt(s["best"]), fmt(s["median"])]
@@ -90,7 +99,8 @@ def table3(agg: dict, n_seeds: int, wind: bool, scenario: str = "step") -> Table
                 s = agg["metrics"][a][scenario][wind_key(wind)][m]
                 row += _summary_cells(s, n_seeds, agg["paper"][a].get(scenario, {}).get(m), with_paper)
             if pair:
-                row.append(fmt_p(agg["pvalues"][scenario][wind_key(wind)][m]))
+                sa, sb = (agg["metrics"][a][scenario][wind_key(wind)][m] for a in pair)
+                row.append(p_cell(agg["pvalues"][scenario][wind_key(wind)][m], sa, sb, pair))
             rows.append(row)
     title = f"Table 3 analogue: step response{' under wind' if wind else ''} (over {n_seeds} seeds)"
     note = ("Settling time from t = 0 into a ±2 % band of the step, overshoot in % of the step (DESIGN.md). "
@@ -110,7 +120,8 @@ def table4(agg: dict, n_seeds: int, scenarios: list[str], wind: bool) -> Table:
                 s = agg["metrics"][a][scen][wind_key(wind)][m]
                 row += _summary_cells(s, n_seeds, agg["paper"][a].get(scen, {}).get(m), with_paper)
             if pair:
-                row.append(fmt_p(agg["pvalues"][scen][wind_key(wind)][m]))
+                sa, sb = (agg["metrics"][a][scen][wind_key(wind)][m] for a in pair)
+                row.append(p_cell(agg["pvalues"][scen][wind_key(wind)][m], sa, sb, pair))
             rows.append(row)
     title = f"Table 4 analogue: tracking metrics{' under wind' if wind else ''} (over {n_seeds} seeds)"
     note = "" if not wind else "The paper reports no table under wind (Figures 6–9 only)."
@@ -122,12 +133,14 @@ def cost_table(agg: dict) -> Table:
     rows = []
     for a in agg["algorithms"]:
         s = agg["cost"][a]
-        rows.append([a.upper(), str(s["n"]), f"{fmt(s['mean'])} ± {fmt(s['std'])}", fmt(s["best"]), fmt(s["median"]),
+        rows.append([a.upper(), str(s["n"]), f"{fmt(s['mean'])} ± {fmt(s['std'], 3)}", fmt(s["best"]), fmt(s["median"]),
                      fmt(s["worst"]), str(agg["best_seed"][a])])
     note = ""
     if agg["compared"]:
         a, b = agg["compared"]
-        note = f"Rank-sum p-value of J, {a.upper()} vs {b.upper()}: {fmt_p(agg['cost_pvalue'])}."
+        p = p_cell(agg["cost_pvalue"], agg["cost"][a], agg["cost"][b], [a, b])
+        note = (f"Two-sided rank-sum p-value of J, {a.upper()} vs {b.upper()}: {p}. "
+                "Where p < 0.05 the cell names the algorithm with the lower median.")
     return Table("Tuned objective J (eq. 6, step, α per metre of overshoot)",
                  ["algorithm", "seeds", "mean ± std", "best", "median", "worst", "best seed"], rows, note)
 
