@@ -65,3 +65,27 @@ def test_sigkill_mid_job_then_resume_is_exact(tmp_path):
     assert [r["iteration"] for r in conv] == list(range(BODY["iterations"]))  # none lost, none duplicated
     assert [r["best_cost"] for r in conv] == reference.best_history
     assert [r["mean_cost"] for r in conv] == reference.mean_history
+
+
+def test_sigterm_checkpoints_and_requeues(tmp_path):
+    """Graceful shutdown: the running job checkpoints, goes back to the queue, and a restart finishes it."""
+    body = {**BODY, "seed": 9, "iterations": 200}
+    with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
+        job = c.post("/api/jobs", json=body).json()
+        deadline = time.monotonic() + 60
+        while c.get(f"/api/jobs/{job['id']}").json()["iteration"] < 20 and time.monotonic() < deadline:
+            time.sleep(0.05)
+    # the context manager sent SIGTERM and waited; uvicorn finishes its shutdown, then re-raises the signal
+    assert srv.process.returncode in (0, -15) and "Application shutdown complete" in srv.log(), srv.log()
+    con = sqlite3.connect(f"file:{tmp_path / 'quadtune.sqlite3'}?mode=ro", uri=True)
+    status, it = con.execute("SELECT status, iteration FROM jobs WHERE id = ?", (job["id"],)).fetchone()
+    con.close()
+    ckpt = checkpoint_iteration(tmp_path / "quadtune.sqlite3", job["id"])
+    assert status == "queued" and ckpt is not None and ckpt >= 20 and ckpt == it
+    with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
+        deadline = time.monotonic() + 90
+        while (done := c.get(f"/api/jobs/{job['id']}").json())["status"] != "succeeded":
+            assert time.monotonic() < deadline and done["status"] in ("queued", "running"), done
+            time.sleep(0.2)
+    reference = tune(**tune_kwargs(done["config"]))
+    assert done["best_cost"] == reference.cost and np.array_equal(np.array(done["gains"]), reference.gains)
