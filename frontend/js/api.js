@@ -1,0 +1,102 @@
+/** The REST API of docs/api.md, one function per endpoint, errors as ApiError. */
+
+const TOKEN_KEY = "quadtune.apiToken";
+
+export function getToken() {
+  try { return localStorage.getItem(TOKEN_KEY) || ""; } catch { return ""; }
+}
+export function setToken(token) {
+  try {
+    if (token) localStorage.setItem(TOKEN_KEY, token); else localStorage.removeItem(TOKEN_KEY);
+  } catch { /* storage disabled: the token lasts for this page only */ }
+}
+
+/** An HTTP error with FastAPI's `detail` kept as it came (a string or a list of field errors). */
+export class ApiError extends Error {
+  constructor(status, detail) {
+    super(describe(status, detail));
+    this.status = status;
+    this.detail = detail;
+  }
+}
+
+function describe(status, detail) {
+  if (typeof detail === "string") return detail;
+  if (Array.isArray(detail)) return detail.map((d) => `${(d.loc || []).filter((x) => x !== "body").join(".")}: ${d.msg}`).join("; ");
+  return `HTTP ${status}`;
+}
+
+/**
+ * Field errors of a 422: [{path: ["lower", 3], field: "lower.3", msg}], with the "body" prefix
+ * dropped so the form can put each message beside its field.
+ */
+export function fieldErrors(error) {
+  if (!(error instanceof ApiError) || !Array.isArray(error.detail)) return [];
+  return error.detail.map((d) => {
+    const path = (d.loc || []).filter((x, i) => !(i === 0 && (x === "body" || x === "query")));
+    return { path, field: path.join("."), msg: d.msg || String(d) };
+  });
+}
+
+async function request(path, { method = "GET", body, query } = {}) {
+  const headers = { Accept: "application/json" };
+  const init = { method, headers };
+  if (body !== undefined) {
+    headers["Content-Type"] = "application/json";
+    init.body = JSON.stringify(body);
+  }
+  const token = getToken();
+  if (token && method !== "GET") headers.Authorization = `Bearer ${token}`;
+  let url = path;
+  if (query) {
+    const q = new URLSearchParams();
+    for (const [k, v] of Object.entries(query)) if (v !== undefined && v !== null && v !== "") q.set(k, v);
+    const s = q.toString();
+    if (s) url += `?${s}`;
+  }
+  const response = await fetch(url, init);
+  if (response.status === 204) return null;
+  const text = await response.text();
+  let data = null;
+  if (text) {
+    try { data = JSON.parse(text); } catch { data = text; }
+  }
+  if (!response.ok) throw new ApiError(response.status, data && typeof data === "object" && "detail" in data ? data.detail : data);
+  return data;
+}
+
+export const api = {
+  info: () => request("/api/info"),
+  meta: () => request("/api/meta"),
+  jobs: (query) => request("/api/jobs", { query }),
+  job: (id) => request(`/api/jobs/${id}`),
+  createJob: (body) => request("/api/jobs", { method: "POST", body }),
+  cancel: (id) => request(`/api/jobs/${id}/cancel`, { method: "POST" }),
+  retry: (id) => request(`/api/jobs/${id}/retry`, { method: "POST" }),
+  remove: (id) => request(`/api/jobs/${id}`, { method: "DELETE" }),
+  convergence: (id) => request(`/api/jobs/${id}/convergence`),
+  evaluations: (id) => request(`/api/jobs/${id}/evaluations`),
+  trajectory: (id, scenario, wind) => request(`/api/jobs/${id}/trajectory`, { query: { scenario, wind: wind ? "true" : "false" } }),
+  experiments: () => request("/api/experiments"),
+  experiment: (id) => request(`/api/experiments/${id}`),
+  createExperiment: (body) => request("/api/experiments", { method: "POST", body }),
+  comparison: (experimentId) => request(`/api/experiments/${experimentId}/comparison`),
+  compare: (jobIds) => request("/api/compare", { query: { jobs: jobIds.join(",") } }),
+};
+
+/** Cached /api/meta and /api/info: both are fixed for the life of a server process. */
+let metaPromise = null;
+let infoPromise = null;
+export function meta() {
+  metaPromise ??= api.meta().catch((e) => { metaPromise = null; throw e; });
+  return metaPromise;
+}
+export function info() {
+  infoPromise ??= api.info().catch((e) => { infoPromise = null; throw e; });
+  return infoPromise;
+}
+
+export function viewerUrl(jobIds, scenario, wind) {
+  const ids = Array.isArray(jobIds) ? jobIds.join(",") : jobIds;
+  return `/viewer?jobs=${encodeURIComponent(ids)}&scenario=${encodeURIComponent(scenario)}&wind=${wind ? 1 : 0}`;
+}

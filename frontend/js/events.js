@@ -1,0 +1,65 @@
+/**
+ * One EventSource on /api/events for the whole app: pages subscribe to `job`, `progress` and
+ * `deleted` events while they are shown, so live updates arrive pushed (no polling).
+ */
+
+const TYPES = ["job", "progress", "deleted"];
+const handlers = Object.fromEntries([...TYPES, "state"].map((t) => [t, new Set()]));
+let source = null;
+let state = "connecting";
+
+function emit(type, data) {
+  for (const fn of [...handlers[type]]) {
+    try { fn(data); } catch (err) { console.error(`live ${type} handler failed`, err); }
+  }
+}
+
+function setState(next) {
+  state = next;
+  emit("state", next);
+}
+
+export function startEvents() {
+  if (source) return;
+  source = new EventSource("/api/events");
+  source.onopen = () => setState("live");
+  // EventSource reconnects by itself; we only tell the user the stream is down meanwhile.
+  source.onerror = () => setState(source.readyState === EventSource.CLOSED ? "closed" : "reconnecting");
+  for (const type of TYPES) {
+    source.addEventListener(type, (event) => {
+      let data;
+      try { data = JSON.parse(event.data); } catch { return; }
+      emit(type, data);
+    });
+  }
+}
+
+/** Subscribe; returns the unsubscribe function (pages call it when they unmount). */
+export function onEvent(type, fn) {
+  handlers[type].add(fn);
+  if (type === "state") fn(state);
+  return () => handlers[type].delete(fn);
+}
+
+export function liveState() {
+  return state;
+}
+
+/**
+ * Subscribe now, handle later: events that arrive while a page is still loading its data are
+ * queued and replayed by `start(handlers)`, so nothing pushed in between is lost.
+ */
+export function bufferedEvents(types) {
+  let handlers = null;
+  const pending = [];
+  const offs = types.map((type) => onEvent(type, (data) => {
+    if (handlers) handlers[type]?.(data); else pending.push([type, data]);
+  }));
+  return {
+    start(h) {
+      handlers = h;
+      for (const [type, data] of pending.splice(0)) handlers[type]?.(data);
+    },
+    off() { offs.forEach((off) => off()); },
+  };
+}

@@ -1,0 +1,86 @@
+/** Number, time and status formatting shared by the pages. */
+
+export const STATUS_SYMBOLS = {
+  queued: "○", running: "◐", succeeded: "✓", failed: "✗", cancelled: "⊘",
+};
+export const STATUSES = Object.keys(STATUS_SYMBOLS);
+export const FINISHED = new Set(["succeeded", "failed", "cancelled"]);
+export const ACTIVE = new Set(["queued", "running"]);
+
+/** A number with `digits` significant digits; "—" for null/undefined/NaN. */
+export function num(value, digits = 4) {
+  if (value === null || value === undefined || Number.isNaN(value)) return "—";
+  if (typeof value !== "number") return String(value);
+  if (value === 0) return "0";
+  const abs = Math.abs(value);
+  if (abs >= 1e6 || abs < 1e-4) return value.toExponential(digits - 1);
+  return Number(value.toPrecision(digits)).toString();
+}
+
+/** A gain (or a bound) with a fixed 4 decimals: the gains table reads like the paper's. */
+export function gain(value) {
+  return value === null || value === undefined ? "—" : value.toFixed(4);
+}
+
+/** Seconds as "1 h 02 min", "3 min 05 s" or "12.3 s". */
+export function duration(seconds) {
+  if (seconds === null || seconds === undefined || !Number.isFinite(seconds)) return "—";
+  const s = Math.max(0, seconds);
+  if (s < 60) return `${s.toFixed(s < 10 ? 1 : 0)} s`;
+  const m = Math.floor(s / 60);
+  if (m < 60) return `${m} min ${String(Math.round(s - m * 60)).padStart(2, "0")} s`;
+  const hh = Math.floor(m / 60);
+  return `${hh} h ${String(m - hh * 60).padStart(2, "0")} min`;
+}
+
+export function dateTime(iso) {
+  if (!iso) return "—";
+  const d = new Date(iso);
+  return Number.isNaN(d.getTime()) ? iso : d.toLocaleString();
+}
+
+export function windLabel(wind) {
+  return wind ? "with wind" : "no wind";
+}
+
+export function scenarioName(spec) {
+  if (!spec) return "—";
+  return typeof spec === "string" ? spec : spec.type || JSON.stringify(spec);
+}
+
+/** Human names of the evaluation metrics (the flat names of quadtune.metrics). */
+const METRIC_LABELS = {
+  rmse: "RMSE", mae: "MAE", iae: "IAE", itae: "ITAE", control_effort: "Control effort",
+};
+export function metricLabel(name) {
+  if (METRIC_LABELS[name]) return METRIC_LABELS[name];
+  const m = name.match(/^(overshoot_pct|settling_time_5pct_s|settling_time_s|rise_time_s|steady_state_error)_(x|y|z)$/);
+  if (!m) return name;
+  const base = {
+    overshoot_pct: "Overshoot %", settling_time_s: "Settling (2 %) s", settling_time_5pct_s: "Settling (5 %) s",
+    rise_time_s: "Rise s", steady_state_error: "SS error",
+  }[m[1]];
+  return `${base} ${m[2]}`;
+}
+
+/** Parse "0-4, 7, 9" into [0,1,2,3,4,7,9]; throws Error with a user-facing message. */
+export function parseIntList(text) {
+  const out = [];
+  const trimmed = String(text || "").trim();
+  if (!trimmed) return out;
+  for (const part of trimmed.split(/[\s,]+/).filter(Boolean)) {
+    const range = part.match(/^(\d+)\s*[-–]\s*(\d+)$/);
+    if (range) {
+      const a = Number(range[1]);
+      const b = Number(range[2]);
+      if (b < a) throw new Error(`range ${part} runs backwards`);
+      if (b - a > 10000) throw new Error(`range ${part} is too long`);
+      for (let i = a; i <= b; i++) out.push(i);
+    } else if (/^\d+$/.test(part)) {
+      out.push(Number(part));
+    } else {
+      throw new Error(`"${part}" is not a whole number or a range like 0-9`);
+    }
+  }
+  return [...new Set(out)];
+}

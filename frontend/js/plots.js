@@ -1,0 +1,117 @@
+/**
+ * Thin wrappers over plotly.js (window.Plotly, loaded from /vendor/plotly.min.js). Series differ
+ * by dash and marker as well as colour so every plot reads in greyscale.
+ */
+
+export const COLORS = ["#0b5cad", "#c2410c", "#15803d", "#7e22ce", "#a16207", "#0e7490", "#be123c", "#4d7c0f"];
+export const DASHES = ["solid", "dash", "dot", "dashdot", "longdash", "longdashdot"];
+export const SYMBOLS = ["circle", "square", "diamond", "triangle-up", "x", "cross", "star", "triangle-down"];
+
+export function styleOf(i) {
+  return { color: COLORS[i % COLORS.length], dash: DASHES[i % DASHES.length], symbol: SYMBOLS[i % SYMBOLS.length] };
+}
+
+const CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ["sendDataToCloud"] };
+
+export function plotlyReady() {
+  return typeof window.Plotly !== "undefined";
+}
+
+const BASE_LAYOUT = {
+  margin: { l: 60, r: 20, t: 36, b: 48 },
+  font: { family: "system-ui, sans-serif", size: 12 },
+  legend: { orientation: "h", y: -0.22 },
+  paper_bgcolor: "#fff",
+  plot_bgcolor: "#fff",
+};
+
+/** Draw (or redraw) a plot into `el`; returns a promise. A missing plotly leaves a note, not an error. */
+export function draw(el, traces, layout = {}) {
+  if (!plotlyReady()) {
+    el.textContent = "plotly.js is not loaded (/vendor/plotly.min.js), so this plot cannot be drawn.";
+    return Promise.resolve(null);
+  }
+  el.classList.add("plotted");
+  return window.Plotly.react(el, traces, { ...BASE_LAYOUT, ...layout }, CONFIG);
+}
+
+export function extend(el, update, indices) {
+  if (!plotlyReady() || !el.classList.contains("plotted")) return;
+  window.Plotly.extendTraces(el, update, indices);
+}
+
+export function relayout(el, update) {
+  if (!plotlyReady() || !el.classList.contains("plotted")) return;
+  window.Plotly.relayout(el, update);
+}
+
+/** Free plots (and their WebGL contexts) when a page goes away. */
+export function purgeAll(root) {
+  if (!plotlyReady()) return;
+  for (const el of root.querySelectorAll(".plotted")) window.Plotly.purge(el);
+}
+
+export function logAxis(log, title) {
+  return { type: log ? "log" : "linear", title: { text: title }, exponentformat: "power" };
+}
+
+/** Columns of an (N, k) array of rows. */
+export function column(rows, k) {
+  return rows.map((r) => r[k]);
+}
+
+/** Convergence plot of one job: best and mean cost per iteration. */
+export function convergenceTraces(rows) {
+  const x = rows.map((r) => r.iteration + 1);
+  return [
+    { name: "best cost", x, y: rows.map((r) => r.best_cost), mode: "lines", line: { color: COLORS[0], width: 2.5 } },
+    { name: "mean cost of the population", x, y: rows.map((r) => r.mean_cost), mode: "lines",
+      line: { color: COLORS[1], dash: "dash", width: 1.5 } },
+  ];
+}
+
+/** 3-D reference (dashed) against flown path. */
+export function trajectory3dTraces(traj, label = "flown") {
+  const p = traj.position;
+  const r = traj.reference;
+  return [
+    { type: "scatter3d", mode: "lines", name: "reference", x: column(r, 0), y: column(r, 1), z: column(r, 2),
+      line: { color: "#111", width: 4, dash: "dash" } },
+    { type: "scatter3d", mode: "lines", name: label, x: column(p, 0), y: column(p, 1), z: column(p, 2),
+      line: { color: COLORS[0], width: 5 } },
+  ];
+}
+
+export const AXIS_LABELS = ["x", "y", "z"];
+
+/** x, y, z against time in three stacked panels, reference dashed. */
+export function axesTraces(traj) {
+  const traces = [];
+  for (let k = 0; k < 3; k++) {
+    const axis = k === 0 ? "" : String(k + 1);
+    traces.push({ name: `${AXIS_LABELS[k]} reference`, x: traj.t, y: column(traj.reference, k), mode: "lines",
+      xaxis: `x${axis}`, yaxis: `y${axis}`, line: { color: "#111", dash: "dash", width: 1.5 }, legendgroup: "ref",
+      showlegend: k === 0 });
+    traces.push({ name: `${AXIS_LABELS[k]} flown`, x: traj.t, y: column(traj.position, k), mode: "lines",
+      xaxis: `x${axis}`, yaxis: `y${axis}`, line: { color: COLORS[k], width: 2 } });
+  }
+  return traces;
+}
+
+export function axesLayout(title) {
+  return {
+    title: { text: title },
+    grid: { rows: 3, columns: 1, pattern: "independent" },
+    yaxis: { title: { text: "x (m)" } }, yaxis2: { title: { text: "y (m)" } }, yaxis3: { title: { text: "z (m)" } },
+    xaxis3: { title: { text: "t (s)" } },
+    legend: { orientation: "h", y: -0.12 },
+  };
+}
+
+/** Wind force components (eq. 20) against time; held over each step so t has one fewer point. */
+export function windTraces(traj) {
+  const t = traj.t.slice(0, traj.wind_force.length);
+  return ["F_x", "F_y", "F_z"].map((name, k) => ({
+    name, x: t, y: column(traj.wind_force, k), mode: "lines", line: { color: COLORS[k], dash: DASHES[k], width: 1.5 },
+  }));
+}

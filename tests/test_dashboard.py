@@ -1,0 +1,252 @@
+"""End-to-end tests of the browser dashboard: a real ``quadtune serve`` (uvicorn, SQLite file, worker
+processes) and Debian's Chromium driven by playwright. What the pages show is checked against the
+REST API's own answers, and every page must run without a JavaScript error.
+
+One server and one browser serve the whole module; budgets are tiny (population 20) so the file
+runs in well under a minute and a half on 2 cores.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+
+import httpx
+import pytest
+
+from tests.support.browser import chromium_available, launch_browser
+from tests.support.live_server import live_server
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed (make chromium)"),
+]
+
+SMALL = {"population": 20, "iterations": 15}
+FINISHED = {"succeeded", "failed", "cancelled"}
+# A 422 is the expected answer to the invalid form; Chromium logs every 4xx resource as an error.
+EXPECTED_422 = "the server responded with a status of 422"
+
+
+def _wait_finished(client: httpx.Client, job_id: int, timeout: float = 60.0) -> dict:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        job = client.get(f"/api/jobs/{job_id}").json()
+        if job["status"] in FINISHED:
+            return job
+        time.sleep(0.2)
+    raise TimeoutError(f"job {job_id} still {job['status']} after {timeout} s")
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with live_server(tmp_path_factory.mktemp("dashboard"), workers=2) as srv:
+        yield srv
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    with httpx.Client(base_url=server.url, timeout=10.0) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def pair(client):
+    """Two small jobs (FPA and PSO, seed 0) submitted through the REST API, for the job and compare pages."""
+    ids = []
+    for algorithm in ("fpa", "pso"):
+        r = client.post("/api/jobs", json={"algorithm": algorithm, "scenario": "step", "seed": 0, **SMALL})
+        assert r.status_code == 201, r.text
+        ids.append(r.json()["id"])
+    jobs = [_wait_finished(client, i) for i in ids]
+    assert [j["status"] for j in jobs] == ["succeeded", "succeeded"], jobs
+    return jobs
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with launch_browser() as b:
+        yield b
+
+
+@pytest.fixture
+def page(browser, server):
+    """A fresh page; after the test, no JavaScript error may have been logged in it."""
+    p = browser.new_page()
+    p.set_default_timeout(30_000)
+    yield p
+    errors = [e for e in browser.log(p).errors if EXPECTED_422 not in e]
+    browser.close_page(p)
+    assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
+
+
+def _open(page, server, route: str) -> None:
+    page.goto(f"{server.url}/{route}")
+    page.wait_for_selector("#live-status[data-state='live']")  # the SSE stream is connected
+
+
+def test_submit_a_job_from_the_form_and_watch_it_finish(page, browser, server, client):
+    _open(page, server, "#/new")
+    page.wait_for_selector("#new-job-form")
+    # Table 2 defaults come from /api/meta
+    meta = client.get("/api/meta").json()
+    assert page.input_value("#f-population") == str(meta["defaults"]["population"])
+    assert page.input_value("#f-upper-6") == f"{meta['upper_bounds'][6]:g}"
+    assert page.input_value("#f-hyper-fpa-gamma") == f"{meta['algorithms']['fpa']['defaults']['gamma']:g}"
+
+    # Record every value the progress bars take, whatever page the SPA shows.
+    page.evaluate("""() => {
+      window.__progress = {};
+      const seen = () => { for (const bar of document.querySelectorAll('progress[data-job-id]')) {
+        const list = (window.__progress[bar.dataset.jobId] ||= []);
+        const v = Number(bar.getAttribute('value'));
+        if (list[list.length - 1] !== v) list.push(v);
+      } };
+      new MutationObserver(seen).observe(document.body,
+        {subtree: true, childList: true, attributes: true, attributeFilter: ['value']});
+    }""")
+    page.select_option("#f-algorithm", "pso")
+    page.fill("#f-population", "20")
+    page.fill("#f-iterations", "40")
+    page.fill("#f-seed", "7")
+    page.fill("#f-label", "from the form")
+    page.press("#f-label", "Enter")  # Enter submits the form
+
+    page.wait_for_url("**/#/jobs?highlight=*")
+    job_id = int(page.url.rsplit("=", 1)[1])
+    row = f"#jobs-table tr[data-job-id='{job_id}']"
+    page.wait_for_selector(f"{row}[data-status='succeeded']", timeout=60_000)
+    browser.screenshot(page, "dashboard-jobs")
+
+    stored = client.get(f"/api/jobs/{job_id}").json()
+    assert (stored["algorithm"], stored["population"], stored["iterations"], stored["seed"], stored["label"]) == (
+        "pso", 20, 40, 7, "from the form")
+    seen = page.evaluate(f"window.__progress['{job_id}'] || []")
+    assert seen[-1] == 40, seen
+    assert any(0 < v < 40 for v in seen), f"the progress bar never showed an intermediate value: {seen}"
+    assert seen == sorted(seen), f"progress went backwards: {seen}"
+    assert math.isclose(float(page.text_content(f"{row} .best-cost")), stored["best_cost"], rel_tol=1e-3)
+
+    # a narrow screen: the page itself must not scroll sideways (wide tables scroll in their box)
+    page.set_viewport_size({"width": 390, "height": 800})
+    assert page.evaluate("document.documentElement.scrollWidth <= window.innerWidth + 1")
+    browser.screenshot(page, "dashboard-jobs-narrow")
+
+
+def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, client, pair):
+    job = pair[0]
+    _open(page, server, f"#/jobs/{job['id']}")
+    page.wait_for_selector("#gains-table td[data-gain='kp_x']")
+    cells = page.eval_on_selector_all("#gains-table td[data-gain]",
+                                      "els => els.map(e => [e.dataset.gain, e.textContent])")
+    names = client.get("/api/meta").json()["gain_names"]
+    axes, terms = ("x", "y", "z", "phi", "theta", "psi"), ("kp", "ki", "kd")
+    assert [n for n, _ in cells] == [f"{t}_{a}" for a in axes for t in terms]  # by axis and term
+    assert dict(cells) == {n: f"{g:.4f}" for n, g in zip(names, job["gains"], strict=True)}
+
+    rows = client.get(f"/api/jobs/{job['id']}/convergence").json()
+    page.wait_for_function("document.getElementById('convergence-plot').data?.length === 2")
+    plotted = page.evaluate("(() => { const d = document.getElementById('convergence-plot').data;"
+                            " return [d[0].y, d[1].y]; })()")
+    assert plotted[0] == [r["best_cost"] for r in rows]
+    assert plotted[1] == [r["mean_cost"] for r in rows]
+    assert len(plotted[0]) == SMALL["iterations"]
+    assert page.is_checked("#conv-log")  # cost spans decades: log scale by default
+    page.uncheck("#conv-log")
+    page.wait_for_function("document.getElementById('convergence-plot').layout.yaxis.type === 'linear'")
+
+    evals = client.get(f"/api/jobs/{job['id']}/evaluations").json()
+    assert len(evals) == 6
+    for ev in evals:
+        row = f"#metrics-table tr[data-scenario='{ev['scenario']}'][data-wind='{str(ev['wind']).lower()}']"
+        cell = page.text_content(f"{row} td[data-metric='rmse']")
+        assert math.isclose(float(cell), ev["rmse"], rel_tol=1e-3), (ev["scenario"], cell, ev["rmse"])
+    # each flight links to its 3-D playback
+    links = page.eval_on_selector_all("#metrics-table a.viewer-link", "els => els.map(e => e.getAttribute('href'))")
+    assert f"/viewer?jobs={job['id']}&scenario=circle&wind=1" in links and len(links) == 6
+    page.wait_for_function("document.getElementById('plot-3d').data?.length >= 2")
+    page.wait_for_function("document.getElementById('plot-axes').data?.length === 6")
+    page.click("#flights button[data-scenario='lemniscate'][data-wind='true']")
+    page.wait_for_function("(() => { const el = document.getElementById('plot-wind');"
+                           " return !el.hidden && el.data?.length === 3; })()")
+    browser.screenshot(page, "dashboard-job")
+
+
+def _mean_of(text: str) -> float:
+    """The mean of a "0.1439 ± 0.0012" cell (the ★ and the screen-reader "(best)" are around it)."""
+    match = re.match(r"\s*([-+]?[0-9.]+(?:e[-+]?\d+)?)", text)
+    assert match, text
+    return float(match.group(1))
+
+
+def test_compare_page_reads_the_metrics_of_two_jobs(page, browser, server, client, pair):
+    ids = [j["id"] for j in pair]
+    _open(page, server, f"#/compare?jobs={ids[0]},{ids[1]}")
+    page.wait_for_selector(".compare-table")
+    page.wait_for_function("document.getElementById('compare-convergence').data?.length === 6")
+    checked = 0
+    for job in pair:
+        evals = {(e["scenario"], e["wind"]): e for e in client.get(f"/api/jobs/{job['id']}/evaluations").json()}
+        for (scenario, wind), metrics in {("step", False): ["overshoot_pct_z", "settling_time_s_z"],
+                                          ("circle", False): ["rmse", "mae", "iae", "itae"],
+                                          ("lemniscate", True): ["rmse", "itae"]}.items():
+            for metric in metrics:
+                value = evals[(scenario, wind)][metric]
+                sel = (f".compare-table td[data-tuner='{job['algorithm']}'][data-scenario='{scenario}']"
+                       f"[data-wind='{str(wind).lower()}'][data-metric='{metric}']")
+                text = page.text_content(sel)
+                if value is None:
+                    assert text.strip() == "—", (sel, text)
+                    continue
+                assert math.isclose(_mean_of(text), value, rel_tol=1e-3, abs_tol=1e-9), (sel, text, value)
+                checked += 1
+    assert checked >= 10
+    # the paper's values in their own rows; one ★ per column where the two tuners differ
+    paper = page.text_content(".compare-table tr.paper[data-paper='fpa'][data-scenario='circle'] td[data-metric=rmse]")
+    assert paper == "0.1439"
+    stars = page.eval_on_selector_all(".compare-table td.best[data-scenario='circle'][data-wind='false']",
+                                      "els => els.map(e => e.dataset.metric)")
+    assert sorted(stars) == sorted(set(stars)) and {"rmse", "mae", "iae", "itae"} <= set(stars)
+    assert page.locator(".compare-table tr.pvalue").count() >= 3
+    page.wait_for_function("document.querySelectorAll('#box-plots .plotted').length >= 4")
+    # step responses: 3 reference traces + 2 jobs × 3 axes
+    page.wait_for_function("document.getElementById('compare-steps').data?.length === 9")
+    browser.screenshot(page, "dashboard-compare")
+
+
+def test_invalid_form_shows_the_message_beside_the_field(page, browser, server, client):
+    posts = []
+    page.on("request", lambda r: posts.append(r.url) if r.method == "POST" else None)
+    _open(page, server, "#/new")
+    page.wait_for_selector("#new-job-form")
+
+    # checked in the browser, no request sent
+    page.fill("#f-population", "3")
+    page.click("#submit")
+    assert "at least 4" in page.text_content("#err-population")
+    assert page.get_attribute("#f-population", "aria-invalid") == "true"
+    assert page.evaluate("document.activeElement.id") == "f-population"
+    page.fill("#f-population", "20")
+    page.fill("#f-iterations", "5")
+    page.click("#bounds-details summary")
+    page.fill("#f-upper-0", "0")
+    page.press("#f-upper-0", "Enter")
+    assert "upper bound must exceed" in page.text_content("#err-upper-0")
+    assert page.text_content("#err-population") == ""
+    assert posts == []
+
+    # refused by the server: its 422 message appears beside the field its loc names
+    page.fill("#f-upper-0", "8")
+    page.fill("#f-duration", "500")
+    page.click("#submit")
+    page.wait_for_function("document.getElementById('err-duration').textContent.length > 0")
+    body = {"algorithm": "fpa", "scenario": "step", "population": 20, "iterations": 5, "seed": 0, "duration": 500}
+    r = client.post("/api/jobs", json=body)
+    assert r.status_code == 422
+    expected = next(d["msg"] for d in r.json()["detail"] if d["loc"][-1] == "duration")
+    assert page.text_content("#err-duration") == expected
+    assert page.get_attribute("#f-duration", "aria-invalid") == "true"
+    assert len(posts) == 1 and "/api/jobs" in posts[0]
+    assert page.url.endswith("#/new")  # still on the form
+    browser.screenshot(page, "dashboard-new-invalid")
