@@ -18,7 +18,7 @@ import pytest
 import uvicorn
 from fastapi import FastAPI
 
-from quadtune.viewer import MemoryViewerSource, Selection, pose_at, start_viewer
+from quadtune.viewer import MemoryViewerSource, Selection, export_playback, pose_at, start_viewer
 from quadtune.viewer.routes import router
 from quadtune.viewer.scene import ROOT
 
@@ -118,3 +118,28 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
         browser.close_page(page)
     wait_for(lambda: not handle.sessions, 20, "the first tab's session to end")
     wait_for(lambda: not session.thread_alive, 5, "the playback thread to stop")
+
+
+def test_exported_page_plays_from_disk(stack, browser, tmp_path, artifacts_dir):
+    """The offline export opens from a file:// URL, no server involved, and plays on its own bar."""
+    from PIL import Image
+
+    handle, _ = stack
+    path = tmp_path / "playback.html"
+    export_playback(handle.source, Selection((1, 2), "circle", True), fmt="html", path=path, fps=10)
+    handle.stop()  # nothing left to talk to
+    page = browser.new_page(width=1000, height=700)
+    try:
+        page.goto(path.as_uri(), timeout=30_000)
+        page.locator("canvas").first.wait_for(timeout=60_000)
+        shot = artifacts_dir / "viewer-export.png"
+
+        def drawn() -> bool:  # the embedded client fades the scene in: poll until it shows
+            page.screenshot(path=str(shot))
+            pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
+            return pixels.std() > 15.0 and len(np.unique(pixels.reshape(-1, 3), axis=0)) > 200
+
+        wait_for(drawn, 40, "the offline playback to draw (blank screenshot)")
+        assert not browser.log(page).page_errors
+    finally:
+        browser.close_page(page)

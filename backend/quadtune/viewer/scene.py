@@ -120,7 +120,8 @@ class Scene:
             body = self.nodes[f"{base}/body"]
             body.position = pose.position
             body.wxyz = pose.wxyz
-            self.nodes[f"{base}/label"].position = pose.position + np.array([0.0, 0.0, 1.6 * self.arm])
+            lift = (1.6 + 0.9 * i) * self.arm  # stacked, so overlaid runs' labels stay readable
+            self.nodes[f"{base}/label"].position = pose.position + np.array([0.0, 0.0, lift])
             self.nodes[f"{base}/error"].points = np.array([[pose.position, pose.reference]], np.float32)
             wind = self.nodes.get(f"{base}/wind")
             if wind is not None:

@@ -251,7 +251,13 @@ class ViewerHandle:
     def url(self) -> str:
         return f"http://{self.host}:{self.port}"
 
+    stopped: bool = False
+
     def stop(self) -> None:
+        """Stop every tab's clock and the server; safe to call twice (lifespan and tests)."""
+        if self.stopped:
+            return
+        self.stopped = True
         for session in list(self.sessions.values()):
             session.close()
         self.sessions.clear()
