@@ -84,8 +84,9 @@ def test_service_app_includes_viewer_routes(tmp_path):
     api = pytest.importorskip("quadtune.api.app")
     from quadtune.api.settings import Settings
 
-    app = api.create_app(Settings(data_dir=tmp_path, viewer=False))
-    with TestClient(app) as client:
-        assert app.state.viewer is None and app.state.viewer_source.list_jobs() == []
-        assert "--no-viewer" in client.get("/viewer?jobs=1&scenario=circle").text
-        assert client.get("/api/viewer/export?job=1&scenario=circle").status_code == 404
+    app = api.create_app(Settings(data_dir=tmp_path, viewer=False, workers=1))
+    client = TestClient(app)  # no lifespan: the job manager's workers are not needed here
+    assert app.state.viewer is None and app.state.viewer_source.list_jobs() == []
+    assert "--no-viewer" in client.get("/viewer?jobs=1&scenario=circle").text
+    assert client.get("/api/viewer/export?job=1&scenario=circle").status_code == 404
+    assert client.get("/api/viewer/info").json()["enabled"] is False
