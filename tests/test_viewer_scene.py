@@ -21,8 +21,8 @@ from .conftest import STABLE_GAINS
 class FakeHandle:
     """Stands in for a viser scene handle: remembers how it was made and what was assigned."""
 
-    def __init__(self, kind: str, name: str, args: tuple, kwargs: dict) -> None:
-        self.kind, self.name, self.args, self.kwargs = kind, name, args, kwargs
+    def __init__(self, kind: str, name: str, args: tuple, kwargs: dict, owner: FakeScene) -> None:
+        self.kind, self.name, self.args, self.kwargs, self.owner = kind, name, args, kwargs, owner
         self.position = np.asarray(kwargs.get("position", (0.0, 0.0, 0.0)), float)
         self.wxyz = np.asarray(kwargs.get("wxyz", (1.0, 0.0, 0.0, 0.0)), float)
         self.points = kwargs.get("points", args[0] if args and isinstance(args[0], np.ndarray) else None)
@@ -30,21 +30,23 @@ class FakeHandle:
 
     def remove(self) -> None:
         self.removed = True
+        self.owner.live.pop(self.name, None)
 
 
 class FakeScene:
     """Records every ``add_*`` call by node name (the SceneTarget protocol)."""
 
     def __init__(self) -> None:
-        self.nodes: dict[str, FakeHandle] = {}
+        self.nodes: dict[str, FakeHandle] = {}  # every node ever added, by name (latest wins)
+        self.live: dict[str, FakeHandle] = {}  # those not removed
 
     def __getattr__(self, attr: str):
         if not attr.startswith("add_"):
             raise AttributeError(attr)
 
         def add(name: str, *args, **kwargs) -> FakeHandle:
-            assert name not in self.nodes, f"{name} added twice"
-            self.nodes[name] = FakeHandle(attr[4:], name, args, kwargs)
+            assert name not in self.live, f"{name} added twice"
+            self.nodes[name] = self.live[name] = FakeHandle(attr[4:], name, args, kwargs, self)
             return self.nodes[name]
 
         return add
@@ -154,7 +156,7 @@ def test_remove_clears_every_node(source):
     scene = FakeScene()
     built = build_scene(scene, _runs(source, [1], wind=True))
     built.remove()
-    assert all(h.removed for h in scene.nodes.values()) and not built.nodes
+    assert all(h.removed for h in scene.nodes.values()) and not built.nodes and not scene.live
 
 
 def test_selection_path_and_defaults(source):

@@ -147,6 +147,7 @@ class ClientSession:
             t_prev = float(self._gui["time"].value)
             if self.scene is not None:
                 self.scene.remove()
+                self.scene = None  # stays None if the rebuild fails: the clock then stops
             jobs = list(self._jobs.values()) or self.source.list_jobs()
             runs = load_runs(self.source, self.selection, jobs)
             with self.client.atomic():
