@@ -121,13 +121,13 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
 
 
 def test_exported_page_plays_from_disk(stack, browser, tmp_path, artifacts_dir):
-    """The offline export opens from a file:// URL, no server involved, and plays on its own bar."""
+    """The offline export opens from a file:// URL (the embedded client opens no websocket) and
+    plays on its own time bar."""
     from PIL import Image
 
     handle, _ = stack
     path = tmp_path / "playback.html"
     export_playback(handle.source, Selection((1, 2), "circle", True), fmt="html", path=path, fps=10)
-    handle.stop()  # nothing left to talk to
     page = browser.new_page(width=1000, height=700)
     try:
         page.goto(path.as_uri(), timeout=30_000)
