@@ -20,7 +20,7 @@ class FakeWidget:
 
     def __init__(self, label: str, value=None, **kw) -> None:
         self.label, self._value, self.kw = label, value, kw
-        self.min, self.max = kw.get("min"), kw.get("max")
+        self.min, self.max, self.options = kw.get("min"), kw.get("max"), kw.get("options")
         self.disabled, self.removed, self.content = False, False, ""
         self._cbs: list = []
 
@@ -155,6 +155,12 @@ def test_session_controls_and_clock(source):
     assert [r.label for r in session.scene.runs] == ["stable", "stiffer"]
     w["Wind"].value = True
     assert [r.label for r in session.scene.runs] == ["stable"] and w["#2 stiffer"].disabled
+
+    # A job stored after the tab opened shows up on refresh, with its scenario.
+    source.add_gains(3, STABLE_GAINS, scenarios=("lemniscate",), wind_seeds=(None,))
+    w["Refresh job list"].click()
+    assert w["Scenario"].options == ("circle", "lemniscate")
+    assert w["#3 job 3"].disabled and not w["#1 stable"].disabled and w["#1 stable"].value
 
     session.close()
     assert not session.thread_alive and not session.playing

@@ -102,11 +102,28 @@ class ClientSession:
         self._fill_job_boxes(jobs)
         g["scenario"].on_update(lambda _: self._on_selection_widgets())
         g["wind"].on_update(lambda _: self._on_selection_widgets())
-        g["refresh"].on_click(lambda _: self._fill_job_boxes(self.source.list_jobs()))
+        g["refresh"].on_click(lambda _: self.refresh())
         g["time"].on_update(lambda _: self._apply_time(float(g["time"].value)))
         g["play"].on_click(lambda _: self.set_playing(not self.playing))
         g["jump"].on_click(lambda ev: self.jump(ev.target.value))
         self.rebuild()
+
+    def refresh(self) -> None:
+        """Pick up jobs and scenarios stored since the tab opened."""
+        jobs = self.source.list_jobs()
+        with self._lock:
+            scenarios, _ = available(jobs)
+            if scenarios:  # viser re-selects (and so rebuilds) only if the current one vanished
+                self._gui["scenario"].options = tuple(scenarios)
+            self._fill_job_boxes(jobs)
+            self._grey_out()
+
+    def _grey_out(self) -> None:
+        """Disable the boxes of jobs without a flight for the chosen scenario and wind."""
+        for jid, box in self._job_boxes.items():
+            job = self._jobs.get(jid, {})
+            box.disabled = self.selection.scenario is None or not has_trajectory(
+                job, self.selection.scenario, self.selection.wind)
 
     def _fill_job_boxes(self, jobs: list[dict]) -> None:
         """One checkbox per job (newest first), ticked for the selected ones."""
@@ -165,10 +182,7 @@ class ClientSession:
                 self.client.camera.position = tuple(position)
                 self.client.camera.look_at = tuple(look_at)
             self._apply_time(float(slider.value))
-            for jid, box in self._job_boxes.items():
-                job = self._jobs.get(jid, {})
-                box.disabled = self.selection.scenario is None or not has_trajectory(
-                    job, self.selection.scenario, self.selection.wind)
+            self._grey_out()
 
     def _apply_time(self, t: float) -> None:
         with self._lock:
