@@ -127,8 +127,8 @@ def test_exported_page_plays_from_disk(stack, browser, tmp_path, artifacts_dir):
 
     handle, _ = stack
     path = tmp_path / "playback.html"
-    export_playback(handle.source, Selection((1, 2), "circle", True), fmt="html", path=path, fps=10)
-    page = browser.new_page(width=1000, height=700)
+    export_playback(handle.source, Selection((1, 2), "circle", True), fmt="html", path=path, fps=5)
+    page = browser.new_page(width=800, height=520)
     try:
         page.goto(path.as_uri(), timeout=30_000)
         page.locator("canvas").first.wait_for(timeout=60_000)
