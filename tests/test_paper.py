@@ -129,3 +129,43 @@ def test_experiment_files_load():
     assert (full.population, full.iterations, len(full.seeds), full.algorithms) == (200, 300, 10, ("fpa", "pso"))
     quick = ProtocolConfig.load(EXPERIMENTS_DIR / "paper-quick.json")
     assert quick.population * quick.iterations * len(quick.seeds) < full.population * full.iterations * 10
+
+
+def _fake_runs(values: dict[str, list[float]]) -> list[dict]:
+    """Runs whose every metric of every flight equals the given per-seed value."""
+    from quadtune.evaluation import METRIC_FIELDS
+
+    runs = []
+    for alg, per_seed in values.items():
+        for seed, v in enumerate(per_seed):
+            rows = [{"scenario": s, "wind": w, "wind_seed": 0 if w else None, "diverged": False,
+                     **{m: v for m in METRIC_FIELDS}} for s in ("step", "circle") for w in (False, True)]
+            runs.append({"algorithm": alg, "seed": seed, "cost": v, "gains": [float(seed)] * 18,
+                         "best_history": [v + 1, v], "mean_history": [v + 2, v + 1], "evaluations_rows": rows})
+    return runs
+
+
+def test_aggregate_and_tables_on_hand_made_runs():
+    """Summaries, p-values and the direction note on numbers one can check by hand."""
+    from quadtune.paper.aggregate import aggregate
+    from quadtune.paper.tables import cost_table, table3, table4
+    from quadtune.stats import ranksum_pvalue
+
+    fpa, pso = [1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0]
+    runs = _fake_runs({"fpa": fpa, "pso": pso})
+    agg = aggregate(runs, ["fpa", "pso"], ["step", "circle"])
+    cell = agg["metrics"]["pso"]["circle"]["wind"]["itae"]
+    assert (cell["mean"], cell["best"], cell["median"], cell["worst"]) == (6.5, 5.0, 6.5, 8.0)
+    p = ranksum_pvalue(fpa, pso)
+    assert p is not None and p < 0.05
+    assert agg["pvalues"]["circle"]["no_wind"]["rmse"] == p
+    assert agg["best_seed"] == {"fpa": 0, "pso": 0}
+    row = next(r for r in table4(agg, 4, ["circle"], False).rows if r[1].startswith("RMSE"))
+    assert row[2] == "2.5 ± 1.29" and row[3] == "1" and row[4] == "2.5" and row[5] == "0.14386"
+    assert row[-1] == f"{p:.3f} (FPA lower)"
+    t3 = table3(agg, 4, False)
+    assert t3.rows[1][1] == "overshoot [%]" and t3.rows[1][5] == "2.3" and t3.rows[1][9] == "43"
+    assert "(FPA lower)" in cost_table(agg).note
+    # Reversed roles: the note names the other algorithm.
+    agg2 = aggregate(_fake_runs({"fpa": pso, "pso": fpa}), ["fpa", "pso"], ["step", "circle"])
+    assert "(PSO lower)" in cost_table(agg2).note
