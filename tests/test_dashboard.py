@@ -173,6 +173,33 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
     browser.screenshot(page, "dashboard-job")
 
 
+def test_job_page_updates_live_then_cancel(page, browser, server, client):
+    # big enough to be still running while we watch (~0.1 s per iteration), cancelled after a few seconds
+    r = client.post("/api/jobs", json={"algorithm": "fpa", "scenario": "circle", "seed": 3, "population": 200,
+                                       "iterations": 2000})
+    assert r.status_code == 201, r.text
+    job_id = r.json()["id"]
+    _open(page, server, f"#/jobs/{job_id}")
+    page.wait_for_selector("#job-status .status[data-status='running']", timeout=30_000)
+    page.wait_for_function("document.getElementById('convergence-plot').data?.[0].x.length >= 3")
+    n0 = page.evaluate("document.getElementById('convergence-plot').data[0].x.length")
+    bar0 = int(page.get_attribute("#job-progress progress", "value"))
+    # the curve grows from pushed progress events, with no reload of the page
+    page.wait_for_function(f"document.getElementById('convergence-plot').data[0].x.length >= {n0 + 10}")
+    assert int(page.get_attribute("#job-progress progress", "value")) > bar0
+    page.click("#main button[data-action='cancel']")
+    page.wait_for_selector("#job-status .status[data-status='cancelled']")
+    stored = _wait_finished(client, job_id)
+    assert stored["status"] == "cancelled" and stored["iteration"] < 2000
+    # once the job has ended, the plot shows exactly what the store holds
+    rows = [row["best_cost"] for row in client.get(f"/api/jobs/{job_id}/convergence").json()]
+    deadline = time.monotonic() + 10
+    while (live := page.evaluate("document.getElementById('convergence-plot').data[0].y")) != rows:
+        assert time.monotonic() < deadline, (len(live), len(rows), live[-3:], rows[-3:])
+        time.sleep(0.2)
+    browser.screenshot(page, "dashboard-job-cancelled")
+
+
 def _mean_of(text: str) -> float:
     """The mean of a "0.1439 ± 0.0012" cell (the ★ and the screen-reader "(best)" are around it)."""
     match = re.match(r"\s*([-+]?[0-9.]+(?:e[-+]?\d+)?)", text)
@@ -250,3 +277,43 @@ def test_invalid_form_shows_the_message_beside_the_field(page, browser, server, 
     assert len(posts) == 1 and "/api/jobs" in posts[0]
     assert page.url.endswith("#/new")  # still on the form
     browser.screenshot(page, "dashboard-new-invalid")
+
+    # the paper preset fills Table 2's protocol in (not submitted: it is 20 paper-scale jobs)
+    page.click("#preset-paper")
+    assert page.is_checked("#mode-experiment")
+    assert page.is_checked("#f-algorithms-fpa") and page.is_checked("#f-algorithms-pso")
+    assert (page.input_value("#f-population"), page.input_value("#f-iterations")) == ("200", "300")
+    assert page.input_value("#f-seeds") == "0-9" and page.input_value("#f-duration") == ""
+    assert page.text_content("#err-duration") == ""
+
+
+def test_experiment_from_the_form_then_compare_it(page, browser, server, client):
+    _open(page, server, "#/new")
+    page.wait_for_selector("#new-job-form")
+    page.check("#mode-experiment")
+    page.fill("#f-name", "two tuners, two seeds")
+    page.fill("#f-seeds", "0-1")
+    page.fill("#f-population", "20")
+    page.fill("#f-iterations", "5")
+    page.click("#submit")
+    page.wait_for_url("**/#/jobs?experiment=*")
+    exp_id = int(page.url.rsplit("=", 1)[1])
+    exp = client.get(f"/api/experiments/{exp_id}").json()
+    assert exp["name"] == "two tuners, two seeds" and len(exp["job_ids"]) == 4
+    for job_id in exp["job_ids"]:
+        page.wait_for_selector(f"#jobs-table tr[data-job-id='{job_id}'][data-status='succeeded']", timeout=60_000)
+    assert page.locator("#jobs-table tbody tr[data-job-id]").count() == 4  # filtered to the experiment
+
+    page.click("nav a[data-route='compare']")
+    page.select_option("#cmp-experiment", str(exp_id))
+    page.click("#compare-form button[type='submit']")
+    page.wait_for_url(f"**/#/compare?experiment={exp_id}")
+    page.wait_for_selector(".compare-table")
+    cmp = client.get(f"/api/experiments/{exp_id}/comparison").json()
+    for group in (g for g in cmp["groups"] if not g["wind"] and g["scenario"] == "lemniscate"):
+        cell = page.locator(f".compare-table td[data-tuner='{group['tuner']}'][data-scenario='lemniscate']"
+                            "[data-wind='false'][data-metric='iae']")
+        assert float(cell.get_attribute("data-mean")) == group["metrics"]["iae"]["mean"]
+        assert "±" in cell.text_content()  # two seeds: mean ± std
+    assert page.text_content("#cost-table tr[data-tuner='fpa'] td:nth-of-type(1)") == "2"
+    browser.screenshot(page, "dashboard-compare-experiment")

@@ -79,6 +79,11 @@ export function trajectory3dTraces(traj, label = "flown") {
       line: { color: "#111", width: 4, dash: "dash" } },
     { type: "scatter3d", mode: "lines", name: label, x: column(p, 0), y: column(p, 1), z: column(p, 2),
       line: { color: COLORS[0], width: 5 } },
+    // a step's reference is one point: mark where it ends (and where the flight started)
+    { type: "scatter3d", mode: "markers", name: "target (end of reference)", x: [r[r.length - 1][0]], y: [r[r.length - 1][1]],
+      z: [r[r.length - 1][2]], marker: { symbol: "diamond", size: 6, color: "#111" } },
+    { type: "scatter3d", mode: "markers", name: "start", x: [p[0][0]], y: [p[0][1]], z: [p[0][2]],
+      marker: { symbol: "circle-open", size: 6, color: COLORS[0] } },
   ];
 }
 

@@ -226,7 +226,8 @@ function drawBoxes(cmp, grid, key) {
       text: (g.metrics?.[m]?.values || []).map((v) => `job ${v.job_id}, seed ${v.seed}`),
       boxpoints: "all", jitter: 0.4, pointpos: 0, marker: { color: COLORS[i % COLORS.length], symbol: styleOf(i).symbol }, line: { color: COLORS[i % COLORS.length] },
     }));
-    draw(el, traces, { title: { text: metricLabel(m), font: { size: 13 } }, showlegend: false, margin: { l: 50, r: 10, t: 32, b: 36 } });
+    draw(el, traces, { title: { text: metricLabel(m), font: { size: 13 } }, showlegend: false, height: 260,
+      margin: { l: 50, r: 10, t: 36, b: 40 }, yaxis: { zeroline: false } });
   }
 }
 

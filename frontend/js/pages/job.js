@@ -146,7 +146,8 @@ export async function mount(root, params) {
   }
   logToggle.addEventListener("change", () => relayout(convPlot, { "yaxis.type": logToggle.checked ? "log" : "linear" }));
   function onProgress(p) {
-    if (p.job_id !== id) return;
+    // Once a job has ended, the stored rows are the truth (a cancelled iteration is not kept).
+    if (p.job_id !== id || FINISHED.has(job.status)) return;
     Object.assign(job, { iteration: p.iteration, iterations: p.iterations, best_cost: p.best_cost, evaluations: p.evaluations,
       elapsed_s: p.elapsed_s, eta_s: p.eta_s });
     if (job.status === "queued") { job.status = "running"; fill(statusEl, statusBadge(job.status)); }
@@ -206,6 +207,7 @@ export async function mount(root, params) {
   embed.addEventListener("toggle", () => updateEmbed());
 
   function renderFlights() {
+    flightsEl.hidden = !evaluations.length;
     if (!evaluations.length) { fill(flightsEl); return; }
     fill(tabs, evaluations.map((r) => h("button", { type: "button", role: "tab", "aria-selected": "false", dataset: { scenario: r.scenario, wind: String(r.wind) },
       onclick: () => select(r.scenario, r.wind) }, `${r.scenario} · ${windLabel(r.wind)}`)));

@@ -23,7 +23,7 @@ const COLUMNS = [
   { key: "budget", label: "Budget (pop × iter)", num: true, value: (j) => j.population * j.iterations },
   { key: "best_cost", label: "Best cost J", num: true, value: (j) => j.best_cost ?? Infinity },
   { key: "progress", label: "Progress", value: (j) => (j.iteration || 0) / (j.iterations || 1) },
-  { key: "elapsed", label: "Elapsed / remaining", value: (j) => j.elapsed_s ?? 0, narrowHide: true },
+  { key: "elapsed", label: "Elapsed / remaining", value: (j) => j.elapsed_s ?? 0 },
   { key: "created", label: "Created", value: (j) => j.created_at || "", narrowHide: true },
 ];
 
@@ -92,7 +92,7 @@ export async function mount(root, _params, query) {
         select("experiment", "Experiment", experiments.map((e) => [String(e.id), `#${e.id} ${e.name || ""}`])),
         h("div", { class: "field" }, h("label", { for: "filter-text" }, "Search"), textInput))),
     countEl,
-    h("div", { class: "table-wrap" }, h("table", { id: "jobs-table" }, h("caption", { class: "sr-only" }, "Jobs"),
+    h("div", { class: "table-wrap" }, h("table", { id: "jobs-table", class: "cards" }, h("caption", { class: "sr-only" }, "Jobs"),
       h("thead", {}, headRow), tbody)));
 
   function rowFor(job) {
@@ -102,16 +102,16 @@ export async function mount(root, _params, query) {
     fill(tr,
       h("td", {}, check),
       h("td", { class: "num" }, h("a", { href: `#/jobs/${job.id}`, "aria-label": `Open job ${job.id}` }, `#${job.id}`)),
-      h("td", { class: "status-cell" }, statusBadge(job.status)),
-      h("td", {}, job.algorithm),
-      h("td", { title: JSON.stringify(job.scenarios || job.scenario) }, scenarioName(job.scenario),
+      h("td", { class: "status-cell", "data-label": "Status" }, statusBadge(job.status)),
+      h("td", { "data-label": "Algorithm" }, job.algorithm),
+      h("td", { title: JSON.stringify(job.scenarios || job.scenario), "data-label": "Scenario" }, scenarioName(job.scenario),
         (job.scenarios || []).length > 1 ? ` +${job.scenarios.length - 1}` : "",
         (job.wind_seeds || []).length ? h("span", { title: `wind seeds ${job.wind_seeds.join(", ")}` }, " · wind") : ""),
-      h("td", { class: "num" }, job.seed),
-      h("td", { class: "num" }, budgetText(job)),
-      h("td", { class: "num best-cost" }, num(job.best_cost)),
-      h("td", { class: "progress-cell" }, progressBar(job)),
-      h("td", { class: "time-cell hide-narrow" }, timeText(job)),
+      h("td", { class: "num", "data-label": "Seed" }, job.seed),
+      h("td", { class: "num", "data-label": "Budget" }, budgetText(job)),
+      h("td", { class: "num best-cost", "data-label": "Best J" }, num(job.best_cost)),
+      h("td", { class: "progress-cell", "data-label": "Progress" }, progressBar(job)),
+      h("td", { class: "time-cell", "data-label": "Time" }, timeText(job)),
       h("td", { class: "hide-narrow" }, job.created_at ? new Date(job.created_at).toLocaleString() : "—"),
       h("td", { class: "actions" }, actionButtons(job, afterAction)));
     if (job.error) tr.title = job.error;
