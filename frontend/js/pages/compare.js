@@ -89,7 +89,7 @@ function renderComparison(body, cmp, { asked, experiment }) {
   sections.push(h("section", { class: "card", "aria-labelledby": "h-cmp-conv" },
     h("div", { class: "row spread" }, h("h2", { id: "h-cmp-conv" }, "Convergence over seeds"),
       h("div", { class: "field inline" }, convLog, h("label", { for: "cmp-conv-log" }, "log scale"))),
-    h("p", { class: "hint" }, "Line: mean best cost over seeds; band: min to max over seeds."), convPlot));
+    h("p", { class: "hint" }, "Line: median best cost over seeds; band: min to max over seeds."), convPlot));
 
   const boxScenario = h("select", { id: "box-scenario" }, cmp.groups.filter((g, i, all) => all.findIndex((x) => x.scenario === g.scenario && x.wind === g.wind) === i)
     .map((g) => h("option", { value: `${g.scenario}|${g.wind}` }, `${g.scenario} · ${windLabel(g.wind)}`)));
@@ -195,18 +195,19 @@ function drawConvergence(cmp, el, log) {
     const x = [];
     const lo = [];
     const hi = [];
-    const mean = [];
+    const mid = [];
     for (let k = 0; k < len; k++) {
-      const vals = curves.map((c) => c[k]).filter((v) => v !== undefined && v !== null);
+      const vals = curves.map((c) => c[k]).filter((v) => v !== undefined && v !== null).sort((a, b) => a - b);
       x.push(k + 1);
-      lo.push(Math.min(...vals));
-      hi.push(Math.max(...vals));
-      mean.push(vals.reduce((a, b) => a + b, 0) / vals.length);
+      lo.push(vals[0]);
+      hi.push(vals[vals.length - 1]);
+      const n = vals.length;
+      mid.push(n % 2 ? vals[(n - 1) / 2] : (vals[n / 2 - 1] + vals[n / 2]) / 2); // median: a diverged seed's 1e6 penalty would swamp a mean
     }
     const st = styleOf(i);
     traces.push({ x, y: lo, mode: "lines", line: { width: 0 }, hoverinfo: "skip", showlegend: false, legendgroup: tuner });
     traces.push({ x, y: hi, mode: "lines", line: { width: 0 }, fill: "tonexty", fillcolor: `${st.color}33`, name: `${tuner} min–max`, legendgroup: tuner, hoverinfo: "skip" });
-    traces.push({ x, y: mean, mode: "lines", name: `${tuner} mean of ${curves.length} seed(s)`, line: { color: st.color, dash: st.dash, width: 2.5 }, legendgroup: tuner });
+    traces.push({ x, y: mid, mode: "lines", name: `${tuner} median of ${curves.length} seed(s)`, line: { color: st.color, dash: st.dash, width: 2.5 }, legendgroup: tuner });
   });
   draw(el, traces, { title: { text: "Best cost per iteration" }, xaxis: { title: { text: "iteration" } }, yaxis: logAxis(log, "best cost J") });
 }
@@ -218,9 +219,11 @@ function drawBoxes(cmp, grid, key) {
   const metrics = scenario === "step" ? TABLE3 : TABLE4;
   purgeAll(grid);
   fill(grid);
-  for (const m of metrics) {
-    const el = h("div", { class: "plot short", role: "img", "aria-label": `${metricLabel(m)} over seeds, ${scenario}, ${windLabel(wind)}`, dataset: { metric: m } });
-    grid.append(el);
+  // Lay every cell out first: a plot drawn into a lone grid cell would take the whole row's width.
+  const cells = metrics.map((m) => h("div", { class: "plot short", role: "img", "aria-label": `${metricLabel(m)} over seeds, ${scenario}, ${windLabel(wind)}`, dataset: { metric: m } }));
+  grid.append(...cells);
+  metrics.forEach((m, k) => {
+    const el = cells[k];
     const traces = groups.map((g, i) => ({
       type: "box", name: g.tuner, y: (g.metrics?.[m]?.values || []).map((v) => v.value),
       text: (g.metrics?.[m]?.values || []).map((v) => `job ${v.job_id}, seed ${v.seed}`),
@@ -228,7 +231,7 @@ function drawBoxes(cmp, grid, key) {
     }));
     draw(el, traces, { title: { text: metricLabel(m), font: { size: 13 } }, showlegend: false, height: 260,
       margin: { l: 50, r: 10, t: 36, b: 40 }, yaxis: { zeroline: false } });
-  }
+  });
 }
 
 async function drawSteps(cmp, el, note) {
