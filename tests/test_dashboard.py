@@ -199,6 +199,24 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
         time.sleep(0.2)
     browser.screenshot(page, "dashboard-job-cancelled")
 
+    # retry makes a new job with the same configuration and opens it
+    page.click("#main button[data-action='retry']")
+    page.wait_for_function(f"/^#\\/jobs\\/\\d+$/.test(location.hash) && location.hash !== '#/jobs/{job_id}'")
+    retried = client.get(f"/api/jobs/{int(page.url.rsplit('/', 1)[1])}").json()
+    assert retried["config"] == stored["config"] and retried["status"] in {"queued", "running"}
+    page.wait_for_selector("#job-status .status[data-status='running']", timeout=30_000)
+    page.click("#main button[data-action='cancel']")  # free the worker
+    page.wait_for_selector("#job-status .status[data-status='cancelled']")
+
+    # delete (after a confirmation) from the jobs page: the row goes, pushed by the `deleted` event
+    page.click("nav a[data-route='jobs']")
+    row = f"#jobs-table tr[data-job-id='{job_id}']"
+    page.wait_for_selector(row)
+    page.once("dialog", lambda dialog: dialog.accept())
+    page.click(f"{row} button[data-action='delete']")
+    page.wait_for_selector(row, state="detached")
+    assert client.get(f"/api/jobs/{job_id}").status_code == 404
+
 
 def _mean_of(text: str) -> float:
     """The mean of a "0.1439 ± 0.0012" cell (the ★ and the screen-reader "(best)" are around it)."""
