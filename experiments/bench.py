@@ -198,10 +198,12 @@ def main(argv: list[str] | None = None) -> int:
     per_sim = {}
     for numpy_state, label in ((False, "floats"), (True, "numpy state")):
         dev = max(max_deviation(g, numpy_state=numpy_state) for g in sample)
-        t0 = time.perf_counter()
-        for g in sample:
+        times = []
+        for g in sample:  # the fastest of the flights: the least disturbed by other load
+            t0 = time.perf_counter()
             plain_run(g, numpy_state=numpy_state)
-        per_sim[label] = (time.perf_counter() - t0) / len(sample)
+            times.append(time.perf_counter() - t0)
+        per_sim[label] = min(times)
         print(f"plain-Python RK4 loop ({label}): {per_sim[label] * 1e3:.0f} ms per 30-s simulation "
               f"(max |state − quadtune.simulate| = {dev:.1e} on {len(sample)} flights); "
               f"kernel at population 200, stable gains: {per_sim[label] * sps_stable:,.0f}× faster")

@@ -27,7 +27,7 @@ def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None) -> P
 
     ``config`` is a ``ProtocolConfig``, its dict form, or the path of a JSON protocol file."""
     from quadtune.paper.aggregate import aggregate
-    from quadtune.paper.report import machine, write_report
+    from quadtune.paper.report import machine, write_documents, write_figures
     from quadtune.paper.runner import choose_workers, run_all
     from quadtune.version import code_version
 
@@ -47,25 +47,12 @@ def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None) -> P
         "machine": machine(),
         "tuning_and_evaluation_wall_s": tuned_s,
         "run_wall_sum_s": sum(r["wall_s"] for r in runs),
-        "wall_s": tuned_s,  # updated below once the report is written
-        "finished_at": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
     }
-    write_report(out, runs, agg, config, meta)
-    # The figures take a few seconds more: record the total in the written report and results.
-    _patch_wall(out, time.perf_counter() - t0, tuned_s)
+    made = write_figures(out, runs, agg, list(config.scenarios), config.wind_seed)
+    meta["wall_s"] = time.perf_counter() - t0  # tuning, evaluation and figures
+    meta["finished_at"] = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
+    write_documents(out, runs, agg, config, meta, made)
     return out
-
-
-def _patch_wall(out: Path, total: float, tuned: float) -> None:
-    """Put the total wall time (tuning, evaluation, figures) into the written report and results."""
-    import json
-
-    res = json.loads((out / "results.json").read_text())
-    res["wall_s"] = total
-    (out / "results.json").write_text(json.dumps(res, indent=1, allow_nan=False))
-    for name in ("report.md", "report.html"):
-        p = out / name
-        p.write_text(p.read_text().replace(f"wall time: {tuned:.1f} s", f"wall time: {total:.1f} s", 1))
 
 
 def config_from_args(args) -> ProtocolConfig:

@@ -117,9 +117,9 @@ def _header_lines(meta: dict) -> list[str]:
     ]
 
 
-def write_report(folder: Path, runs: list[dict], agg: dict, config, meta: dict) -> None:
+def write_documents(folder: Path, runs: list[dict], agg: dict, config, meta: dict, made: list[tuple[str, str]]) -> None:
+    """report.md, report.html and results.json, once the figures (``made``) are written."""
     folder.mkdir(parents=True, exist_ok=True)
-    made = write_figures(folder, runs, agg, list(config.scenarios), config.wind_seed)
     tables = tables_for(runs, agg, config)
     diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed)
     config_json = json.dumps(meta["config"], indent=2)
