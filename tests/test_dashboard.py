@@ -8,12 +8,14 @@ runs in well under a minute and a half on 2 cores.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 import time
 
 import httpx
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from tests.support.browser import chromium_available, launch_browser
 from tests.support.live_server import live_server
@@ -81,6 +83,19 @@ def page(browser, server):
     assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
 
 
+def _narrow(page, browser, name: str) -> None:
+    """A phone-sized screen: the page itself must not scroll sideways (wide tables scroll in their box)."""
+    page.set_viewport_size({"width": 390, "height": 800})
+    with contextlib.suppress(PlaywrightTimeout):  # plotly redraws its plots a moment after a resize
+        page.wait_for_function("document.documentElement.scrollWidth <= window.innerWidth + 1", timeout=5_000)
+    too_wide = page.evaluate("""() => document.documentElement.scrollWidth <= window.innerWidth + 1 ? [] :
+      [...document.querySelectorAll('main *')].filter(e => e.getBoundingClientRect().right > window.innerWidth + 1)
+        .slice(0, 8)
+        .map(e => `${e.tagName}#${e.id}.${e.className} ${Math.round(e.getBoundingClientRect().right)}`)""")
+    assert not too_wide, (name, too_wide)
+    browser.screenshot(page, name)
+
+
 def _open(page, server, route: str) -> None:
     page.goto(f"{server.url}/{route}")
     page.wait_for_selector("#live-status[data-state='live']")  # the SSE stream is connected
@@ -128,10 +143,7 @@ def test_submit_a_job_from_the_form_and_watch_it_finish(page, browser, server, c
     assert seen == sorted(seen), f"progress went backwards: {seen}"
     assert math.isclose(float(page.text_content(f"{row} .best-cost")), stored["best_cost"], rel_tol=1e-3)
 
-    # a narrow screen: the page itself must not scroll sideways (wide tables scroll in their box)
-    page.set_viewport_size({"width": 390, "height": 800})
-    assert page.evaluate("document.documentElement.scrollWidth <= window.innerWidth + 1")
-    browser.screenshot(page, "dashboard-jobs-narrow")
+    _narrow(page, browser, "dashboard-jobs-narrow")
 
 
 def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, client, pair):
@@ -170,7 +182,9 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
     page.click("#flights button[data-scenario='lemniscate'][data-wind='true']")
     page.wait_for_function("(() => { const el = document.getElementById('plot-wind');"
                            " return !el.hidden && el.data?.length === 3; })()")
+    assert page.get_attribute("#flights button[data-scenario='lemniscate'][data-wind='true']", "aria-pressed") == "true"
     browser.screenshot(page, "dashboard-job")
+    _narrow(page, browser, "dashboard-job-narrow")
 
 
 def test_job_page_updates_live_then_cancel(page, browser, server, client):
@@ -258,6 +272,7 @@ def test_compare_page_reads_the_metrics_of_two_jobs(page, browser, server, clien
     # step responses: 3 reference traces + 2 jobs × 3 axes
     page.wait_for_function("document.getElementById('compare-steps').data?.length === 9")
     browser.screenshot(page, "dashboard-compare")
+    _narrow(page, browser, "dashboard-compare-narrow")
 
 
 def test_invalid_form_shows_the_message_beside_the_field(page, browser, server, client):

@@ -196,7 +196,7 @@ export async function mount(root, params) {
     fill(evalEl, h("h2", { id: "h-eval" }, "Evaluation of the best gains"), h("div", { class: "table-wrap" }, table));
   }
 
-  const tabs = h("div", { class: "tabs", role: "tablist", "aria-label": "Flight" });
+  const tabs = h("div", { class: "tabs", role: "group", "aria-label": "Flight" });
   const flightTitle = h("h3", {});
   const plot3d = h("div", { class: "plot tall", id: "plot-3d", role: "img", "aria-label": "3-D path, reference against flown" });
   const plotAxes = h("div", { class: "plot tall", id: "plot-axes", role: "img", "aria-label": "x, y, z against time" });
@@ -209,7 +209,7 @@ export async function mount(root, params) {
   function renderFlights() {
     flightsEl.hidden = !evaluations.length;
     if (!evaluations.length) { fill(flightsEl); return; }
-    fill(tabs, evaluations.map((r) => h("button", { type: "button", role: "tab", "aria-selected": "false", dataset: { scenario: r.scenario, wind: String(r.wind) },
+    fill(tabs, evaluations.map((r) => h("button", { type: "button", "aria-pressed": "false", dataset: { scenario: r.scenario, wind: String(r.wind) },
       onclick: () => select(r.scenario, r.wind) }, `${r.scenario} · ${windLabel(r.wind)}`)));
     const viewerOff = !serverInfo.viser_url;
     fill(flightsEl, h("h2", { id: "h-flights" }, "Flights"), tabs, flightTitle, flightLinks,
@@ -222,7 +222,7 @@ export async function mount(root, params) {
 
   async function select(scenario, wind) {
     current = { scenario, wind };
-    for (const b of tabs.querySelectorAll("button")) b.setAttribute("aria-selected", String(b.dataset.scenario === scenario && b.dataset.wind === String(wind)));
+    for (const b of tabs.querySelectorAll("button")) b.setAttribute("aria-pressed", String(b.dataset.scenario === scenario && b.dataset.wind === String(wind)));
     fill(flightTitle, `${scenario} · ${windLabel(wind)}`);
     fill(flightLinks, h("a", { href: viewerUrl(id, scenario, wind), target: "_blank", rel: "noopener", class: "viewer-link" }, "Open the 3-D playback of this flight ↗"));
     updateEmbed();

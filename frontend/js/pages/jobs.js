@@ -53,12 +53,21 @@ export async function mount(root, _params, query) {
 
   const tbody = h("tbody");
   const countEl = h("p", { class: "hint", "aria-live": "polite" });
+  const compareExperiment = h("a", { class: "button", id: "compare-experiment", hidden: !state.experiment,
+    href: `#/compare?experiment=${state.experiment}` }, "Compare this experiment");
   const compareButton = h("button", { type: "button", class: "primary", disabled: true, onclick: () => {
     location.hash = `#/compare?jobs=${[...selected].sort((a, b) => a - b).join(",")}`;
   } }, "Compare selected");
 
   const select = (name, label, options) => {
-    const el = h("select", { id: `filter-${name}`, name, onchange: () => { state[name] = el.value; render(); } },
+    const el = h("select", { id: `filter-${name}`, name, onchange: () => {
+      state[name] = el.value;
+      if (name === "experiment") {
+        compareExperiment.hidden = !el.value;
+        compareExperiment.setAttribute("href", `#/compare?experiment=${el.value}`);
+      }
+      render();
+    } },
       h("option", { value: "" }, "all"), options.map(([v, t]) => h("option", { value: v }, t)));
     el.value = state[name];
     return h("div", { class: "field" }, h("label", { for: `filter-${name}` }, label), el);
@@ -83,7 +92,7 @@ export async function mount(root, _params, query) {
 
   fill(root,
     h("div", { class: "row spread" }, h("h1", {}, "Jobs"),
-      h("div", { class: "row" }, compareButton, h("a", { class: "button", href: "#/new" }, "New job"))),
+      h("div", { class: "row" }, compareButton, compareExperiment, h("a", { class: "button", href: "#/new" }, "New job"))),
     h("section", { class: "card", "aria-label": "Filters" },
       h("div", { class: "filters" },
         select("status", "Status", STATUSES.map((s) => [s, s])),
