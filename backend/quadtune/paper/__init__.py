@@ -25,7 +25,9 @@ def _default_out(config: ProtocolConfig) -> Path:
 def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None) -> Path:
     """Run every (algorithm, seed), aggregate, and write the report folder; returns its path.
 
-    ``config`` is a ``ProtocolConfig``, its dict form, or the path of a JSON protocol file."""
+    ``config`` is a ``ProtocolConfig``, its dict form, or the path of a JSON protocol file. With
+    more than one worker the runs go to a spawn-context process pool, so a script calling this must
+    do so under ``if __name__ == "__main__":`` (or set ``workers=1``)."""
     from quadtune.paper.aggregate import aggregate
     from quadtune.paper.report import machine, write_documents, write_figures
     from quadtune.paper.runner import choose_workers, run_all
