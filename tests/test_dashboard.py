@@ -183,7 +183,15 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
     page.wait_for_function("(() => { const el = document.getElementById('plot-wind');"
                            " return !el.hidden && el.data?.length === 3; })()")
     assert page.get_attribute("#flights button[data-scenario='lemniscate'][data-wind='true']", "aria-pressed") == "true"
+    # the embedded playback loads only when opened, and follows the chosen flight
+    assert page.locator("#viewer-embed iframe").count() == 0
+    page.click("#viewer-embed summary")
+    src = page.get_attribute("#viewer-embed iframe", "src")
+    assert src == f"/viewer?jobs={job['id']}&scenario=lemniscate&wind=1"
+    page.frame_locator("#viewer-embed iframe").locator("text=3-D playback is off").wait_for()  # served with --no-viewer
     browser.screenshot(page, "dashboard-job")
+    page.click("#viewer-embed summary")
+    page.wait_for_selector("#viewer-embed iframe", state="detached")  # closed: no client left running
     _narrow(page, browser, "dashboard-job-narrow")
 
 

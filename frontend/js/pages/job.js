@@ -224,7 +224,10 @@ export async function mount(root, params) {
     current = { scenario, wind };
     for (const b of tabs.querySelectorAll("button")) b.setAttribute("aria-pressed", String(b.dataset.scenario === scenario && b.dataset.wind === String(wind)));
     fill(flightTitle, `${scenario} · ${windLabel(wind)}`);
-    fill(flightLinks, h("a", { href: viewerUrl(id, scenario, wind), target: "_blank", rel: "noopener", class: "viewer-link" }, "Open the 3-D playback of this flight ↗"));
+    const exportUrl = `/api/viewer/export?jobs=${id}&scenario=${encodeURIComponent(scenario)}&wind=${wind ? 1 : 0}&format=html`;
+    fill(flightLinks, h("span", { class: "row" },
+      h("a", { href: viewerUrl(id, scenario, wind), target: "_blank", rel: "noopener", class: "viewer-link" }, "Open the 3-D playback of this flight ↗"),
+      h("a", { href: exportUrl, download: "" }, "download it as an offline page")));
     updateEmbed();
     const key = `${scenario}|${wind}`;
     try {
