@@ -123,7 +123,7 @@ def test_submit_a_job_from_the_form_and_watch_it_finish(page, browser, server, c
     }""")
     page.select_option("#f-algorithm", "pso")
     page.fill("#f-population", "20")
-    page.fill("#f-iterations", "40")
+    page.fill("#f-iterations", "60")
     page.fill("#f-seed", "7")
     page.fill("#f-label", "from the form")
     page.press("#f-label", "Enter")  # Enter submits the form
@@ -136,10 +136,10 @@ def test_submit_a_job_from_the_form_and_watch_it_finish(page, browser, server, c
 
     stored = client.get(f"/api/jobs/{job_id}").json()
     assert (stored["algorithm"], stored["population"], stored["iterations"], stored["seed"], stored["label"]) == (
-        "pso", 20, 40, 7, "from the form")
+        "pso", 20, 60, 7, "from the form")
     seen = page.evaluate(f"window.__progress['{job_id}'] || []")
-    assert seen[-1] == 40, seen
-    assert any(0 < v < 40 for v in seen), f"the progress bar never showed an intermediate value: {seen}"
+    assert seen[-1] == 60, seen
+    assert any(0 < v < 60 for v in seen), f"the progress bar never showed an intermediate value: {seen}"
     assert seen == sorted(seen), f"progress went backwards: {seen}"
     assert math.isclose(float(page.text_content(f"{row} .best-cost")), stored["best_cost"], rel_tol=1e-3)
 

@@ -122,7 +122,7 @@ export async function mount(root, _params, query) {
       h("td", { class: "progress-cell", "data-label": "Progress" }, progressBar(job)),
       h("td", { class: "time-cell", "data-label": "Time" }, timeText(job)),
       h("td", { class: "hide-narrow" }, job.created_at ? new Date(job.created_at).toLocaleString() : "—"),
-      h("td", { class: "actions" }, actionButtons(job, afterAction)));
+      h("td", { class: "actions" }, actionButtons(job, (kind, result) => afterAction(job.id, kind, result))));
     if (job.error) tr.title = job.error;
     return tr;
   }
@@ -133,9 +133,10 @@ export async function mount(root, _params, query) {
     return `${duration(job.elapsed_s)}${left}`;
   }
 
-  function afterAction(kind, result) {
-    if (kind === "delete") return;
-    if (result && result.id) upsert(result);
+  /** Apply what the server answered at once; the pushed event that follows changes nothing more. */
+  function afterAction(id, kind, result) {
+    if (kind === "delete") onDeleted({ job_id: id });
+    else if (result && result.id) upsert(result);
   }
 
   function matches(job) {
