@@ -27,8 +27,8 @@ pytestmark = [
 
 SMALL = {"population": 20, "iterations": 15}
 FINISHED = {"succeeded", "failed", "cancelled"}
-# A 422 is the expected answer to the invalid form; Chromium logs every 4xx resource as an error.
-EXPECTED_422 = "the server responded with a status of 422"
+# A 422 answers the invalid form and a 401 the missing token; Chromium logs every 4xx resource as an error.
+EXPECTED = ("the server responded with a status of 422", "the server responded with a status of 401")
 
 
 def _wait_finished(client: httpx.Client, job_id: int, timeout: float = 60.0) -> dict:
@@ -78,7 +78,7 @@ def page(browser, server):
     p = browser.new_page()
     p.set_default_timeout(30_000)
     yield p
-    errors = [e for e in browser.log(p).errors if EXPECTED_422 not in e]
+    errors = [e for e in browser.log(p).errors if not any(x in e for x in EXPECTED)]
     browser.close_page(p)
     assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
 
@@ -358,3 +358,29 @@ def test_experiment_from_the_form_then_compare_it(page, browser, server, client)
         assert "±" in cell.text_content()  # two seeds: mean ± std
     assert page.text_content("#cost-table tr[data-tuner='fpa'] td:nth-of-type(1)") == "2"
     browser.screenshot(page, "dashboard-compare-experiment")
+
+
+def test_token_protected_service_asks_for_the_token(browser, tmp_path):
+    """With QUADTUNE_API_TOKEN set, a submission without it is refused with a hint; with it, it goes."""
+    with live_server(tmp_path / "token", workers=1, env={"QUADTUNE_API_TOKEN": "s3cret"}) as srv:
+        page = browser.new_page()
+        try:
+            _open(page, srv, "#/new")
+            page.wait_for_selector("#new-job-form")
+            assert page.text_content("#token-button") == "API token needed"
+            page.fill("#f-population", "8")
+            page.fill("#f-iterations", "2")
+            page.click("#submit")
+            page.wait_for_selector("#form-errors li")
+            assert "API token" in page.text_content("#form-errors")
+            page.click("#token-button")
+            page.fill("#token-input", "s3cret")
+            page.click("#token-dialog button[value='save']")
+            page.click("#submit")
+            page.wait_for_url("**/#/jobs?highlight=*")
+            job = httpx.get(f"{srv.url}/api/jobs/{int(page.url.rsplit('=', 1)[1])}").json()
+            assert (job["population"], job["iterations"]) == (8, 2)
+            errors = [e for e in browser.log(page).errors if not any(x in e for x in EXPECTED)]
+            assert not errors, errors
+        finally:
+            browser.close_page(page)

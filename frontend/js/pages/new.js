@@ -363,6 +363,7 @@ export async function mount(root, _params, query) {
     } catch (err) {
       const fe = fieldErrors(err);
       if (fe.length) showErrors(fe);
+      else if (err.status === 401) showErrors([{ field: "", path: [], msg: `${err.message}: set it under “API token” at the top right` }]);
       else showErrors([{ field: "", path: [], msg: err.message }]);
     } finally {
       submit.disabled = false;
