@@ -284,7 +284,12 @@ export async function mount(root, params) {
   renderHeader();
   renderConfig();
   renderGains();
-  await Promise.all([loadConvergence(), loadResults()]);
+  try {
+    await Promise.all([loadConvergence(), loadResults()]);
+  } catch (err) {
+    live.off();
+    throw err;
+  }
   live.start({ job: onJob, progress: onProgress });
   return () => { live.off(); purgeAll(root); };
 }

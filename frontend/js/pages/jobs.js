@@ -43,11 +43,19 @@ export async function mount(root, _params, query) {
   }));
   let lastState = liveState();
 
-  const [metaInfo, page, experiments] = await Promise.all([
-    meta().catch(() => null),
-    api.jobs({ limit: PAGE }),
-    api.experiments().catch(() => []),
-  ]);
+  let metaInfo;
+  let page;
+  let experiments;
+  try {
+    [metaInfo, page, experiments] = await Promise.all([
+      meta().catch(() => null),
+      api.jobs({ limit: PAGE }),
+      api.experiments().catch(() => []),
+    ]);
+  } catch (err) {
+    offs.forEach((off) => off());
+    throw err;
+  }
   for (const j of page.items) jobs.set(j.id, j);
   total = page.total;
 
