@@ -61,6 +61,7 @@ export async function mount(root, _params, query) {
 
   const tbody = h("tbody");
   const countEl = h("p", { class: "hint", "aria-live": "polite" });
+  const moreButton = h("button", { type: "button", id: "load-more", hidden: true, onclick: () => loadMore() }, "Load older jobs");
   const compareExperiment = h("a", { class: "button", id: "compare-experiment", hidden: !state.experiment,
     href: `#/compare?experiment=${state.experiment}` }, "Compare this experiment");
   const compareButton = h("button", { type: "button", class: "primary", disabled: true, onclick: () => {
@@ -110,7 +111,8 @@ export async function mount(root, _params, query) {
         h("div", { class: "field" }, h("label", { for: "filter-text" }, "Search"), textInput))),
     countEl,
     h("div", { class: "table-wrap" }, h("table", { id: "jobs-table", class: "cards" }, h("caption", { class: "sr-only" }, "Jobs"),
-      h("thead", {}, headRow), tbody)));
+      h("thead", {}, headRow), tbody)),
+    moreButton);
 
   function rowFor(job) {
     const check = h("input", { type: "checkbox", "aria-label": `Select job ${job.id} for comparison`, checked: selected.has(job.id),
@@ -178,7 +180,22 @@ export async function mount(root, _params, query) {
     if (!visible.length) tbody.append(h("tr", { class: "empty-row" }, h("td", { colspan: COLUMNS.length + 2, class: "empty" },
       jobs.size ? "No job matches these filters." : "No jobs yet. Submit one from New job.")));
     else for (const tr of tbody.querySelectorAll("tr.empty-row")) tr.remove();
-    countEl.textContent = `${visible.length} shown of ${jobs.size} loaded` + (total > jobs.size ? ` (${total} in all; newest ${PAGE} loaded)` : "");
+    countEl.textContent = `${visible.length} shown of ${jobs.size} loaded` + (total > jobs.size ? ` (${total} in all)` : "");
+    moreButton.hidden = !(total > jobs.size);
+  }
+
+  async function loadMore() {
+    moreButton.disabled = true;
+    try {
+      const older = await api.jobs({ limit: PAGE, offset: jobs.size });
+      total = older.total;
+      for (const j of older.items) if (!jobs.has(j.id)) jobs.set(j.id, j);
+      render();
+    } catch (err) {
+      toast(`Could not load more jobs: ${err.message}`, { error: true });
+    } finally {
+      moreButton.disabled = false;
+    }
   }
 
   function updateCompare() {
@@ -192,8 +209,15 @@ export async function mount(root, _params, query) {
     const old = rows.get(job.id);
     if (old) {
       const fresh = rowFor(jobs.get(job.id));
+      // keyboard users keep their place: refocus the same control in the rebuilt row
+      const focused = old.contains(document.activeElement) ? document.activeElement : null;
       old.replaceWith(fresh);
       rows.set(job.id, fresh);
+      if (focused) {
+        const same = focused.dataset.action ? fresh.querySelector(`[data-action="${focused.dataset.action}"]`)
+          : fresh.querySelector(focused.tagName === "A" ? "a" : "input[type=checkbox]");
+        (same || fresh.querySelector("a")).focus();
+      }
     }
     if (!known) total += 1;
     render();
