@@ -134,6 +134,8 @@ def test_experiment_validation(client):
     assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "algorithms"
     r = client.post("/api/experiments", json={"hyper": {"pso": {"gamma": 1}}})
     assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "hyper"
+    r = client.post("/api/experiments", json={"lower": [0] * 18, "upper": [0] * 18})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "upper"
 
 
 def test_unknown_ids_404(client):
@@ -216,6 +218,10 @@ def test_experiment_batch_and_comparison(client):
     assert same == cmp
     listed = client.get("/api/experiments").json()
     assert any(e["id"] == exp["id"] and e["status_counts"] == {"succeeded": 4} for e in listed)
+    upper = [2.0] * 18
+    bounded = client.post("/api/experiments", json={"algorithms": ["random"], "seeds": [0], "population": 8,
+                                                    "iterations": 1, "upper": upper}).json()
+    assert bounded["jobs"][0]["upper"] == upper
     paper = client.post("/api/experiments", json={"preset": "paper", "seeds": [0], "iterations": 1}).json()
     assert [(j["algorithm"], j["population"]) for j in paper["jobs"]] == [("fpa", 200), ("pso", 200)]
     for j in paper["jobs"]:

@@ -50,6 +50,26 @@ def _check_hyper(algorithm: str | None, hyper: dict[str, float]) -> None:
         raise ValueError(f"{algorithm} has no hyper-parameter(s) {', '.join(sorted(unknown))}; known: {known}")
 
 
+def _check_bounds(lower: list[float] | None, upper: list[float] | None) -> None:
+    from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
+
+    lo = list(LOWER_BOUNDS) if lower is None else lower
+    up = list(UPPER_BOUNDS) if upper is None else upper
+    bad = [GAIN_NAMES[i] for i in range(N) if not lo[i] < up[i]]
+    if bad:
+        raise ValueError(f"every lower bound must be below its upper bound (not so for {', '.join(bad)})")
+
+
+class _Bounds:
+    """Optional search-space bounds (18 each, Table 2 by default), checked on ``upper``."""
+
+    @field_validator("upper")
+    @classmethod
+    def _bounds(cls, v: list[float] | None, info: ValidationInfo) -> list[float] | None:
+        _check_bounds(info.data.get("lower"), v)
+        return v
+
+
 def _check_budget(population: int | None, iterations: int) -> None:
     if population is not None and population * iterations > BUDGET_MAX:
         raise ValueError(f"population × iterations = {population * iterations} exceeds the limit {BUDGET_MAX}")
@@ -59,7 +79,7 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
-class JobCreate(_Strict):
+class JobCreate(_Bounds, _Strict):
     algorithm: str = DEFAULTS["algorithm"]
     scenario: ScenarioSpec = DEFAULTS["scenario"]
     scenarios: list[ScenarioSpec] | None = Field(None, min_length=1, max_length=10)
@@ -95,24 +115,11 @@ class JobCreate(_Strict):
         _check_hyper(info.data.get("algorithm"), v)
         return v
 
-    @field_validator("upper")
-    @classmethod
-    def _bounds(cls, v: list[float] | None, info: ValidationInfo) -> list[float] | None:
-        from quadtune.control import LOWER_BOUNDS
-
-        lower = info.data.get("lower")
-        lower = list(LOWER_BOUNDS) if lower is None else lower
-        if v is not None:
-            bad = [GAIN_NAMES[i] for i in range(N) if not lower[i] < v[i]]
-            if bad:
-                raise ValueError(f"every lower bound must be below its upper bound (not so for {', '.join(bad)})")
-        return v
-
     def tuning_scenarios(self) -> list[ScenarioSpec]:
         return list(self.scenarios) if self.scenarios else [self.scenario]
 
 
-class ExperimentCreate(_Strict):
+class ExperimentCreate(_Bounds, _Strict):
     name: str = Field("experiment", min_length=1, max_length=200)
     preset: Literal["paper"] | None = None
     algorithms: list[str] = Field(default_factory=lambda: ["fpa", "pso"], min_length=1, max_length=len(OPTIMIZERS))
@@ -124,6 +131,8 @@ class ExperimentCreate(_Strict):
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
     duration: float | None = Field(None, ge=0.5, le=120)
     hyper: dict[str, dict[str, float]] = Field(default_factory=dict)
+    lower: list[float] | None = Field(None, min_length=N, max_length=N)
+    upper: list[float] | None = Field(None, min_length=N, max_length=N)
 
     @model_validator(mode="before")
     @classmethod

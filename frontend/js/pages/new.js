@@ -166,9 +166,8 @@ export async function mount(root, _params, query) {
         h("div", { class: "field inline" }, windOn, h("label", { for: "f-wind" }, "Tune under wind")),
         h("div", { id: "wind-seeds-wrap" }, windSeeds.el)),
       h("fieldset", {}, h("legend", {}, "Hyper-parameters"), Object.values(hyperGroups))),
-    h("details", { class: "card", id: "bounds-details", dataset: { only: "job" } }, h("summary", {}, "Search space (Table 2 bounds)"),
+    h("details", { class: "card", id: "bounds-details" }, h("summary", {}, "Search space (Table 2 bounds)"),
       h("div", { class: "table-wrap" }, boundsTable), boundsErr, resetBounds),
-    h("p", { class: "hint", dataset: { only: "experiment" } }, "An experiment searches Table 2's bounds (the experiments API takes no bounds); submit single jobs to search other bounds."),
     h("div", { class: "form-actions row" }, submit, presetButton, resetButton,
       h("span", { class: "hint" }, "Enter in any field submits.")));
 
@@ -287,11 +286,11 @@ export async function mount(root, _params, query) {
       } catch (err) { errors.push({ field: "seeds", msg: err.message }); }
       const nJobs = chosen.length * seedList.length * scenarios.length;
       if (limits.batch_jobs_max && nJobs > limits.batch_jobs_max) errors.push({ field: "seeds", msg: `${nJobs} jobs exceed the batch limit of ${limits.batch_jobs_max}` });
-      if (!sameBounds) errors.push({ field: "lower", msg: "an experiment uses Table 2's bounds: reset them, or submit single jobs" });
       body = {
         name: name.input.value.trim() || `${chosen.join(" vs ")} · ${scenarios.join(", ")}`,
         preset: form.dataset.preset || null, algorithms: chosen, seeds: seedList, scenarios, population: pop, iterations: its,
         wind_seeds: wind, alpha: alphaV, duration: durationV, hyper: Object.fromEntries(chosen.map((a) => [a, hyperOf(a)])),
+        lower: sameBounds ? null : lower, upper: sameBounds ? null : upper,
       };
     }
     return { body, errors };

@@ -31,7 +31,8 @@ def create(body: ExperimentCreate, m: ManagerDep) -> dict:
         for alg in body.algorithms:
             for seed in body.seeds:
                 cfg = normalize_config(alg, [scen], body.population, body.iterations, seed, wind_seeds=body.wind_seeds,
-                                       alpha=body.alpha, duration=body.duration, hyper=body.hyper.get(alg))
+                                       alpha=body.alpha, duration=body.duration, hyper=body.hyper.get(alg),
+                                       lower=body.lower, upper=body.upper)
                 jobs.append((cfg, f"{alg} {name} seed {seed}"))
     return m.submit_batch(body.name, body.preset, body.model_dump(), jobs)
 
