@@ -11,10 +11,10 @@ import httpx
 import pytest
 
 from quadtune.control import GAIN_NAMES
-from tests.support.live_server import live_server
+from tests.support.live_server import FINISHED, live_server
+from tests.support.live_server import wait_job as wait_status
 
 SMALL = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 12, "seed": 3}
-FINISHED = {"succeeded", "failed", "cancelled"}
 
 
 @pytest.fixture(scope="module")
@@ -28,15 +28,6 @@ def client(server):
     with httpx.Client(base_url=server.url, timeout=30) as c:
         yield c
 
-
-def wait_status(client, job_id, statuses=FINISHED, timeout=90.0) -> dict:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        job = client.get(f"/api/jobs/{job_id}").json()
-        if job["status"] in statuses:
-            return job
-        time.sleep(0.1)
-    raise AssertionError(f"job {job_id} still {job['status']} after {timeout} s")
 
 
 def read_sse(url: str, stop: threading.Event, sink: list, job_id: int) -> None:

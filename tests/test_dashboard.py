@@ -18,7 +18,7 @@ import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from tests.support.browser import chromium_available, launch_browser
-from tests.support.live_server import live_server
+from tests.support.live_server import live_server, wait_job
 
 pytestmark = [
     pytest.mark.browser,
@@ -26,19 +26,8 @@ pytestmark = [
 ]
 
 SMALL = {"population": 20, "iterations": 15}
-FINISHED = {"succeeded", "failed", "cancelled"}
 # A 422 answers the invalid form and a 401 the missing token; Chromium logs every 4xx resource as an error.
 EXPECTED = ("the server responded with a status of 422", "the server responded with a status of 401")
-
-
-def _wait_finished(client: httpx.Client, job_id: int, timeout: float = 60.0) -> dict:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        job = client.get(f"/api/jobs/{job_id}").json()
-        if job["status"] in FINISHED:
-            return job
-        time.sleep(0.2)
-    raise TimeoutError(f"job {job_id} still {job['status']} after {timeout} s")
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +50,7 @@ def pair(client):
         r = client.post("/api/jobs", json={"algorithm": algorithm, "scenario": "step", "seed": 0, **SMALL})
         assert r.status_code == 201, r.text
         ids.append(r.json()["id"])
-    jobs = [_wait_finished(client, i) for i in ids]
+    jobs = [wait_job(client, i, timeout=60.0) for i in ids]
     assert [j["status"] for j in jobs] == ["succeeded", "succeeded"], jobs
     return jobs
 
@@ -211,7 +200,7 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
     assert int(page.get_attribute("#job-progress progress", "value")) > bar0
     page.click("#main button[data-action='cancel']")
     page.wait_for_selector("#job-status .status[data-status='cancelled']")
-    stored = _wait_finished(client, job_id)
+    stored = wait_job(client, job_id, timeout=60.0)
     assert stored["status"] == "cancelled" and stored["iteration"] < 2000
     # once the job has ended, the plot shows exactly what the store holds
     rows = [row["best_cost"] for row in client.get(f"/api/jobs/{job_id}/convergence").json()]

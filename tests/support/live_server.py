@@ -117,3 +117,18 @@ def live_server(
     finally:
         _stop(proc)
         log.close()
+
+
+FINISHED = frozenset({"succeeded", "failed", "cancelled"})
+
+
+def wait_job(client: httpx.Client, job_id: int, statuses=FINISHED, timeout: float = 90.0) -> dict:
+    """Poll ``GET /api/jobs/{id}`` until its status is one of ``statuses``; the job object."""
+    deadline = time.monotonic() + timeout
+    while True:
+        job = client.get(f"/api/jobs/{job_id}").json()
+        if job["status"] in statuses:
+            return job
+        if time.monotonic() > deadline:
+            raise AssertionError(f"job {job_id} still {job['status']} after {timeout} s")
+        time.sleep(0.1)

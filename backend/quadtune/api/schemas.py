@@ -60,6 +60,16 @@ def _check_bounds(lower: list[float] | None, upper: list[float] | None) -> None:
         raise ValueError(f"every lower bound must be below its upper bound (not so for {', '.join(bad)})")
 
 
+class _Budget:
+    """population × iterations within BUDGET_MAX, reported on ``iterations``."""
+
+    @field_validator("iterations")
+    @classmethod
+    def _budget(cls, v: int, info: ValidationInfo) -> int:
+        _check_budget(info.data.get("population"), v)
+        return v
+
+
 class _Bounds:
     """Optional search-space bounds (18 each, Table 2 by default), checked on ``upper``."""
 
@@ -79,7 +89,7 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
-class JobCreate(_Bounds, _Strict):
+class JobCreate(_Budget, _Bounds, _Strict):
     algorithm: str = DEFAULTS["algorithm"]
     scenario: ScenarioSpec = DEFAULTS["scenario"]
     scenarios: list[ScenarioSpec] | None = Field(None, min_length=1, max_length=10)
@@ -103,12 +113,6 @@ class JobCreate(_Bounds, _Strict):
     def _scenarios(cls, v):
         return None if v is None else [_check_scenario(s) for s in v]
 
-    @field_validator("iterations")
-    @classmethod
-    def _budget(cls, v: int, info: ValidationInfo) -> int:
-        _check_budget(info.data.get("population"), v)
-        return v
-
     @field_validator("hyper")
     @classmethod
     def _hyper(cls, v: dict[str, float], info: ValidationInfo) -> dict[str, float]:
@@ -119,7 +123,7 @@ class JobCreate(_Bounds, _Strict):
         return list(self.scenarios) if self.scenarios else [self.scenario]
 
 
-class ExperimentCreate(_Bounds, _Strict):
+class ExperimentCreate(_Budget, _Bounds, _Strict):
     name: str = Field("experiment", min_length=1, max_length=200)
     preset: Literal["paper"] | None = None
     algorithms: list[str] = Field(default_factory=lambda: ["fpa", "pso"], min_length=1, max_length=len(OPTIMIZERS))
@@ -163,12 +167,6 @@ class ExperimentCreate(_Bounds, _Strict):
         if n > BATCH_JOBS_MAX:
             raise ValueError(f"the batch would make {n} jobs; the limit is {BATCH_JOBS_MAX}")
         return [_check_scenario(s) for s in v]
-
-    @field_validator("iterations")
-    @classmethod
-    def _budget(cls, v: int, info: ValidationInfo) -> int:
-        _check_budget(info.data.get("population"), v)
-        return v
 
     @field_validator("hyper")
     @classmethod

@@ -87,6 +87,17 @@ class Optimizer:
     def _initial(self) -> np.ndarray:
         return self._uniform(self.population)
 
+    def _greedy_accept(self, x: np.ndarray, f: np.ndarray) -> float:
+        """Keep each member's trial when it is no worse (≤), as FPA and DE do; iteration 0 adopts
+        the initial population. Returns the population's mean cost."""
+        if self.iteration == 0:
+            self.x, self.fx = x.copy(), f.copy()
+        else:
+            better = f <= self.fx
+            self.x[better] = x[better]
+            self.fx[better] = f[better]
+        return float(np.mean(self.fx))
+
     def _propose(self) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
 

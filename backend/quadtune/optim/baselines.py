@@ -27,13 +27,7 @@ class DifferentialEvolution(Optimizer):
         return np.where(cross, mutant, self.x)
 
     def _accept(self, x, f):
-        if self.iteration == 0:
-            self.x, self.fx = x.copy(), f.copy()
-        else:
-            better = f <= self.fx
-            self.x[better] = x[better]
-            self.fx[better] = f[better]
-        return float(np.mean(self.fx))
+        return self._greedy_accept(x, f)
 
 
 class RandomSearch(Optimizer):

@@ -58,10 +58,4 @@ class FPA(Optimizer):
         return np.where(is_global[:, None], glob, loc)
 
     def _accept(self, x, f):
-        if self.iteration == 0:
-            self.x, self.fx = x.copy(), f.copy()
-        else:
-            better = f <= self.fx
-            self.x[better] = x[better]
-            self.fx[better] = f[better]
-        return float(np.mean(self.fx))
+        return self._greedy_accept(x, f)
