@@ -121,6 +121,9 @@ def test_submit_a_job_from_the_form_and_watch_it_finish(page, browser, server, c
     job_id = int(page.url.rsplit("=", 1)[1])
     row = f"#jobs-table tr[data-job-id='{job_id}']"
     page.wait_for_selector(f"{row}[data-status='succeeded']", timeout=60_000)
+    # every job is loaded and no experiment is chosen: neither of these buttons may show
+    assert not page.is_visible("#load-more")
+    assert not page.get_by_role("button", name="Compare this experiment").is_visible()
     browser.screenshot(page, "dashboard-jobs")
 
     stored = client.get(f"/api/jobs/{job_id}").json()
