@@ -11,6 +11,8 @@ import json
 import sys
 from pathlib import Path
 
+from quadtune.jsonfile import read_json_file
+
 EXIT_USAGE = 2
 
 
@@ -80,9 +82,9 @@ def _scenario_arg(text: str):
             raise UsageError(f"scenario JSON does not parse: {exc.msg}") from None
     elif text.endswith(".json"):
         try:
-            spec = json.loads(Path(text).read_text())
-        except (OSError, json.JSONDecodeError) as exc:
-            raise UsageError(f"cannot read scenario file {text}: {exc}") from None
+            spec = read_json_file(text, "scenario file")
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
     try:
         return get_scenario(spec)  # type: ignore[arg-type]
     except (ValueError, TypeError) as exc:
@@ -127,11 +129,9 @@ def _load_gains(path: str):
     from quadtune.control import gains_from_any
 
     try:
-        data = json.loads(Path(path).read_text())
-    except OSError as exc:
-        raise UsageError(f"cannot read gains file {path}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise UsageError(f"gains file {path} is not JSON: {exc.msg}") from None
+        data = read_json_file(path, "gains file")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     try:
         return gains_from_any(data)
     except (ValueError, TypeError) as exc:

@@ -6,10 +6,10 @@ line, recorded in full in every report so that a report says exactly how it was 
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
+from quadtune.jsonfile import read_json_file
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
 from quadtune.tuning import DEFAULT_ALPHA
@@ -103,12 +103,7 @@ class ProtocolConfig:
 
     @classmethod
     def load(cls, path: str | Path) -> ProtocolConfig:
-        try:
-            data = json.loads(Path(path).read_text())
-        except OSError as exc:
-            raise ValueError(f"cannot read protocol file {path}: {exc.strerror}") from None
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"protocol file {path} is not JSON: {exc.msg} (line {exc.lineno})") from None
+        data = read_json_file(path, "protocol file")
         if not isinstance(data, dict):
             raise ValueError(f"protocol file {path} must hold a JSON object")
         return cls.from_dict(data)
