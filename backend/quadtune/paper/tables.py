@@ -86,22 +86,30 @@ def _alg_header(algorithms: list[str], with_paper: bool, pair: list[str] | None)
     return cols
 
 
+def _metric_row(agg: dict, n_seeds: int, scenario: str, wind: bool, metric: str, lead: list[str]) -> list[str]:
+    """One table row: ``lead`` cells, each algorithm's summary (with the paper's value when there
+    is no wind) and the rank-sum p-value cell of the compared pair."""
+    algs, pair = agg["algorithms"], agg["compared"]
+    cell = agg["metrics"]
+    row = list(lead)
+    for a in algs:
+        s = cell[a][scenario][wind_key(wind)][metric]
+        row += _summary_cells(s, n_seeds, agg["paper"][a].get(scenario, {}).get(metric), not wind)
+    if pair:
+        sa, sb = (cell[a][scenario][wind_key(wind)][metric] for a in pair)
+        row.append(p_cell(agg["pvalues"][scenario][wind_key(wind)][metric], sa, sb, pair))
+    return row
+
+
 def table3(agg: dict, n_seeds: int, wind: bool, scenario: str = "step") -> Table:
     """Analogue of Table 3: per axis settling time (2 %) and overshoot of the step response."""
     algs, pair = agg["algorithms"], agg["compared"]
     with_paper = not wind
-    rows = []
-    for axis in ("x", "y", "z"):
-        for q in ("settling_time_s", "overshoot_pct"):
-            m = f"{q}_{axis}"
-            row = [axis, METRIC_LABELS[q]]
-            for a in algs:
-                s = agg["metrics"][a][scenario][wind_key(wind)][m]
-                row += _summary_cells(s, n_seeds, agg["paper"][a].get(scenario, {}).get(m), with_paper)
-            if pair:
-                sa, sb = (agg["metrics"][a][scenario][wind_key(wind)][m] for a in pair)
-                row.append(p_cell(agg["pvalues"][scenario][wind_key(wind)][m], sa, sb, pair))
-            rows.append(row)
+    rows = [
+        _metric_row(agg, n_seeds, scenario, wind, f"{q}_{axis}", [axis, METRIC_LABELS[q]])
+        for axis in ("x", "y", "z")
+        for q in ("settling_time_s", "overshoot_pct")
+    ]
     title = f"Table 3 analogue: step response{' under wind' if wind else ''} (over {n_seeds} seeds)"
     note = ("Settling time from t = 0 into a ±2 % band of the step, overshoot in % of the step (DESIGN.md). "
             "n=k/N: only k of N seeds settled within the flight. Best = minimum over seeds.")
@@ -112,17 +120,11 @@ def table4(agg: dict, n_seeds: int, scenarios: list[str], wind: bool) -> Table:
     """Analogue of Table 4: RMSE, MAE, IAE, ITAE of the 3-D Euclidean error on each trajectory."""
     algs, pair = agg["algorithms"], agg["compared"]
     with_paper = not wind
-    rows = []
-    for scen in scenarios:
-        for m in TRACKING_METRICS:
-            row = [scen, METRIC_LABELS[m]]
-            for a in algs:
-                s = agg["metrics"][a][scen][wind_key(wind)][m]
-                row += _summary_cells(s, n_seeds, agg["paper"][a].get(scen, {}).get(m), with_paper)
-            if pair:
-                sa, sb = (agg["metrics"][a][scen][wind_key(wind)][m] for a in pair)
-                row.append(p_cell(agg["pvalues"][scen][wind_key(wind)][m], sa, sb, pair))
-            rows.append(row)
+    rows = [
+        _metric_row(agg, n_seeds, scen, wind, m, [scen, METRIC_LABELS[m]])
+        for scen in scenarios
+        for m in TRACKING_METRICS
+    ]
     title = f"Table 4 analogue: tracking metrics{' under wind' if wind else ''} (over {n_seeds} seeds)"
     note = "" if not wind else "The paper reports no table under wind (Figures 6–9 only)."
     return Table(title, ["scenario", "metric"] + _alg_header(algs, with_paper, pair), rows, note)
