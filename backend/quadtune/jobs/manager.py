@@ -170,9 +170,7 @@ class JobManager:
 
     def cancel(self, job_id: int) -> dict:
         with self.factory.begin() as s:
-            job = repo.get_job(s, job_id)
-            if job is None:
-                raise NotFound(f"job {job_id} not found")
+            job = _existing_job(s, job_id)
             if job.status in FINISHED:
                 raise Conflict(f"job {job_id} is already {job.status}")
             repo.finish_job(s, job_id, "cancelled", from_statuses=("queued", "running"))
@@ -184,9 +182,7 @@ class JobManager:
 
     def retry(self, job_id: int) -> dict:
         with self.factory.begin() as s:
-            job = repo.get_job(s, job_id)
-            if job is None:
-                raise NotFound(f"job {job_id} not found")
+            job = _existing_job(s, job_id)
             if job.status not in ("failed", "cancelled"):
                 raise Conflict(f"job {job_id} is {job.status}; only failed or cancelled jobs can be retried")
             new = repo.create_job(s, job.config, code_version=code_version(), experiment_id=job.experiment_id,
@@ -197,9 +193,7 @@ class JobManager:
 
     def delete(self, job_id: int) -> None:
         with self.factory.begin() as s:
-            job = repo.get_job(s, job_id)
-            if job is None:
-                raise NotFound(f"job {job_id} not found")
+            job = _existing_job(s, job_id)
             if not repo.delete_job(s, job_id):
                 raise Conflict(f"job {job_id} is {job.status}; cancel it first")
         self.events.publish("deleted", {"job_id": job_id})
@@ -212,3 +206,11 @@ class JobManager:
                 raise NotFound(f"experiment {exp_id} not found")
             if not repo.delete_experiment(s, exp_id):
                 raise Conflict(f"experiment {exp_id} still has queued or running jobs")
+
+
+def _existing_job(s, job_id: int):
+    """The job, or ``NotFound`` (the API turns it into a 404)."""
+    job = repo.get_job(s, job_id)
+    if job is None:
+        raise NotFound(f"job {job_id} not found")
+    return job
