@@ -19,7 +19,7 @@ import time
 import traceback
 from collections.abc import Callable
 
-from quadtune.evaluation import evaluate_gains
+from quadtune.evaluation import DEFAULT_WIND_SEED, evaluate_gains
 from quadtune.jobs.config import tune_kwargs
 from quadtune.scenarios import PAPER_SCENARIOS
 from quadtune.tuning import IterationInfo, tune
@@ -73,7 +73,7 @@ def run_job(
 def evaluate_result(gains, config: dict) -> tuple[list[dict], list[tuple[str, bool, bytes]]]:
     """The three paper scenarios × wind off/on: metric rows and trajectory blobs."""
     rows, trajs = [], []
-    for e in evaluate_gains(gains, PAPER_SCENARIOS, (None, config.get("eval_wind_seed", 0))):
+    for e in evaluate_gains(gains, PAPER_SCENARIOS, (None, config.get("eval_wind_seed", DEFAULT_WIND_SEED))):
         rows.append({"scenario": e.scenario, "wind": e.wind, "wind_seed": e.wind_seed, "diverged": bool(e.diverged),
                      **e.metrics})
         trajs.append((e.scenario, e.wind, e.trajectory.to_bytes()))
