@@ -1,7 +1,8 @@
 """The ``quadtune`` command line: tune, evaluate, paper, serve.
 
 Bad arguments get a one-line message on stderr and exit status 2, as argparse's convention, but
-without the usage dump.
+without the usage dump. Only the user-facing errors of ``quadtune.errors`` (``USER_ERRORS``) are
+reported that way; any other exception is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -11,13 +12,10 @@ import json
 import sys
 from pathlib import Path
 
+from quadtune.errors import USER_ERRORS, ConfigError, UsageError
 from quadtune.jsonfile import read_json_file
 
 EXIT_USAGE = 2
-
-
-class UsageError(Exception):
-    """A bad argument found after parsing (a file that does not parse, a value out of range)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -81,14 +79,8 @@ def _scenario_arg(text: str):
         except json.JSONDecodeError as exc:
             raise UsageError(f"scenario JSON does not parse: {exc.msg}") from None
     elif text.endswith(".json"):
-        try:
-            spec = read_json_file(text, "scenario file")
-        except ValueError as exc:
-            raise UsageError(str(exc)) from None
-    try:
-        return get_scenario(spec)  # type: ignore[arg-type]
-    except (ValueError, TypeError) as exc:
-        raise UsageError(str(exc)) from None
+        spec = read_json_file(text, "scenario file")
+    return get_scenario(spec)  # type: ignore[arg-type]
 
 
 def _cmd_tune(args) -> int:
@@ -104,14 +96,11 @@ def _cmd_tune(args) -> int:
                 end="", file=sys.stderr, flush=True,
             )
 
-    try:
-        result = tune(
-            args.algorithm, scenarios, args.population, args.iterations, args.seed,
-            wind=args.wind or None, alpha=args.alpha, duration=args.duration, hyper=_hyper(args.hyper),
-            callback=progress,
-        )
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    result = tune(
+        args.algorithm, scenarios, args.population, args.iterations, args.seed,
+        wind=args.wind or None, alpha=args.alpha, duration=args.duration, hyper=_hyper(args.hyper),
+        callback=progress,
+    )
     if not args.quiet:
         print(file=sys.stderr)
     doc = result.to_dict()
@@ -128,14 +117,11 @@ def _cmd_tune(args) -> int:
 def _load_gains(path: str):
     from quadtune.control import gains_from_any
 
-    try:
-        data = read_json_file(path, "gains file")
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    data = read_json_file(path, "gains file")
     try:
         return gains_from_any(data)
-    except (ValueError, TypeError) as exc:
-        raise UsageError(f"gains file {path}: {exc}") from None
+    except ConfigError as exc:
+        raise ConfigError(f"gains file {path}: {exc}") from None
 
 
 def _cmd_evaluate(args) -> int:
@@ -236,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
         args.scenario = ["step"] if args.command == "tune" else ["step", "circle", "lemniscate"]
     try:
         return int(args.func(args) or 0)
-    except UsageError as exc:
+    except USER_ERRORS as exc:
         print(f"quadtune: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from quadtune.errors import ConfigError
+
 
 def read_json_file(path: str | Path, what: str) -> object:
     """The parsed contents of ``path``; ``ValueError`` naming ``what`` ("gains file", "protocol
@@ -12,6 +14,6 @@ def read_json_file(path: str | Path, what: str) -> object:
     try:
         return json.loads(Path(path).read_text())
     except OSError as exc:
-        raise ValueError(f"cannot read {what} {path}: {exc.strerror}") from None
+        raise ConfigError(f"cannot read {what} {path}: {exc.strerror}") from None
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{what} {path} is not JSON: {exc.msg} (line {exc.lineno})") from None
+        raise ConfigError(f"{what} {path} is not JSON: {exc.msg} (line {exc.lineno})") from None

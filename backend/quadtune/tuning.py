@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadtune.control.pid import LOWER_BOUNDS, UPPER_BOUNDS
+from quadtune.errors import ConfigError
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig
 from quadtune.optim import get_optimizer
@@ -60,7 +61,7 @@ class Objective:
         if not isinstance(self.winds, (list, tuple)):
             self.winds = [self.winds]
         if not self.scenarios:
-            raise ValueError("at least one tuning scenario is needed")
+            raise ConfigError("at least one tuning scenario is needed")
         if not self.winds:
             self.winds = [None]
         self.setups = [

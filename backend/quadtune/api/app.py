@@ -13,6 +13,7 @@ from fastapi.staticfiles import StaticFiles
 from quadtune.api.deps import STATE_CHANGING, token_ok
 from quadtune.api.routers import events, experiments, export, info, jobs
 from quadtune.api.settings import Settings
+from quadtune.errors import ConfigError, Conflict, NotFound
 from quadtune.jobs import JobManager, LocalProcessExecutor
 from quadtune.store import open_store
 from quadtune.store.viewer_source import StoreViewerSource
@@ -48,6 +49,19 @@ def _start_viewer(app: FastAPI, settings: Settings) -> None:
         log.exception("the 3-D viewer did not start")
 
 
+#: The domain errors the routers raise, and the HTTP status each becomes (one place, not per route).
+ERROR_STATUS: dict[type[Exception], int] = {NotFound: 404, Conflict: 409, ConfigError: 422}
+
+
+def add_error_handlers(app: FastAPI) -> None:
+    """Answer ``NotFound``/``Conflict``/``ConfigError`` with 404/409/422 and ``{"detail": message}``."""
+    for exc_type, status in ERROR_STATUS.items():
+        async def handler(_request: Request, exc: Exception, status: int = status) -> JSONResponse:
+            return JSONResponse({"detail": str(exc)}, status_code=status)
+
+        app.add_exception_handler(exc_type, handler)
+
+
 def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
@@ -75,6 +89,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     app.state.manager = manager
     app.state.viewer = None
     app.state.viewer_source = StoreViewerSource(factory)
+    add_error_handlers(app)
 
     @app.middleware("http")
     async def require_token(request: Request, call_next):

@@ -9,7 +9,7 @@ from typing import Annotated
 from fastapi import Depends, HTTPException, Request
 from sqlalchemy.orm import Session
 
-from quadtune.jobs import Conflict, JobManager, NotFound
+from quadtune.jobs import JobManager
 
 STATE_CHANGING = {"POST", "PUT", "PATCH", "DELETE"}
 
@@ -30,16 +30,6 @@ def token_ok(request: Request, token: str | None) -> bool:
     auth = request.headers.get("authorization", "")
     given = auth[7:].strip() if auth.lower().startswith("bearer ") else request.headers.get("x-api-token", "")
     return hmac.compare_digest(given.encode(), token.encode())
-
-
-def command(fn, *args):
-    """Run a manager command, mapping its domain errors to HTTP (404, 409)."""
-    try:
-        return fn(*args)
-    except NotFound as exc:
-        raise HTTPException(404, str(exc)) from None
-    except Conflict as exc:
-        raise HTTPException(409, str(exc)) from None
 
 
 def parse_ids(text: str | None, field: str = "jobs") -> list[int] | None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from quadtune.errors import ConfigError
 from quadtune.jit import jit
 from quadtune.model.params import (
     DPHI,
@@ -116,8 +117,11 @@ def gains_from_any(value) -> np.ndarray:
         try:
             return np.array([float(value[a][t]) for a in AXES for t in TERMS])
         except KeyError as exc:
-            raise ValueError(f"gains dict lacks {exc}") from None
-    arr = np.asarray(value, dtype=float).reshape(-1)
+            raise ConfigError(f"gains dict lacks {exc}") from None
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"gains must be numbers: {exc}") from None
     if arr.shape != (N_GAINS,):
-        raise ValueError(f"expected {N_GAINS} gains, got {arr.size}")
+        raise ConfigError(f"expected {N_GAINS} gains, got {arr.size}")
     return arr

@@ -2,7 +2,6 @@
 
 from quadtune.jobs.config import normalize_config, tune_kwargs
 from quadtune.jobs.executor import Executor, LocalProcessExecutor, Task
-from quadtune.jobs.manager import Conflict, JobManager, NotFound
+from quadtune.jobs.manager import JobManager
 
-__all__ = ["Conflict", "Executor", "JobManager", "LocalProcessExecutor", "NotFound", "Task", "normalize_config",
-           "tune_kwargs"]
+__all__ = ["Executor", "JobManager", "LocalProcessExecutor", "Task", "normalize_config", "tune_kwargs"]

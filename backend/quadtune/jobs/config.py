@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
+from quadtune.errors import ConfigError
 from quadtune.evaluation import DEFAULT_WIND_SEED
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import get_scenario
@@ -40,7 +41,7 @@ def normalize_config(
 ) -> dict:
     """The full, explicit JSON config of one job (defaults filled in, scenarios as specs)."""
     if algorithm not in OPTIMIZERS:
-        raise ValueError(f"unknown algorithm {algorithm!r}")
+        raise ConfigError(f"unknown algorithm {algorithm!r}")
     defaults = OPTIMIZERS[algorithm].defaults
     full_hyper = {**defaults, **{k: float(v) for k, v in (hyper or {}).items()}}
     wind = [int(w) for w in wind_seeds]

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 from sqlalchemy.orm import Session, sessionmaker
 
+from quadtune.errors import Conflict, NotFound
 from quadtune.jobs.events import EventBus
 from quadtune.jobs.executor import Executor, Task
 from quadtune.jobs.runner import STOP_CANCEL, STOP_SHUTDOWN
@@ -25,14 +26,6 @@ from quadtune.version import code_version
 log = logging.getLogger("quadtune.jobs")
 POLL_S = 0.2
 SHUTDOWN_GRACE_S = 15.0
-
-
-class NotFound(LookupError):
-    pass
-
-
-class Conflict(RuntimeError):
-    pass
 
 
 class JobManager:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from quadtune.errors import ConfigError
 from quadtune.optim.base import Optimizer, OptimizeResult, run_optimizer
 from quadtune.optim.baselines import DifferentialEvolution, RandomSearch
 from quadtune.optim.fpa import FPA
@@ -17,7 +18,7 @@ def get_optimizer(
     try:
         cls = OPTIMIZERS[name]
     except KeyError:
-        raise ValueError(f"unknown algorithm {name!r}; known: {', '.join(OPTIMIZERS)}") from None
+        raise ConfigError(f"unknown algorithm {name!r}; known: {', '.join(OPTIMIZERS)}") from None
     return cls(lower, upper, population=population, iterations=iterations, seed=seed, **hyper)
 
 

@@ -13,6 +13,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from quadtune.errors import ConfigError
+
 
 class Optimizer:
     """Base of the population optimizers. Subclasses implement ``_initial``, ``_propose`` and
@@ -26,16 +28,16 @@ class Optimizer:
         self.lower = np.asarray(lower, dtype=float).copy()
         self.upper = np.asarray(upper, dtype=float).copy()
         if self.lower.shape != self.upper.shape or self.lower.ndim != 1:
-            raise ValueError("lower and upper must be 1-D arrays of the same length")
+            raise ConfigError("lower and upper must be 1-D arrays of the same length")
         if np.any(self.lower >= self.upper):
-            raise ValueError("every lower bound must be below its upper bound")
+            raise ConfigError("every lower bound must be below its upper bound")
         if int(population) < 4:
-            raise ValueError("population must be at least 4")
+            raise ConfigError("population must be at least 4")
         if int(iterations) < 1:
-            raise ValueError("iterations must be at least 1")
+            raise ConfigError("iterations must be at least 1")
         unknown = set(hyper) - set(self.defaults)
         if unknown:
-            raise ValueError(
+            raise ConfigError(
                 f"{self.name} has no hyper-parameter(s) {', '.join(sorted(unknown))}; "
                 f"known: {', '.join(self.defaults) or 'none'}"
             )
@@ -123,7 +125,7 @@ class Optimizer:
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         if state.get("name") != self.name:
-            raise ValueError(f"checkpoint is for {state.get('name')!r}, not {self.name!r}")
+            raise ConfigError(f"checkpoint is for {state.get('name')!r}, not {self.name!r}")
         self.iteration = int(state["iteration"])
         self.nfev = int(state["nfev"])
         self.best_x = np.asarray(state["best_x"], dtype=float)

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+from quadtune.errors import ConfigError
 from quadtune.paper.config import EXPERIMENTS_DIR, ProtocolConfig
 
 __all__ = ["EXPERIMENTS_DIR", "ProtocolConfig", "run_paper_cli", "run_protocol"]
@@ -71,7 +72,7 @@ def config_from_args(args) -> ProtocolConfig:
     if args.algorithms and (not (args.config or args.quick) or args.algorithms != "fpa,pso"):
         algorithms = tuple(a.strip() for a in args.algorithms.split(",") if a.strip())
         if not algorithms:
-            raise ValueError("--algorithms needs at least one name")
+            raise ConfigError("--algorithms needs at least one name")
     return base.with_overrides(
         algorithms=algorithms,
         seeds=tuple(args.seeds) if args.seeds is not None else None,
@@ -82,13 +83,11 @@ def config_from_args(args) -> ProtocolConfig:
 
 
 def run_paper_cli(args) -> int:
-    """``quadtune paper``: bad values raise ``quadtune.cli.UsageError`` (exit status 2)."""
-    from quadtune.cli import UsageError
-
+    """``quadtune paper``: a bad protocol raises ``ConfigError`` (the CLI's exit status 2)."""
     try:
         config = config_from_args(args)
-    except (ValueError, TypeError) as exc:
-        raise UsageError(str(exc).splitlines()[0]) from None
+    except (ValueError, TypeError) as exc:  # reading the protocol only: its values are the user's
+        raise ConfigError(str(exc).splitlines()[0]) from None
     out = run_protocol(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
     print(f"wrote {out / 'report.md'} ({out / 'report.html'}, results.json, figures/)")
     return 0

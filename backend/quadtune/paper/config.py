@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
+from quadtune.errors import ConfigError
 from quadtune.jsonfile import read_json_file
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
@@ -39,7 +40,7 @@ class ProtocolConfig:
     def __post_init__(self):
         errors = self.problems()
         if errors:
-            raise ValueError(errors[0])
+            raise ConfigError(errors[0])
 
     def problems(self) -> list[str]:
         """Every reason this configuration cannot run, as one-line messages."""
@@ -87,25 +88,25 @@ class ProtocolConfig:
         known = {f.name for f in fields(cls)}
         unknown = set(data) - known - {"comment"}
         if unknown:
-            raise ValueError(f"unknown protocol setting(s): {', '.join(sorted(unknown))}")
+            raise ConfigError(f"unknown protocol setting(s): {', '.join(sorted(unknown))}")
         data = {k: v for k, v in data.items() if k in known}
         for key in ("algorithms", "seeds", "scenarios"):
             if key in data:
                 if key == "seeds" and isinstance(data[key], int):
                     data[key] = list(range(data[key]))
                 if not isinstance(data[key], list):
-                    raise ValueError(f"{key} must be a list")
+                    raise ConfigError(f"{key} must be a list")
                 data[key] = tuple(data[key])
         for key in ("population", "iterations", "wind_seed"):
             if key in data and (not isinstance(data[key], int) or isinstance(data[key], bool)):
-                raise ValueError(f"{key} must be an integer, not {data[key]!r}")
+                raise ConfigError(f"{key} must be an integer, not {data[key]!r}")
         return cls(**data)
 
     @classmethod
     def load(cls, path: str | Path) -> ProtocolConfig:
         data = read_json_file(path, "protocol file")
         if not isinstance(data, dict):
-            raise ValueError(f"protocol file {path} must hold a JSON object")
+            raise ConfigError(f"protocol file {path} must hold a JSON object")
         return cls.from_dict(data)
 
     def with_overrides(self, **changes) -> ProtocolConfig:

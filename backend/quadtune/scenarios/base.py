@@ -12,6 +12,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from quadtune.errors import ConfigError
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -150,11 +152,11 @@ class Waypoints(Scenario):
         times = np.asarray(self.times, float)
         pts = np.asarray(self.points, float)
         if times.ndim != 1 or len(times) < 2:
-            raise ValueError("waypoints need at least two times")
+            raise ConfigError("waypoints need at least two times")
         if pts.shape != (len(times), 3):
-            raise ValueError("waypoints need one (x, y, z) point per time")
+            raise ConfigError("waypoints need one (x, y, z) point per time")
         if np.any(np.diff(times) <= 0):
-            raise ValueError("waypoint times must increase strictly")
+            raise ConfigError("waypoint times must increase strictly")
         object.__setattr__(self, "times", tuple(map(float, times)))
         object.__setattr__(self, "points", tuple(tuple(map(float, p)) for p in pts))
 
@@ -186,17 +188,22 @@ def get_scenario(spec: str | dict | Scenario) -> Scenario:
     if isinstance(spec, str):
         spec = {"type": spec}
     if not isinstance(spec, dict):
-        raise TypeError(f"a scenario is a name, a dict or a Scenario, not {type(spec).__name__}")
+        raise ConfigError(f"a scenario is a name, a dict or a Scenario, not {type(spec).__name__}")
     spec = dict(spec)
     kind = spec.pop("type", None)
     if kind not in SCENARIOS:
-        raise ValueError(f"unknown scenario {kind!r}; known: {', '.join(SCENARIOS)}")
+        raise ConfigError(f"unknown scenario {kind!r}; known: {', '.join(SCENARIOS)}")
     cls = SCENARIOS[kind]
     known = {f.name for f in fields(cls)}
     unknown = set(spec) - known
     if unknown:
-        raise ValueError(f"scenario {kind!r} has no parameter(s) {', '.join(sorted(unknown))}")
-    return cls(**{k: _freeze(v) for k, v in spec.items()})
+        raise ConfigError(f"scenario {kind!r} has no parameter(s) {', '.join(sorted(unknown))}")
+    try:
+        return cls(**{k: _freeze(v) for k, v in spec.items()})
+    except ConfigError:
+        raise
+    except (ValueError, TypeError) as exc:  # a parameter of the wrong type or shape
+        raise ConfigError(f"scenario {kind!r}: {exc}") from None
 
 
 def _freeze(value):

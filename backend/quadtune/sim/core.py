@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadtune.control.pid import gains_from_any
+from quadtune.errors import ConfigError
 from quadtune.model.params import PHI, PSI, THETA, QuadParams, X, Y, Z
 from quadtune.model.wind import WindConfig, wind_forces
 from quadtune.scenarios import Scenario, get_scenario
@@ -48,13 +49,13 @@ def prepare(
     """Sample the reference, its rate and the wind forces on the grid t_k = k·dt, k = 0..N."""
     scen = get_scenario(scenario)
     if not dt > 0:
-        raise ValueError("dt must be positive")
+        raise ConfigError("dt must be positive")
     duration = float(scen.default_duration if duration is None else duration)
     if not duration > 0:
-        raise ValueError("duration must be positive")
+        raise ConfigError("duration must be positive")
     n_steps = int(round(duration / dt))
     if n_steps < 1:
-        raise ValueError("duration must cover at least one step")
+        raise ConfigError("duration must cover at least one step")
     if isinstance(params, dict) or params is None:
         params = QuadParams.from_dict(params)
     wind_cfg = WindConfig.coerce(wind)

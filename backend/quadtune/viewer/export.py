@@ -16,6 +16,7 @@ from typing import Literal
 import numpy as np
 import viser
 
+from quadtune.errors import ConfigError
 from quadtune.viewer.scene import RunSpec, build_scene, camera_framing
 from quadtune.viewer.server import load_runs
 from quadtune.viewer.source import Selection, ViewerSource
@@ -29,7 +30,7 @@ def record_playback(runs: list[RunSpec], *, fmt: Literal["viser", "html"] = "vis
     """Record ``runs`` (overlaid, in sync) flying from start to end at real time, ``fps`` frames
     per second. Returns the ``.viser`` bytes or the standalone HTML page (UTF-8)."""
     if fmt not in ("viser", "html"):
-        raise ValueError(f"unknown export format {fmt!r}")
+        raise ConfigError(f"unknown export format {fmt!r}")
     with _record_lock:
         server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
         try:

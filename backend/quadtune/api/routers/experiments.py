@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi import APIRouter, Query, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import ManagerDep, SessionDep, command, parse_ids
+from quadtune.api.deps import ManagerDep, SessionDep, parse_ids
 from quadtune.api.schemas import ExperimentCreate
+from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
 from quadtune.scenarios import get_scenario
 from quadtune.store import repository as repo
@@ -19,7 +20,7 @@ router = APIRouter(prefix="/api", tags=["experiments"])
 def _exp_or_404(s: Session, exp_id: int) -> Experiment:
     exp = s.get(Experiment, exp_id)
     if exp is None:
-        raise HTTPException(404, f"experiment {exp_id} not found")
+        raise NotFound(f"experiment {exp_id} not found")
     return exp
 
 
@@ -53,7 +54,7 @@ def get_experiment(exp_id: int, s: SessionDep) -> dict:
 
 @router.delete("/experiments/{exp_id}", status_code=204)
 def delete_experiment(exp_id: int, m: ManagerDep) -> Response:
-    command(m.delete_experiment, exp_id)
+    m.delete_experiment(exp_id)
     return Response(status_code=204)
 
 
@@ -69,5 +70,5 @@ def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job
     ids = parse_ids(jobs) or []
     missing = [i for i in ids if repo.get_job(s, i) is None]
     if missing:
-        raise HTTPException(404, f"job(s) {', '.join(map(str, missing))} not found")
+        raise NotFound(f"job(s) {', '.join(map(str, missing))} not found")
     return compare_jobs(s, ids)

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Literal
 
-from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi import APIRouter, Query, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import ManagerDep, SessionDep, command
+from quadtune.api.deps import ManagerDep, SessionDep
 from quadtune.api.schemas import JobCreate
+from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
 from quadtune.sim.trajectory import Trajectory
 from quadtune.store import repository as repo
@@ -20,16 +21,17 @@ Status = Literal["queued", "running", "succeeded", "failed", "cancelled"]
 
 
 def _job_or_404(s: Session, job_id: int):
+    """The job, or ``NotFound`` (the app's exception handler answers 404)."""
     job = repo.get_job(s, job_id)
     if job is None:
-        raise HTTPException(404, f"job {job_id} not found")
+        raise NotFound(f"job {job_id} not found")
     return job
 
 
 @router.post("", status_code=201)
 def submit(body: JobCreate, m: ManagerDep, s: SessionDep) -> dict:
     if body.experiment_id is not None and s.get(Experiment, body.experiment_id) is None:
-        raise HTTPException(404, f"experiment {body.experiment_id} not found")
+        raise NotFound(f"experiment {body.experiment_id} not found")
     cfg = normalize_config(body.algorithm, body.tuning_scenarios(), body.population, body.iterations, body.seed,
                            wind_seeds=body.wind_seeds, alpha=body.alpha, duration=body.duration, hyper=body.hyper,
                            lower=body.lower, upper=body.upper)
@@ -52,17 +54,17 @@ def get_job(job_id: int, s: SessionDep) -> dict:
 
 @router.post("/{job_id}/cancel")
 def cancel(job_id: int, m: ManagerDep) -> dict:
-    return command(m.cancel, job_id)
+    return m.cancel(job_id)
 
 
 @router.post("/{job_id}/retry", status_code=201)
 def retry(job_id: int, m: ManagerDep) -> dict:
-    return command(m.retry, job_id)
+    return m.retry(job_id)
 
 
 @router.delete("/{job_id}", status_code=204)
 def delete(job_id: int, m: ManagerDep) -> Response:
-    command(m.delete, job_id)
+    m.delete(job_id)
     return Response(status_code=204)
 
 
@@ -83,5 +85,5 @@ def trajectory(job_id: int, s: SessionDep, scenario: str = "step", wind: bool = 
     _job_or_404(s, job_id)
     blob = repo.trajectory_blob(s, job_id, scenario, wind)
     if blob is None:
-        raise HTTPException(404, f"job {job_id} has no trajectory for scenario {scenario!r} with wind={wind}")
+        raise NotFound(f"job {job_id} has no trajectory for scenario {scenario!r} with wind={wind}")
     return {"job_id": job_id, "scenario": scenario, "wind": wind, **Trajectory.from_bytes(blob).to_json()}

@@ -1,0 +1,41 @@
+"""The errors quadtune raises on purpose, in one small tree.
+
+Everything a *user* can cause (a bad config value, an unknown name, a missing job, a command that
+does not fit a job's state) is a ``QuadtuneError``; anything else is a bug and must surface as one.
+The two front ends map the tree once, in one place each:
+
+- the CLI (``quadtune.cli.main``) prints ``quadtune: error: <message>`` and exits with status 2 for
+  ``USER_ERRORS``, and lets every other exception raise with its traceback;
+- the API (``quadtune.api.app``) registers exception handlers: ``NotFound`` → 404, ``Conflict`` →
+  409, ``ConfigError`` → 422 (the routers raise these and never build HTTP errors themselves).
+
+``ConfigError`` is also a ``ValueError`` so that pydantic validators that call domain code turn it
+into a 422 naming the field, and callers written against ``ValueError`` keep working.
+"""
+
+from __future__ import annotations
+
+
+class QuadtuneError(Exception):
+    """Base of every error quadtune raises deliberately (a user's mistake, not a bug)."""
+
+
+class ConfigError(QuadtuneError, ValueError):
+    """A configuration value is wrong: an unknown algorithm or scenario, bounds, a budget, a file
+    that does not parse. The message is one line that names the offending value."""
+
+
+class NotFound(QuadtuneError, LookupError):
+    """A job, experiment or trajectory that is not in the store (HTTP 404)."""
+
+
+class Conflict(QuadtuneError, RuntimeError):
+    """A command that does not fit the current state, e.g. cancelling a finished job (HTTP 409)."""
+
+
+class UsageError(QuadtuneError):
+    """A bad command-line argument found after argparse's own checks (exit status 2)."""
+
+
+#: What the CLI reports as one line with exit status 2; everything else keeps its traceback.
+USER_ERRORS: tuple[type[QuadtuneError], ...] = (ConfigError, UsageError, NotFound, Conflict)
