@@ -50,7 +50,8 @@ def test_info_and_meta(client):
     assert info["workers"] == 2 and info["version"] and info["code_version"]
     assert info["viser_url"] is None  # --no-viewer
     meta = client.get("/api/meta").json()
-    assert set(meta["algorithms"]) >= {"fpa", "pso", "de", "random"}
+    assert set(meta["algorithms"]) >= {"fpa", "pso", "cmaes", "de", "random"}
+    assert meta["algorithms"]["cmaes"]["defaults"] == {"sigma0": 0.3}
     assert meta["algorithms"]["pso"]["defaults"]["w"] == 0.7
     assert meta["gain_names"] == list(GAIN_NAMES) and len(meta["upper_bounds"]) == 18
     assert meta["defaults"]["population"] == 200 and meta["limits"]["budget_max"] == 600_000
@@ -108,6 +109,7 @@ def test_submit_progress_results(server, client):
     ({"algorithm": "ga"}, "algorithm"),
     ({"scenario": "moon"}, "scenario"),
     ({"hyper": {"zeta": 1}}, "hyper"),
+    ({"algorithm": "cmaes", "hyper": {"sigma0": 2.0}}, "hyper"),
     ({"lower": [0.0] * 17}, "lower"),
     ({"lower": [1.0] * 18, "upper": [1.0] * 18}, "upper"),
     ({"seed": -1}, "seed"),
@@ -189,26 +191,26 @@ def test_concurrent_submissions_none_lost(client):
 
 
 def test_experiment_batch_and_comparison(client):
-    r = client.post("/api/experiments", json={"name": "t", "algorithms": ["fpa", "pso"], "seeds": [0, 1],
+    r = client.post("/api/experiments", json={"name": "t", "algorithms": ["fpa", "pso", "cmaes"], "seeds": [0, 1],
                                               "scenarios": ["step"], "population": 16, "iterations": 6})
     assert r.status_code == 201, r.text
     exp = r.json()
-    assert len(exp["jobs"]) == 4 and {j["algorithm"] for j in exp["jobs"]} == {"fpa", "pso"}
+    assert len(exp["jobs"]) == 6 and {j["algorithm"] for j in exp["jobs"]} == {"fpa", "pso", "cmaes"}
     for j in exp["jobs"]:
         assert wait_status(client, j["id"])["status"] == "succeeded"
-    assert client.get("/api/jobs", params={"experiment_id": exp["id"]}).json()["total"] == 4
+    assert client.get("/api/jobs", params={"experiment_id": exp["id"]}).json()["total"] == 6
     cmp = client.get(f"/api/experiments/{exp['id']}/comparison").json()
-    assert cmp["tuners"] == ["fpa", "pso"] and len(cmp["groups"]) == 2 * 3 * 2
+    assert cmp["tuners"] == ["cmaes", "fpa", "pso"] and len(cmp["groups"]) == 3 * 3 * 2
     g = next(g for g in cmp["groups"] if g["tuner"] == "fpa" and g["scenario"] == "circle" and not g["wind"])
     assert g["metrics"]["rmse"]["n"] == 2 and len(g["metrics"]["rmse"]["values"]) == 2
     assert g["paper"]["rmse"] == pytest.approx(0.143865)
     p = [x for x in cmp["pvalues"] if x["scenario"] == "circle" and x["metric"] == "rmse" and not x["wind"]]
-    assert len(p) == 1 and (p[0]["p"] is None or 0 <= p[0]["p"] <= 1)
+    assert len(p) == 3 and all(x["p"] is None or 0 <= x["p"] <= 1 for x in p)
     assert len(cmp["convergence"]["pso"]) == 2 and len(cmp["convergence"]["pso"][0]["best_cost"]) == 6
     same = client.get("/api/compare", params={"jobs": ",".join(str(j["id"]) for j in exp["jobs"])}).json()
     assert same == cmp
     listed = client.get("/api/experiments").json()
-    assert any(e["id"] == exp["id"] and e["status_counts"] == {"succeeded": 4} for e in listed)
+    assert any(e["id"] == exp["id"] and e["status_counts"] == {"succeeded": 6} for e in listed)
     upper = [2.0] * 18
     bounded = client.post("/api/experiments", json={"algorithms": ["random"], "seeds": [0], "population": 8,
                                                     "iterations": 1, "upper": upper}).json()

@@ -24,9 +24,9 @@ def rosenbrock(x):
 LB, UB = -5 * np.ones(4), 5 * np.ones(4)
 
 
-@pytest.mark.parametrize("name", ["fpa", "pso", "de"])
+@pytest.mark.parametrize("name", ["fpa", "pso", "cmaes", "de"])
 def test_sphere_and_rosenbrock(name):
-    run = {"fpa": optim.fpa, "pso": optim.pso, "de": optim.de}[name]
+    run = {"fpa": optim.fpa, "pso": optim.pso, "cmaes": optim.cmaes, "de": optim.de}[name]
     r = run(sphere, LB, UB, population=40, iterations=150, seed=1)
     assert r.fun < 1e-4
     assert r.nfev == 40 * 150 and len(r.history) == 150
@@ -35,7 +35,7 @@ def test_sphere_and_rosenbrock(name):
     assert r.fun < 0.05
 
 
-@pytest.mark.parametrize("name", ["fpa", "pso", "de"])
+@pytest.mark.parametrize("name", ["fpa", "pso", "cmaes", "de"])
 def test_optimum_on_the_lower_bound(name):
     """Clipping must let the optimizers sit exactly on a bound."""
     lb, ub = np.zeros(5), 3 * np.ones(5)
@@ -114,3 +114,53 @@ def test_pso_velocity_clamp_and_bounds():
         assert np.all(x >= LB) and np.all(x <= UB)
         assert np.all(np.abs(opt.v) <= 0.2 * (UB - LB) + 1e-12)
         opt.tell(x, rosenbrock(x))
+
+
+def rotated_ellipsoid(dim: int = 18, log10_axis_ratio: float = 1.5):
+    """A non-separable quadratic: axes scaled 1 … 10^1.5 (conditioning 10^3), rotated at random
+    (fixed seed), optimum off-centre. Coordinate-wise movers (PSO) struggle; CMA-ES learns the metric."""
+    rng = np.random.default_rng(0)
+    q, _ = np.linalg.qr(rng.standard_normal((dim, dim)))
+    scales = 10.0 ** (np.arange(dim) / (dim - 1) * log10_axis_ratio)
+    centre = rng.uniform(-2, 2, dim)
+    return lambda x: np.sum((scales * ((x - centre) @ q.T)) ** 2, axis=1)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_cmaes_beats_pso_on_a_rotated_ellipsoid(seed):
+    """At equal evaluations (5,000), each at a sensible population: CMA-ES needs generations
+    (20 × 250); PSO is given both its wide (50 × 100) and the same narrow shape."""
+    f = rotated_ellipsoid()
+    lb, ub = -5 * np.ones(18), 5 * np.ones(18)
+    cma_best = optim.cmaes(f, lb, ub, population=20, iterations=250, seed=seed)
+    pso_wide = optim.pso(f, lb, ub, population=50, iterations=100, seed=seed)
+    pso_narrow = optim.pso(f, lb, ub, population=20, iterations=250, seed=seed)
+    assert cma_best.nfev == pso_wide.nfev == pso_narrow.nfev == 5000
+    assert cma_best.fun * 10 < min(pso_wide.fun, pso_narrow.fun)
+
+
+def test_cmaes_uses_its_own_generator():
+    """pycma samples from numpy's global state unless given a generator: ours must neither read
+    nor move it, and two runs interleaved in one process must equal the same runs one after another."""
+    np.random.seed(0)
+    before = np.random.get_state()[1].copy()
+    alone = [optim.run_optimizer(get_optimizer("cmaes", LB, UB, 10, 8, seed=s), rosenbrock) for s in (4, 5)]
+    np.testing.assert_array_equal(np.random.get_state()[1], before)
+    a, b = get_optimizer("cmaes", LB, UB, 10, 8, seed=4), get_optimizer("cmaes", LB, UB, 10, 8, seed=5)
+    for _ in range(8):
+        np.random.seed(np.random.randint(1000))  # whatever else moves the global state in between
+        for opt in (a, b):
+            x = opt.ask()
+            assert np.all(x >= LB) and np.all(x <= UB)
+            opt.tell(x, rosenbrock(x))
+    assert a.best_history == alone[0].history and b.best_history == alone[1].history
+
+
+def test_cmaes_state_is_json_and_refuses_a_bad_sigma():
+    opt = get_optimizer("cmaes", LB, UB, 10, 3, seed=0)
+    x = opt.ask()
+    opt.tell(x, sphere(x))
+    state = json.loads(json.dumps(opt.state_dict()))
+    assert isinstance(state["cma"], str)  # base64 of the pickled pycma object
+    with pytest.raises(ValueError, match="sigma0"):
+        get_optimizer("cmaes", LB, UB, sigma0=2.0)

@@ -43,7 +43,7 @@ def test_tune_is_deterministic_and_records_everything():
     json.dumps(a.to_dict())
 
 
-@pytest.mark.parametrize("algorithm", ["fpa", "pso", "de", "random"])
+@pytest.mark.parametrize("algorithm", ["fpa", "pso", "cmaes", "de", "random"])
 def test_tune_resume_equals_uninterrupted(algorithm):
     kwargs = dict(population=12, iterations=8, seed=2, scenario=["step", "circle"], wind=[None, 3], duration=4.0)
     full = tune(algorithm, **kwargs)

@@ -198,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--seeds", type=_seeds, default=None, help="count (N → 0..N-1) or comma list")
     pp.add_argument("--population", type=_positive_int, default=None)
     pp.add_argument("--iterations", type=_positive_int, default=None)
-    pp.add_argument("--algorithms", default="fpa,pso", help="comma list, e.g. fpa,pso,de,random")
+    pp.add_argument("--algorithms", default="fpa,pso", help="comma list, e.g. fpa,pso,cmaes,de,random")
     pp.add_argument("--config", help="an experiments/*.json protocol file")
     pp.add_argument("--out", default=None, help="report folder (default reports/paper-<time>)")
     pp.set_defaults(func=_cmd_paper)

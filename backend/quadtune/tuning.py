@@ -145,7 +145,7 @@ def tune(
     callback: Callable[[IterationInfo], bool | None] | None = None,
     state: dict | None = None,
 ) -> TuneResult:
-    """Tune the 18 gains with ``algorithm`` (``fpa``, ``pso``, ``de``, ``random``) on eq. 6.
+    """Tune the 18 gains with ``algorithm`` (``fpa``, ``pso``, ``cmaes``, ``de``, ``random``) on eq. 6.
 
     ``scenario`` and ``wind`` may be lists: the objective is then the mean over every
     scenario × wind pair (robust tuning). ``callback`` runs after every iteration; returning True

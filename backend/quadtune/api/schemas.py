@@ -48,6 +48,7 @@ def _check_hyper(algorithm: str | None, hyper: dict[str, float]) -> None:
     if unknown:
         known = ", ".join(OPTIMIZERS[algorithm].defaults) or "none"
         raise ValueError(f"{algorithm} has no hyper-parameter(s) {', '.join(sorted(unknown))}; known: {known}")
+    OPTIMIZERS[algorithm].check_hyper({**OPTIMIZERS[algorithm].defaults, **hyper})
 
 
 def _check_bounds(lower: list[float] | None, upper: list[float] | None) -> None:

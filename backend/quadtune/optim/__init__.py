@@ -5,16 +5,17 @@ from __future__ import annotations
 from quadtune.errors import ConfigError
 from quadtune.optim.base import Optimizer, OptimizeResult, run_optimizer
 from quadtune.optim.baselines import DifferentialEvolution, RandomSearch
+from quadtune.optim.cmaes import CMAES
 from quadtune.optim.fpa import FPA
 from quadtune.optim.pso import PSO
 
-OPTIMIZERS: dict[str, type[Optimizer]] = {c.name: c for c in (FPA, PSO, DifferentialEvolution, RandomSearch)}
+OPTIMIZERS: dict[str, type[Optimizer]] = {c.name: c for c in (FPA, PSO, CMAES, DifferentialEvolution, RandomSearch)}
 
 
 def get_optimizer(
     name: str, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper
 ) -> Optimizer:
-    """An optimizer by name: ``fpa``, ``pso``, ``de`` or ``random``."""
+    """An optimizer by name: ``fpa``, ``pso``, ``cmaes``, ``de`` or ``random``."""
     try:
         cls = OPTIMIZERS[name]
     except KeyError:
@@ -36,10 +37,11 @@ def _functional(name: str):
 
 fpa = _functional("fpa")
 pso = _functional("pso")
+cmaes = _functional("cmaes")
 de = _functional("de")
 random_search = _functional("random")
 
 __all__ = [
-    "DifferentialEvolution", "FPA", "OPTIMIZERS", "OptimizeResult", "Optimizer", "PSO", "RandomSearch",
-    "de", "fpa", "get_optimizer", "pso", "random_search", "run_optimizer",
+    "CMAES", "DifferentialEvolution", "FPA", "OPTIMIZERS", "OptimizeResult", "Optimizer", "PSO", "RandomSearch",
+    "cmaes", "de", "fpa", "get_optimizer", "pso", "random_search", "run_optimizer",
 ]

@@ -42,6 +42,7 @@ class Optimizer:
                 f"known: {', '.join(self.defaults) or 'none'}"
             )
         self.params: dict[str, float] = {**self.defaults, **{k: float(v) for k, v in hyper.items()}}
+        self.check_hyper(self.params)
         self.population = int(population)
         self.iterations = int(iterations)
         self.seed = int(seed)
@@ -54,6 +55,11 @@ class Optimizer:
         self.best_history: list[float] = []
         self.mean_history: list[float] = []
         self.elapsed_s = 0.0
+
+    @classmethod
+    def check_hyper(cls, params: dict[str, float]) -> None:
+        """Raise ValueError (one line naming the parameter) for a hyper-parameter value this
+        optimizer cannot run with; called at construction and by the service's request validation."""
 
     # -- the protocol ---------------------------------------------------------------------------
     def ask(self) -> np.ndarray:
