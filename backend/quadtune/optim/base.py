@@ -58,7 +58,7 @@ class Optimizer:
 
     @classmethod
     def check_hyper(cls, params: dict[str, float]) -> None:
-        """Raise ValueError (one line naming the parameter) for a hyper-parameter value this
+        """Raise ConfigError (one line naming the parameter) for a hyper-parameter value this
         optimizer cannot run with; called at construction and by the service's request validation."""
 
     # -- the protocol ---------------------------------------------------------------------------

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from quadtune.errors import ConfigError
 from quadtune.optim.base import Optimizer
 
 with warnings.catch_warnings():  # pycma warns once that matplotlib (its plotting) is absent
@@ -81,7 +82,7 @@ class CMAES(Optimizer):
     @classmethod
     def check_hyper(cls, params: dict[str, float]) -> None:
         if not 0.0 < params.get("sigma0", cls.defaults["sigma0"]) <= 1.0:
-            raise ValueError("cmaes sigma0 must be in (0, 1] (a fraction of each gain's range)")
+            raise ConfigError("cmaes sigma0 must be in (0, 1] (a fraction of each gain's range)")
 
     def _scale(self, u: np.ndarray) -> np.ndarray:
         return self.lower + u * (self.upper - self.lower)
