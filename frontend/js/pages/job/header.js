@@ -1,0 +1,50 @@
+/** Job page panel: title, status badge, live progress, the actions and the error of a failed run. */
+
+import { fill, h } from "../../dom.js";
+import { duration, num, scenarioName } from "../../format.js";
+import { actionButtons, progressBar, statusBadge, updateProgressBar } from "../../jobui.js";
+
+export function headerPanel(ctx) {
+  const title = h("h1", {});
+  const statusEl = h("span", { id: "job-status" });
+  const progressEl = h("div", { class: "row", id: "job-progress" });
+  const actionsEl = h("div", { class: "row" });
+  const errorEl = h("div", { role: "alert" });
+  let bar = null;
+  let timeEl = null;
+  let bestEl = null;
+
+  function timeText(job) {
+    if (job.status === "queued") return "waiting for a worker";
+    const eta = job.status === "running" ? ` · ${job.eta_s == null ? "estimating…" : `${duration(job.eta_s)} left`}` : "";
+    return `${duration(job.elapsed_s)} elapsed${eta}`;
+  }
+
+  function render(job) {
+    document.title = `Job #${job.id} · quadtune`;
+    fill(title, `Job #${job.id} · ${job.algorithm} · ${scenarioName(job.scenario)} · seed ${job.seed}`);
+    fill(statusEl, statusBadge(job.status));
+    bar = progressBar(job);
+    timeEl = h("span", { id: "job-time" }, timeText(job));
+    bestEl = h("strong", { id: "job-best" }, num(job.best_cost));
+    fill(progressEl, bar, timeEl, h("span", {}, "best J = ", bestEl));
+    fill(actionsEl, actionButtons(job, (kind, result) => {
+      if (kind === "delete") location.hash = "#/jobs";
+      else if (kind === "retry" && result?.id) location.hash = `#/jobs/${result.id}`;
+      else if (result) ctx.applyJob(result);
+    }, { small: false }), h("a", { class: "button", href: `#/new?from=${job.id}` }, "Edit & resubmit"));
+    fill(errorEl, job.error ? h("div", { class: "card form-errors" }, h("strong", {}, "Error: "), h("pre", { class: "config" }, job.error)) : null);
+  }
+
+  return {
+    el: [h("div", { class: "row spread" }, title, statusEl), h("div", { class: "row spread card" }, progressEl, actionsEl), errorEl],
+    job: render,
+    progress() {
+      const job = ctx.job;
+      fill(statusEl, statusBadge(job.status));
+      if (bar) updateProgressBar(bar, job);
+      timeEl.textContent = timeText(job);
+      bestEl.textContent = num(job.best_cost);
+    },
+  };
+}

@@ -1,0 +1,37 @@
+/** Jobs page panel: the filters (status, algorithm, scenario, experiment, free text) over the loaded jobs. */
+
+import { h } from "../../dom.js";
+import { STATUSES } from "../../format.js";
+
+/** Whether a job passes the filters in `state` (the page's filter and sort state). */
+export function matches(state, job) {
+  if (state.status && job.status !== state.status) return false;
+  if (state.algorithm && job.algorithm !== state.algorithm) return false;
+  if (state.scenario && job.scenario !== state.scenario) return false;
+  if (state.experiment && String(job.experiment_id) !== state.experiment) return false;
+  if (state.text && !(`#${job.id} ${job.label || ""}`.toLowerCase().includes(state.text))) return false;
+  return true;
+}
+
+export function filtersPanel(ctx) {
+  const { state, metaInfo, firstPage, experiments } = ctx;
+  const select = (name, label, options) => {
+    const el = h("select", { id: `filter-${name}`, name, onchange: () => { state[name] = el.value; ctx.refresh(); } },
+      h("option", { value: "" }, "all"), options.map(([v, t]) => h("option", { value: v }, t)));
+    el.value = state[name];
+    return h("div", { class: "field" }, h("label", { for: `filter-${name}` }, label), el);
+  };
+  const algorithms = metaInfo ? Object.keys(metaInfo.algorithms) : [...new Set(firstPage.map((j) => j.algorithm))];
+  const scenarios = metaInfo ? metaInfo.scenarios : [...new Set(firstPage.map((j) => j.scenario))];
+  const textInput = h("input", { id: "filter-text", type: "search", value: state.text, placeholder: "label or id",
+    oninput: () => { state.text = textInput.value.trim().toLowerCase(); ctx.refresh(); } });
+  return {
+    el: h("section", { class: "card", "aria-label": "Filters" },
+      h("div", { class: "filters" },
+        select("status", "Status", STATUSES.map((s) => [s, s])),
+        select("algorithm", "Algorithm", algorithms.map((a) => [a, a])),
+        select("scenario", "Scenario", scenarios.map((s) => [s, s])),
+        select("experiment", "Experiment", experiments.map((e) => [String(e.id), `#${e.id} ${e.name || ""}`])),
+        h("div", { class: "field" }, h("label", { for: "filter-text" }, "Search"), textInput))),
+  };
+}
