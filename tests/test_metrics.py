@@ -12,14 +12,15 @@ from quadtune.metrics import axis_overshoot_m, overshoot_pct, rise_time, settlin
 from quadtune.model import QuadParams
 from quadtune.scenarios import Step
 from quadtune.sim import SimResult
+from quadtune.sim.exits import ExitReason
 
 
 def _fake(t, pos, ref, scenario=None) -> SimResult:
     n = len(t)
     return SimResult(
         t=t, state=_state(pos), reference=ref, reference_rate=np.zeros((n, 3)), control=np.zeros((n - 1, 4)),
-        wind_force=np.zeros((n - 1, 3)), diverged=False, gains=np.zeros(18), scenario=scenario or Step(),
-        dt=float(t[1] - t[0]), duration=float(t[-1]), wind=None, params=QuadParams(),
+        wind_force=np.zeros((n - 1, 3)), exit_reason=ExitReason.COMPLETED, gains=np.zeros(18),
+        scenario=scenario or Step(), dt=float(t[1] - t[0]), duration=float(t[-1]), wind=None, params=QuadParams(),
     )
 
 

@@ -21,6 +21,7 @@ KERNEL_SOURCES = (
     "model/params.py",
     "model/dynamics.py",
     "control/pid.py",
+    "sim/exits.py",
     "sim/kernel.py",
 )
 

@@ -15,37 +15,55 @@ from quadtune.model.wind import WindConfig
 from quadtune.optim import get_optimizer
 from quadtune.optim.base import Optimizer
 from quadtune.scenarios import Scenario, get_scenario
-from quadtune.sim.core import SimSetup, prepare, run_batch
-from quadtune.sim.kernel import OUT_DIVERGED, OUT_ITAE, OUT_OS, OUT_STEPS
+from quadtune.sim.core import Pruning, SimSetup, prepare, run_batch
+from quadtune.sim.exits import ExitReason
+from quadtune.sim.kernel import OUT_COST, OUT_EXIT, OUT_STEPS
 
-DEFAULT_ALPHA = 10.0  # eq. 6's overshoot weight, per metre of overshoot (DESIGN.md)
-DIVERGENCE_PENALTY = 1.0e6  # far above any finite-flight cost; see ``objective_from_kernel``
-
-
-def itae_overshoot_cost(itae_axes: np.ndarray, overshoot_axes: np.ndarray, alpha: float) -> np.ndarray:
-    """eq. 6 as DESIGN.md reads it: J = Σ_axes ∫ t |e_i| dt + α Σ_axes OS_i (the overshoot term
-    added once, not integrated)."""
-    return itae_axes.sum(axis=-1) + alpha * overshoot_axes.sum(axis=-1)
+DEFAULT_ALPHA = 10.0  # eq. 6's overshoot weight, per metre of overshoot (docs/engine.md)
+# Far above any finite-flight cost; see ``flight_costs``. It is also the floor exact pruning uses:
+# ``divergence_cost`` never goes below it.
+DIVERGENCE_PENALTY = 1.0e6
 
 
 def divergence_cost(steps_done: np.ndarray, n_steps: int) -> np.ndarray:
     """Finite cost of a diverged flight: the penalty grows the earlier it diverged, so that the
-    optimizer still sees a slope towards longer-lived candidates."""
+    optimizer still sees a slope towards longer-lived candidates. Never below DIVERGENCE_PENALTY
+    (steps_done ≤ n_steps), which exact pruning relies on."""
     return DIVERGENCE_PENALTY * (2.0 - steps_done / n_steps)
 
 
-def objective_from_kernel(out: np.ndarray, n_steps: int, alpha: float) -> np.ndarray:
-    cost = itae_overshoot_cost(out[:, OUT_ITAE:OUT_ITAE + 3], out[:, OUT_OS:OUT_OS + 3], alpha)
-    diverged = out[:, OUT_DIVERGED] > 0
-    cost = np.where(diverged | ~np.isfinite(cost), divergence_cost(out[:, OUT_STEPS], n_steps), cost)
-    return cost
+def flight_costs(out: np.ndarray, n_steps: int) -> np.ndarray:
+    """Per flight: eq. 6 as the kernel composed it (``quadtune.sim.kernel.eq6_cost``:
+    J = Σ_axes ∫ t |e_i| dt + α Σ_axes OS_i, the overshoot term added once, not integrated), or the
+    divergence penalty for a diverged flight (or a non-finite cost). A pruned flight's entry is its
+    partial cost; ``Objective.evaluate`` turns it into a bound."""
+    cost = out[:, OUT_COST]
+    code = out[:, OUT_EXIT]
+    diverged = (code != ExitReason.COMPLETED) & (code != ExitReason.PRUNED)
+    return np.where(diverged | ~np.isfinite(cost), divergence_cost(out[:, OUT_STEPS], n_steps), cost)
+
+
+def steps_integrated(out: np.ndarray) -> int:
+    """RK4 steps the kernel integrated for these flights (a diverged flight's last, rejected step
+    included)."""
+    diverged = (out[:, OUT_EXIT] != ExitReason.COMPLETED) & (out[:, OUT_EXIT] != ExitReason.PRUNED)
+    return int(out[:, OUT_STEPS].sum() + diverged.sum())
+
+
+@dataclass(frozen=True)
+class PopulationCost:
+    """What ``Objective.evaluate`` returns for a population."""
+
+    cost: np.ndarray  # (n,) the objective; for a pruned candidate a lower bound above its threshold
+    pruned: np.ndarray  # (n,) bool: abandoned early (never diverged, never penalised for it)
+    steps: int  # RK4 steps integrated over every flight of the population
 
 
 @dataclass
 class Objective:
     """eq. 6 averaged over scenarios × wind settings (robust tuning when there is more than one).
 
-    Calling it with a population (n, 18) returns n finite costs."""
+    Calling it with a population (n, 18) returns n finite costs; ``evaluate`` also prunes."""
 
     scenarios: Sequence[str | dict | Scenario] = ("step",)
     winds: Sequence[None | int | dict | WindConfig] = (None,)
@@ -69,11 +87,41 @@ class Objective:
         ]
 
     def __call__(self, population: np.ndarray) -> np.ndarray:
-        total = np.zeros(len(population))
+        return self.evaluate(population).cost
+
+    def evaluate(self, population: np.ndarray, reject_above: np.ndarray | None = None) -> PopulationCost:
+        """The objective of each candidate, abandoning early those that certainly cost more than
+        ``reject_above`` (per candidate; None or +inf: fly everything).
+
+        The objective is (((0 + J_1) + J_2) + … + J_m) / m over the m flights, summed in the order
+        of ``setups``. A candidate's running sum goes into the kernel as ``prior``, so a flight is
+        cut as soon as (prior + J_partial) / m > reject_above — the very operations that give its
+        final objective, which can only be larger (docs/engine.md, "Exact early abandoning"). A
+        pruned candidate skips its remaining flights and reports that bound as its cost. Needs
+        α ≥ 0 (every term non-negative); with α < 0 nothing is pruned."""
+        population = np.atleast_2d(np.asarray(population, dtype=float))
+        n, m = len(population), len(self.setups)
+        prune = reject_above is not None and self.alpha >= 0.0
+        limit = np.broadcast_to(np.asarray(reject_above if prune else np.inf, dtype=float), (n,))
+        total = np.zeros(n)
+        bound = np.full(n, np.nan)
+        active = np.arange(n)
+        steps = 0
         for setup in self.setups:
-            out, _, _ = run_batch(setup, population)
-            total += objective_from_kernel(out, setup.n_steps, self.alpha)
-        return total / len(self.setups)
+            if len(active) == 0:
+                break
+            pruning = Pruning(limit[active], total[active], DIVERGENCE_PENALTY, m) if prune else None
+            out, _, _ = run_batch(setup, population[active], alpha=self.alpha, pruning=pruning)
+            steps += steps_integrated(out)
+            cost = flight_costs(out, setup.n_steps)
+            cut = out[:, OUT_EXIT] == ExitReason.PRUNED
+            kept = active[~cut]
+            total[kept] += cost[~cut]
+            gone = active[cut]
+            bound[gone] = (total[gone] + np.minimum(cost[cut], DIVERGENCE_PENALTY)) / m
+            active = kept
+        pruned = ~np.isnan(bound)
+        return PopulationCost(np.where(pruned, bound, total / m), pruned, steps)
 
     def describe(self) -> dict:
         return {
@@ -98,6 +146,7 @@ class TuneResult:
     algorithm: str
     seed: int
     config: dict
+    steps_simulated: int = 0  # RK4 steps integrated over the run (lower with pruning; same result)
 
     def to_dict(self) -> dict:
         return {
@@ -109,6 +158,7 @@ class TuneResult:
             "mean_history": [float(v) for v in self.mean_history],
             "evaluations": int(self.evaluations),
             "elapsed_s": float(self.elapsed_s),
+            "steps_simulated": int(self.steps_simulated),
             "config": self.config,
         }
 
@@ -123,6 +173,7 @@ class IterationInfo:
     mean_cost: float
     evaluations: int
     elapsed_s: float
+    steps_simulated: int
     best_gains: np.ndarray
     optimizer: Optimizer  # call .state_dict() on it to checkpoint
 
@@ -144,6 +195,7 @@ def tune(
     hyper: dict | None = None,
     callback: Callable[[IterationInfo], bool | None] | None = None,
     state: dict | None = None,
+    prune: bool = True,
 ) -> TuneResult:
     """Tune the 18 gains with ``algorithm`` (``fpa``, ``pso``, ``cmaes``, ``de``, ``random``) on eq. 6.
 
@@ -151,6 +203,11 @@ def tune(
     scenario × wind pair (robust tuning). ``callback`` runs after every iteration; returning True
     stops the run early. ``state`` is an optimizer ``state_dict()`` to resume from: the resumed
     run finishes exactly as the uninterrupted one would.
+
+    ``prune`` (default) abandons each flight as soon as it is certain that the optimizer will
+    reject the candidate (``Optimizer.reject_above``; docs/engine.md, "Exact early abandoning"):
+    the same ``gains``, ``cost``, ``best_history``, ``mean_history`` and checkpoints as
+    ``prune=False``, which flies everything, at a fraction of ``steps_simulated``.
     """
     scenarios = list(scenario) if isinstance(scenario, (list, tuple)) else [scenario]
     winds = list(wind) if isinstance(wind, (list, tuple)) else [wind]
@@ -169,13 +226,15 @@ def tune(
         "lower": lb.tolist(),
         "upper": ub.tolist(),
         "objective": objective.describe(),
+        "prune": bool(prune),
     }
     elapsed0 = float(state.get("elapsed_s", 0.0)) if state else 0.0
     t0 = time.perf_counter()
     while not opt.done():
         x = opt.ask()
-        f = objective(x)
-        opt.tell(x, f)
+        evaluated = objective.evaluate(x, opt.reject_above() if prune else None)
+        opt.tell(x, evaluated.cost)
+        opt.steps_simulated += evaluated.steps
         opt.elapsed_s = elapsed0 + time.perf_counter() - t0
         if callback is not None:
             info = IterationInfo(
@@ -185,6 +244,7 @@ def tune(
                 mean_cost=opt.mean_history[-1],
                 evaluations=opt.nfev,
                 elapsed_s=opt.elapsed_s,
+                steps_simulated=opt.steps_simulated,
                 best_gains=opt.best_x.copy(),
                 optimizer=opt,
             )
@@ -200,4 +260,5 @@ def tune(
         algorithm=algorithm,
         seed=seed,
         config=config,
+        steps_simulated=opt.steps_simulated,
     )

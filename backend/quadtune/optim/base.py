@@ -4,6 +4,12 @@ state after any iteration.
 Every optimizer runs for a fixed number of iterations; iteration 0 evaluates the initial
 population, so a run costs exactly ``population × iterations`` evaluations (Table 2's
 200 × 300 = 60,000 simulations).
+
+Exact early abandoning (docs/engine.md): after ``ask``, ``reject_above()`` says per candidate the
+cost above which ``tell`` would certainly discard it, so the objective may stop evaluating it
+there and report any value above the threshold instead — ``tell`` then does exactly what it would
+have done with the true cost. Everything an optimizer records (``best_*``, ``mean_history``, its
+state) must depend only on what it keeps, never on the exact cost of a discarded trial.
 """
 
 from __future__ import annotations
@@ -55,6 +61,7 @@ class Optimizer:
         self.best_history: list[float] = []
         self.mean_history: list[float] = []
         self.elapsed_s = 0.0
+        self.steps_simulated = 0  # RK4 steps behind the evaluations so far (kept by ``tune``)
 
     @classmethod
     def check_hyper(cls, params: dict[str, float]) -> None:
@@ -67,6 +74,15 @@ class Optimizer:
         if self.iteration == 0:
             return self._initial()
         return np.clip(self._propose(), self.lower, self.upper)
+
+    def reject_above(self) -> np.ndarray | None:
+        """Per candidate of the population last asked for: a cost above which ``tell`` certainly
+        discards it (changes no state, no best), or None when there is no such rule.
+
+        The base class has none, and says so: an optimizer that ranks or weights every candidate
+        of a population (CMA-ES, for example) needs each exact cost and must keep this default.
+        Iteration 0 never prunes (there is nothing to compare with)."""
+        return None
 
     def tell(self, x: np.ndarray, f: np.ndarray) -> None:
         """Costs of the population last asked for. Non-finite costs count as +inf."""
@@ -94,6 +110,11 @@ class Optimizer:
 
     def _initial(self) -> np.ndarray:
         return self._uniform(self.population)
+
+    def _greedy_reject_above(self) -> np.ndarray | None:
+        """Greedy selection keeps a trial when f ≤ f_i of the member it would replace, so a trial
+        is certainly discarded once its cost is above f_i (a tie f == f_i keeps it)."""
+        return None if self.iteration == 0 else self.fx.copy()
 
     def _greedy_accept(self, x: np.ndarray, f: np.ndarray) -> float:
         """Keep each member's trial when it is no worse (≤), as FPA and DE do; iteration 0 adopts
@@ -125,6 +146,7 @@ class Optimizer:
             "best_history": list(self.best_history),
             "mean_history": list(self.mean_history),
             "elapsed_s": self.elapsed_s,
+            "steps_simulated": self.steps_simulated,
             "rng": self.rng.bit_generator.state,
             "arrays": {k: _to_json(getattr(self, k, None)) for k in self.state_arrays},
         }
@@ -139,6 +161,7 @@ class Optimizer:
         self.best_history = [float(v) for v in state["best_history"]]
         self.mean_history = [float(v) for v in state["mean_history"]]
         self.elapsed_s = float(state.get("elapsed_s", 0.0))
+        self.steps_simulated = int(state.get("steps_simulated", 0))  # absent in older checkpoints
         self.rng.bit_generator.state = state["rng"]
         for k in self.state_arrays:
             v = state["arrays"].get(k)

@@ -26,12 +26,19 @@ class DifferentialEvolution(Optimizer):
         cross[np.arange(n), self.rng.integers(0, d, size=n)] = True
         return np.where(cross, mutant, self.x)
 
+    def reject_above(self):
+        return self._greedy_reject_above()
+
     def _accept(self, x, f):
         return self._greedy_accept(x, f)
 
 
 class RandomSearch(Optimizer):
-    """Uniform samples in the bounds, population by population: the floor every tuner must beat."""
+    """Uniform samples in the bounds, population by population: the floor every tuner must beat.
+
+    It keeps only the best sample, so its "population mean" (``mean_history``) is that best cost:
+    the mean of the samples' costs would depend on trials it discards (and which exact pruning
+    does not fly to the end)."""
 
     name = "random"
     defaults: dict[str, float] = {}
@@ -39,5 +46,12 @@ class RandomSearch(Optimizer):
     def _propose(self):
         return self._uniform(self.population)
 
+    def reject_above(self):
+        """Only a sample below the best so far changes anything (``tell`` takes f < best_f): a
+        sample is discarded once its cost reaches best_f, i.e. is above the float just below it."""
+        if self.iteration == 0:
+            return None
+        return np.full(self.population, np.nextafter(self.best_f, -np.inf))
+
     def _accept(self, x, f):
-        return float(np.mean(f))
+        return float(min(self.best_f, np.min(f)))

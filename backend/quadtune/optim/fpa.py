@@ -57,5 +57,8 @@ class FPA(Optimizer):
         loc = local_pollination(self.x, self.x[j], self.x[k], eps)
         return np.where(is_global[:, None], glob, loc)
 
+    def reject_above(self):
+        return self._greedy_reject_above()
+
     def _accept(self, x, f):
         return self._greedy_accept(x, f)

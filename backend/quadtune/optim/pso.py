@@ -15,7 +15,11 @@ def pso_velocity(v, x, pbest, gbest, w, c1, c2, r1, r2):
 class PSO(Optimizer):
     """Table 2: w = 0.7, c1 = 1.7, c2 = 1.5. Velocities are clamped per dimension to
     ``vmax`` × (ub − lb); positions are clipped to the bounds and the clipped velocity component is
-    zeroed (DESIGN.md; not PySwarms' periodic wrap)."""
+    zeroed (docs/engine.md; not PySwarms' periodic wrap).
+
+    ``mean_history`` is the mean of the personal-best costs (what the swarm remembers), not of the
+    current positions' costs: a position that does not improve its particle's memory is discarded,
+    and exact pruning does not fly it to the end."""
 
     name = "pso"
     defaults = {"w": 0.7, "c1": 1.7, "c2": 1.5, "vmax": 0.2}
@@ -45,6 +49,14 @@ class PSO(Optimizer):
         self.v = v
         return self.x.copy()
 
+    def reject_above(self):
+        """A particle's memory changes only when f < pbest_f, and the global best is never above
+        pbest_f, so a position is discarded once its cost reaches pbest_f — above the float just
+        below it."""
+        if self.iteration == 0:
+            return None
+        return np.nextafter(self.pbest_f, -np.inf)
+
     def _accept(self, x, f):
         if self.iteration == 0:
             self.pbest, self.pbest_f = x.copy(), f.copy()
@@ -52,4 +64,4 @@ class PSO(Optimizer):
             better = f < self.pbest_f
             self.pbest[better] = x[better]
             self.pbest_f[better] = f[better]
-        return float(np.mean(f))
+        return float(np.mean(self.pbest_f))

@@ -3,8 +3,12 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from quadtune.control.pid import gains_from_any
@@ -12,10 +16,25 @@ from quadtune.errors import ConfigError
 from quadtune.model.params import PHI, PSI, THETA, QuadParams, X, Y, Z
 from quadtune.model.wind import WindConfig, wind_forces
 from quadtune.scenarios import Scenario, get_scenario
-from quadtune.sim.kernel import N_OUT, OUT_DIVERGED, OUT_STEPS, simulate_batch_kernel
+from quadtune.sim.exits import ExitReason
+from quadtune.sim.kernel import (
+    N_OUT,
+    OUT_EXIT,
+    OUT_STEPS,
+    simulate_batch_parallel,
+    simulate_batch_serial,
+)
 
-# A candidate farther than this from its reference is taken as diverged (DESIGN.md).
+# A candidate farther than this from its reference is taken as diverged (docs/engine.md).
 MAX_DISTANCE_M = 20.0
+
+# The threading rule (measured: docs/engine.md, "Threads"). Below PARALLEL_MIN_BATCH candidates a
+# batch runs on the calling thread: waking numba's pool costs more than it saves, and one flight
+# under load was ~20× slower through the parallel path. Larger batches use every numba thread
+# with a dynamic schedule of PARALLEL_CHUNK candidates per grab, because diverging and pruned
+# flights make flight lengths very unequal and a static split leaves a core idle.
+PARALLEL_MIN_BATCH = 64
+PARALLEL_CHUNK = 4
 
 
 @dataclass(frozen=True)
@@ -76,10 +95,58 @@ def prepare(
     )
 
 
-def run_batch(setup: SimSetup, gains: np.ndarray, record: bool = False):
+def threads_for(n: int) -> int:
+    """How many threads a batch of ``n`` flights runs on: 1 below ``PARALLEL_MIN_BATCH`` (and for
+    a single flight, always), else numba's current thread count (which a worker process may have
+    lowered with ``numba.set_num_threads``)."""
+    return 1 if n < PARALLEL_MIN_BATCH else numba.get_num_threads()
+
+
+@contextmanager
+def _dynamic_schedule(chunk: int) -> Iterator[None]:
+    """numba's ``prange`` hands out ``chunk`` iterations per grab while inside (numba ≥ 0.57)."""
+    previous = numba.get_parallel_chunksize()
+    numba.set_parallel_chunksize(chunk)
+    try:
+        yield
+    finally:
+        numba.set_parallel_chunksize(previous)
+
+
+@dataclass(frozen=True)
+class Pruning:
+    """Per-candidate exact early abandoning for one batch (docs/engine.md, "Exact early
+    abandoning"): candidate i stops as pruned once (prior_i + min(J_partial, floor)) / n_flights
+    > reject_above_i, where J_partial is its flight's eq. 6 cost so far (needs ``alpha`` ≥ 0)."""
+
+    reject_above: np.ndarray  # (n,): +inf never prunes
+    prior: np.ndarray  # (n,): the sum of the candidate's costs on earlier flights of the objective
+    floor: float  # the smallest divergence penalty: a flight that diverges later costs at least this
+    n_flights: int  # flights the objective averages over
+
+    def table(self) -> np.ndarray:
+        n = len(self.reject_above)
+        return np.ascontiguousarray(np.column_stack([
+            np.asarray(self.reject_above, dtype=np.float64), np.asarray(self.prior, dtype=np.float64),
+            np.full(n, float(self.floor)), np.full(n, float(self.n_flights)),
+        ]))
+
+
+def run_batch(
+    setup: SimSetup,
+    gains: np.ndarray,
+    record: bool = False,
+    *,
+    alpha: float = math.nan,
+    pruning: Pruning | None = None,
+    threads: int | None = None,
+):
     """Run a population (n, 18) on ``setup``; returns (out, states, controls).
 
-    ``out`` (n, N_OUT) holds the kernel's accumulators (see ``quadtune.sim.kernel``)."""
+    ``out`` (n, N_OUT) holds the kernel's accumulators, steps, ExitReason code and eq. 6 cost with
+    weight ``alpha`` (NaN when no alpha is given; see ``quadtune.sim.kernel``). ``pruning`` (needs
+    a finite ``alpha`` ≥ 0) lets the kernel abandon flights the optimizer will certainly reject.
+    ``threads`` overrides the threading rule (``threads_for``)."""
     gains = np.ascontiguousarray(np.atleast_2d(gains), dtype=np.float64)
     n = gains.shape[0]
     out = np.zeros((n, N_OUT))
@@ -89,10 +156,28 @@ def run_batch(setup: SimSetup, gains: np.ndarray, record: bool = False):
     else:
         states = np.zeros((1, 1, 12))
         controls = np.zeros((1, 1, 4))
-    simulate_batch_kernel(
+    if pruning is None:
+        table = np.zeros((n, 4))
+        table[:, 0], table[:, 3] = math.inf, 1.0
+    else:
+        if not (alpha >= 0.0 and len(pruning.reject_above) == n):
+            raise ValueError("pruning needs alpha >= 0 and one threshold per candidate")
+        table = pruning.table()
+    args = (
         gains, setup.reference, setup.reference_rate, setup.force, setup.param_array, setup.dt,
-        setup.os_dir, MAX_DISTANCE_M, int(record), states, controls, out,
+        setup.os_dir, MAX_DISTANCE_M, float(alpha), table, int(record), states, controls, out,
     )
+    nthreads = threads_for(n) if threads is None else int(threads)
+    if nthreads <= 1:
+        simulate_batch_serial(*args)
+    else:
+        previous = numba.get_num_threads()
+        numba.set_num_threads(min(nthreads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            with _dynamic_schedule(PARALLEL_CHUNK):
+                simulate_batch_parallel(*args)
+        finally:
+            numba.set_num_threads(previous)
     return out, states, controls
 
 
@@ -107,13 +192,18 @@ class SimResult:
     reference_rate: np.ndarray  # (N+1, 3)
     control: np.ndarray  # (N, 4): U_z, U_phi, U_theta, U_psi, held over each step
     wind_force: np.ndarray  # (N, 3): F_x, F_y, F_z held over each step
-    diverged: bool
+    exit_reason: ExitReason  # how the flight ended (never PRUNED: simulate does not prune)
     gains: np.ndarray
     scenario: Scenario
     dt: float
     duration: float
     wind: WindConfig | None
     params: QuadParams
+
+    @property
+    def diverged(self) -> bool:
+        """Non-finite state, tilt past 90° or too far from the reference (``exit_reason``)."""
+        return self.exit_reason.diverged
 
     @property
     def position(self) -> np.ndarray:
@@ -143,7 +233,6 @@ def simulate(
     g = gains_from_any(gains)
     out, states, controls = run_batch(setup, g[None, :], record=True)
     steps = int(out[0, OUT_STEPS])
-    diverged = bool(out[0, OUT_DIVERGED])
     n_pts = steps + 1
     return SimResult(
         t=setup.t[:n_pts].copy(),
@@ -152,7 +241,7 @@ def simulate(
         reference_rate=setup.reference_rate[:n_pts].copy(),
         control=controls[0, :steps],
         wind_force=setup.force[:steps].copy(),
-        diverged=diverged,
+        exit_reason=ExitReason(int(out[0, OUT_EXIT])),
         gains=g,
         scenario=setup.scenario,
         dt=setup.dt,

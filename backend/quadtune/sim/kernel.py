@@ -1,9 +1,16 @@
 """The batched, compiled simulation kernel: one population of gain vectors against one reference.
 
-``prange`` over candidates; each candidate's state lives in registers (tuples), nothing is
-allocated in the time loop, and a candidate that diverges stops at once. The kernel only
-integrates and accumulates; costs are composed from its outputs in numpy (``quadtune.tuning``),
-so the same kernel serves tuning (no recording) and ``simulate`` (recording).
+Each candidate's state lives in registers (tuples), nothing is allocated in the time loop, and a
+candidate stops at once when it diverges — or, in tuning, as soon as its partial eq. 6 cost proves
+that the optimizer will reject it (exact early abandoning, docs/engine.md). The kernel integrates,
+accumulates ITAE and overshoot, and composes eq. 6 per flight (``eq6_cost``, the one home of that
+sum, so that the partial cost it prunes on and the final cost the optimizer compares are the same
+floating-point operations); the divergence penalty and the mean over flights stay in numpy
+(``quadtune.tuning``). The same kernel serves tuning (no recording) and ``simulate`` (recording).
+
+Two entry points share ``simulate_one``: ``simulate_batch_serial`` (one thread: single flights and
+small batches) and ``simulate_batch_parallel`` (``prange`` over candidates; ``quadtune.sim.core``
+picks the entry point and the schedule, see ``threads_for``).
 """
 
 from __future__ import annotations
@@ -16,13 +23,22 @@ from quadtune.control.pid import cascaded_pid
 from quadtune.jit import jit
 from quadtune.model.dynamics import attitude_trig, rk4_step
 from quadtune.model.params import PHI, THETA, X, Y, Z
+from quadtune.sim.exits import ExitReason
 
 # Columns of the kernel's per-candidate output.
 OUT_ITAE = 0  # 3 columns: ∫ t |e_i| dt per axis (trapezoid)
-OUT_OS = 3  # 3 columns: overshoot per axis in metres (DESIGN.md)
-OUT_STEPS = 6  # steps completed before divergence (N when it did not diverge)
-OUT_DIVERGED = 7  # 1.0 if the candidate diverged
-N_OUT = 8
+OUT_OS = 3  # 3 columns: overshoot per axis in metres (docs/engine.md)
+OUT_STEPS = 6  # RK4 steps integrated (N when the flight completed)
+OUT_EXIT = 7  # ExitReason code of how the flight ended
+OUT_COST = 8  # eq. 6 of the flight (``eq6_cost``); a lower bound of it when pruned
+N_OUT = 9
+
+# ExitReason codes as plain ints for the jitted code.
+EXIT_COMPLETED = int(ExitReason.COMPLETED)
+EXIT_NON_FINITE = int(ExitReason.NON_FINITE)
+EXIT_TILT = int(ExitReason.TILT)
+EXIT_TOO_FAR = int(ExitReason.TOO_FAR)
+EXIT_PRUNED = int(ExitReason.PRUNED)
 
 HALF_PI = math.pi / 2.0
 
@@ -49,20 +65,55 @@ def accumulate(out, s, ref, k, t, w, os_dir):  # pragma: no cover - jitted
 
 
 @jit(inline="always")
-def diverged(s, ref, k, max_distance):  # pragma: no cover - jitted
-    """Non-finite state, tilt past 90°, or farther than ``max_distance`` from the reference."""
+def divergence(s, ref, k, max_distance):  # pragma: no cover - jitted
+    """The ExitReason code of a diverged state — non-finite, tilt past 90°, or farther than
+    ``max_distance`` from the reference — or ``EXIT_COMPLETED`` (0) while it is fine."""
     for i in range(12):
         if not math.isfinite(s[i]):
-            return True
+            return EXIT_NON_FINITE
     if abs(s[PHI]) > HALF_PI or abs(s[THETA]) > HALF_PI:
-        return True
+        return EXIT_TILT
     dx, dy, dz = s[X] - ref[k, 0], s[Y] - ref[k, 1], s[Z] - ref[k, 2]
-    return dx * dx + dy * dy + dz * dz > max_distance * max_distance
+    if dx * dx + dy * dy + dz * dz > max_distance * max_distance:
+        return EXIT_TOO_FAR
+    return EXIT_COMPLETED
+
+
+# The two functions below are compiled WITHOUT fast-math and are not inlined at numba level:
+# fast-math flags are attached per instruction, so the kernel's ``contract``/``arcp`` cannot fuse
+# a·b + c or turn the division into a reciprocal multiplication here. Exactness of pruning rests
+# on these being plain IEEE operations (tests/test_prune.py checks them against Python floats).
+@jit(fastmath=False)
+def eq6_cost(out, alpha):  # pragma: no cover - jitted
+    """eq. 6 of one flight from its accumulators: J = (ITAE_x + ITAE_y) + ITAE_z
+    + α·((OS_x + OS_y) + OS_z), in this order. Every accumulator only grows during a flight
+    (ITAE adds t·|e|·w ≥ 0, OS is a running maximum from 0) and IEEE rounding is monotone, so for
+    α ≥ 0 the value after any prefix of the flight never exceeds the value at its end."""
+    itae = (out[OUT_ITAE] + out[OUT_ITAE + 1]) + out[OUT_ITAE + 2]
+    overshoot = (out[OUT_OS] + out[OUT_OS + 1]) + out[OUT_OS + 2]
+    return itae + alpha * overshoot
+
+
+@jit(fastmath=False)
+def objective_bound(cost, prior, floor, n_flights):  # pragma: no cover - jitted
+    """A certain lower bound of the candidate's objective (the mean over its ``n_flights``
+    flights, ``quadtune.tuning.Objective``) from the partial eq. 6 ``cost`` of this flight:
+    (prior + min(cost, floor)) / n_flights, the same operations numpy does at the end. ``prior``
+    is the sum of its earlier flights' costs, ``floor`` the smallest divergence penalty (a flight
+    that still diverges gets the penalty instead of its cost); later flights add costs ≥ 0."""
+    return (prior + min(cost, floor)) / n_flights
 
 
 @jit
-def simulate_one(ga, ref, refdot, force, pa, dt, os_dir, max_distance, record, states, controls, out):
-    """Fly one gain vector from the zero state (paper section 3.3) over the grid of ``ref``."""
+def simulate_one(
+    ga, ref, refdot, force, pa, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+):  # pragma: no cover - jitted
+    """Fly one gain vector from the zero state (paper section 3.3) over the grid of ``ref``.
+
+    ``prune`` = (reject_above, prior, floor, n_flights): after each grid point's sample the flight
+    stops as pruned once ``objective_bound`` of its partial cost exceeds ``reject_above`` (+inf:
+    never). The final grid point is not checked: a flight that reaches it is complete and exact."""
+    reject_above, prior, floor, n_flights = prune
     n_steps = ref.shape[0] - 1
     # Tuples, not arrays: loop-invariant values the compiler can keep in registers and hoist.
     p = (pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], pa[6], pa[7], pa[8], pa[9])
@@ -80,6 +131,12 @@ def simulate_one(ga, ref, refdot, force, pa, dt, os_dir, max_distance, record, s
     steps = n_steps
     for k in range(n_steps):
         accumulate(out, s, ref, k, k * dt, 0.5 * dt if k == 0 else dt, os_dir)
+        # Checked even with reject_above = +inf: one code path, so a pruned run and a full run
+        # execute the same instructions up to the point where the pruned one stops.
+        if objective_bound(eq6_cost(out, alpha), prior, floor, n_flights) > reject_above:
+            steps = k
+            out[OUT_EXIT] = EXIT_PRUNED
+            break
         trig = attitude_trig(s)
         u, integ = cascaded_pid(
             s, trig, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]), g, integ, p, dt
@@ -88,28 +145,54 @@ def simulate_one(ga, ref, refdot, force, pa, dt, os_dir, max_distance, record, s
         if record:
             for i in range(4):
                 controls[k, i] = u[i]
-        if diverged(s, ref, k + 1, max_distance):
+        reason = divergence(s, ref, k + 1, max_distance)
+        if reason != EXIT_COMPLETED:
             steps = k
-            out[OUT_DIVERGED] = 1.0
+            out[OUT_EXIT] = reason
             break
         if record:
             for i in range(12):
                 states[k + 1, i] = s[i]
-    if out[OUT_DIVERGED] == 0.0:
+    if out[OUT_EXIT] == EXIT_COMPLETED:
         accumulate(out, s, ref, n_steps, n_steps * dt, 0.5 * dt, os_dir)
     out[OUT_STEPS] = steps
+    out[OUT_COST] = eq6_cost(out, alpha)
+
+
+@jit(inline="always")
+def _fly(
+    i, j, gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+):  # pragma: no cover - jitted
+    """Candidate ``i``, recording into row ``j`` of ``states``/``controls``."""
+    simulate_one(
+        gains[i], ref, refdot, force, p, dt, os_dir, max_distance, alpha,
+        (prune[i, 0], prune[i, 1], prune[i, 2], prune[i, 3]),
+        record, states[j], controls[j], out[i],
+    )
+
+
+@jit
+def simulate_batch_serial(
+    gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+):  # pragma: no cover - jitted
+    """Simulate ``gains`` (n, 18) one after the other on the calling thread: a single flight, or a
+    batch too small to pay for threads. Arguments as ``simulate_batch_parallel``."""
+    for i in range(gains.shape[0]):
+        _fly(i, i * record, gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record,
+             states, controls, out)
 
 
 @jit(parallel=True)
-def simulate_batch_kernel(
-    gains, ref, refdot, force, p, dt, os_dir, max_distance, record, states, controls, out
+def simulate_batch_parallel(
+    gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) on the reference grid ``ref``/``refdot`` (N+1, 3) with per-step
-    external forces ``force`` (N+1, 3). Writes ``out`` (n, N_OUT) and, if ``record``, ``states``
-    (n, N+1, 12) and ``controls`` (n, N, 4)."""
-    n = gains.shape[0]
-    for i in prange(n):
-        j = i * record  # without recording, every candidate shares the 1-row dummy arrays
-        simulate_one(
-            gains[i], ref, refdot, force, p, dt, os_dir, max_distance, record, states[j], controls[j], out[i]
-        )
+    external forces ``force`` (N+1, 3) and eq. 6 weight ``alpha``. ``prune`` (n, 4) holds per
+    candidate (reject_above, prior, floor, n_flights) — see ``simulate_one``. Writes ``out``
+    (n, N_OUT) and, if ``record``, ``states`` (n, N+1, 12) and ``controls`` (n, N, 4).
+
+    ``prange`` over candidates; the caller sets numba's thread count and chunk size."""
+    for i in prange(gains.shape[0]):
+        # without recording, every candidate shares the 1-row dummy arrays
+        _fly(i, i * record, gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record,
+             states, controls, out)
