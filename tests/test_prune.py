@@ -30,12 +30,15 @@ def _same_run(a, b):
     assert a.evaluations == b.evaluations
 
 
-@pytest.mark.parametrize("algorithm", ["fpa", "pso", "de", "random"])
+@pytest.mark.parametrize("algorithm", ["fpa", "pso", "de", "random", "cmaes"])
 def test_pruned_run_equals_full_run_bit_for_bit(algorithm):
     full = tune(algorithm, prune=False, **SMALL)
     pruned = tune(algorithm, **SMALL)
     _same_run(full, pruned)
-    assert pruned.steps_simulated < full.steps_simulated
+    if algorithm == "cmaes":  # ranks every candidate: no threshold, nothing pruned
+        assert pruned.steps_simulated == full.steps_simulated
+    else:
+        assert pruned.steps_simulated < full.steps_simulated
     assert full.config["prune"] is False and pruned.config["prune"] is True
 
 
