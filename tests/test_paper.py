@@ -11,6 +11,7 @@ import sys
 import pytest
 
 from quadtune.cli import main
+from quadtune.comparison import group, pvalue
 from quadtune.paper import ProtocolConfig, run_protocol
 from quadtune.paper.tables import fmt
 from quadtune.reference import PAPER_TABLE3, PAPER_TABLE4
@@ -69,14 +70,41 @@ def test_results_json_holds_every_number(report):
     assert len(res["runs"]) == 4
     run = res["runs"][0]
     assert len(run["gains"]) == 18 and len(run["best_history"]) == 4
-    assert {(r["scenario"], r["wind"]) for r in run["evaluations_rows"]} == {
+    assert {(r["scenario"], r["wind"]) for r in run["evaluations"]} == {
         (s, w) for s in ("step", "circle", "lemniscate") for w in (False, True)}
-    agg = res["aggregate"]
-    cell = agg["metrics"]["fpa"]["circle"]["no_wind"]["rmse"]
-    assert cell["n"] == 2 and len(cell["values"]) == 2 and cell["best"] == min(cell["values"])
-    assert agg["paper"]["fpa"]["circle"]["rmse"] == PAPER_TABLE4["fpa"]["circle"]["rmse"]
-    assert "rmse" in agg["pvalues"]["circle"]["wind"]
+    cmp = res["comparison"]
+    g = group(cmp, "fpa", "circle", False)
+    cell = g["metrics"]["rmse"]
+    vals = [v["value"] for v in cell["values"]]
+    assert cell["n"] == 2 and len(vals) == 2 and cell["best"] == min(vals)
+    assert g["paper"]["rmse"] == PAPER_TABLE4["fpa"]["circle"]["rmse"]
+    assert pvalue(cmp, "circle", True, "rmse", "fpa", "pso") is not None
     assert res["wall_s"] > 0
+
+
+def test_report_is_rendered_from_its_store_and_a_rerun_resumes(report):
+    """The store in the report folder holds the experiment; running again adds no job and renders
+    the same tables, and the service's comparison of those jobs is the report's comparison."""
+    from quadtune.paper import STORE_NAME
+    from quadtune.store import open_store
+    from quadtune.store import repository as repo
+    from quadtune.store.comparison import compare_jobs
+
+    res = json.loads((report / "results.json").read_text())
+    engine, factory = open_store(f"sqlite:///{report / STORE_NAME}")
+    with factory.begin() as s:
+        (exp,) = repo.list_experiments(s)
+        jobs, total = repo.list_jobs(s, experiment_id=exp.id, newest_first=False)
+        assert total == 4 and {j.status for j in jobs} == {"succeeded"}
+        assert compare_jobs(s, [j.id for j in jobs]) == res["comparison"]
+    engine.dispose()
+    tables = [line for line in (report / "report.md").read_text().splitlines() if line.startswith("|")]
+    again = run_protocol(ProtocolConfig.from_dict({**TINY, "workers": 1, "out": str(report)}))
+    assert [line for line in (again / "report.md").read_text().splitlines() if line.startswith("|")] == tables
+    engine, factory = open_store(f"sqlite:///{report / STORE_NAME}")
+    with factory.begin() as s:
+        assert repo.list_jobs(s)[1] == 4 and len(repo.list_experiments(s)) == 1
+    engine.dispose()
 
 
 def test_same_config_and_seed_give_the_same_numbers_in_a_pool(report, tmp_path):
@@ -86,7 +114,7 @@ def test_same_config_and_seed_give_the_same_numbers_in_a_pool(report, tmp_path):
     for r in json.loads((again / "results.json").read_text())["runs"]:
         ref = first[(r["algorithm"], r["seed"])]
         assert r["gains"] == ref["gains"] and r["best_history"] == ref["best_history"]
-        assert r["evaluations_rows"] == ref["evaluations_rows"]
+        assert r["evaluations"] == ref["evaluations"]
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -131,41 +159,43 @@ def test_experiment_files_load():
     assert quick.population * quick.iterations * len(quick.seeds) < full.population * full.iterations * 10
 
 
-def _fake_runs(values: dict[str, list[float]]) -> list[dict]:
-    """Runs whose every metric of every flight equals the given per-seed value."""
+def _fake_outcomes(values: dict[str, list[float]]) -> list:
+    """Job outcomes whose every metric of every flight equals the given per-seed value."""
+    from quadtune.comparison import JobOutcome
     from quadtune.evaluation import METRIC_FIELDS
 
-    runs = []
+    out = []
     for alg, per_seed in values.items():
         for seed, v in enumerate(per_seed):
-            rows = [{"scenario": s, "wind": w, "wind_seed": 0 if w else None, "diverged": False,
-                     **{m: v for m in METRIC_FIELDS}} for s in ("step", "circle") for w in (False, True)]
-            runs.append({"algorithm": alg, "seed": seed, "cost": v, "gains": [float(seed)] * 18,
-                         "best_history": [v + 1, v], "mean_history": [v + 2, v + 1], "evaluations_rows": rows})
-    return runs
+            rows = tuple({"scenario": s, "wind": w, "wind_seed": 0 if w else None, "diverged": False,
+                          **{m: v for m in METRIC_FIELDS}} for s in ("step", "circle") for w in (False, True))
+            out.append(JobOutcome(job_id=len(out) + 1, algorithm=alg, tuning_scenario="step", seed=seed, cost=v,
+                                  gains=(float(seed),) * 18, evaluations=rows, best_history=(v + 1, v),
+                                  mean_history=(v + 2, v + 1)))
+    return out
 
 
-def test_aggregate_and_tables_on_hand_made_runs():
+def test_comparison_and_tables_on_hand_made_outcomes():
     """Summaries, p-values and the direction note on numbers one can check by hand."""
-    from quadtune.paper.aggregate import aggregate
-    from quadtune.paper.tables import cost_table, table3, table4
+    from quadtune.comparison import compare
+    from quadtune.paper.tables import View, cost_table, table3, table4
     from quadtune.stats import ranksum_pvalue
 
     fpa, pso = [1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0]
-    runs = _fake_runs({"fpa": fpa, "pso": pso})
-    agg = aggregate(runs, ["fpa", "pso"], ["step", "circle"])
-    cell = agg["metrics"]["pso"]["circle"]["wind"]["itae"]
+    cmp = compare(_fake_outcomes({"fpa": fpa, "pso": pso}))
+    cell = group(cmp, "pso", "circle", True)["metrics"]["itae"]
     assert (cell["mean"], cell["best"], cell["median"], cell["worst"]) == (6.5, 5.0, 6.5, 8.0)
     p = ranksum_pvalue(fpa, pso)
     assert p is not None and p < 0.05
-    assert agg["pvalues"]["circle"]["no_wind"]["rmse"] == p
-    assert agg["best_seed"] == {"fpa": 0, "pso": 0}
-    row = next(r for r in table4(agg, 4, ["circle"], False).rows if r[1].startswith("RMSE"))
+    assert pvalue(cmp, "circle", False, "rmse", "fpa", "pso") == p
+    assert {t: c["best_job"]["seed"] for t, c in cmp["cost"].items()} == {"fpa": 0, "pso": 0}
+    v = View.of(cmp, ["fpa", "pso"], 4)
+    row = next(r for r in table4(v, ["circle"], False).rows if r[1].startswith("RMSE"))
     assert row[2] == "2.5 ± 1.29" and row[3] == "1" and row[4] == "2.5" and row[5] == "0.14386"
     assert row[-1] == f"{p:.3f} (FPA lower)"
-    t3 = table3(agg, 4, False)
+    t3 = table3(v, False)
     assert t3.rows[1][1] == "overshoot [%]" and t3.rows[1][5] == "2.3" and t3.rows[1][9] == "43"
-    assert "(FPA lower)" in cost_table(agg).note
+    assert "(FPA lower)" in cost_table(v).note
     # Reversed roles: the note names the other algorithm.
-    agg2 = aggregate(_fake_runs({"fpa": pso, "pso": fpa}), ["fpa", "pso"], ["step", "circle"])
-    assert "(PSO lower)" in cost_table(agg2).note
+    v2 = View.of(compare(_fake_outcomes({"fpa": pso, "pso": fpa})), ["fpa", "pso"], 4)
+    assert "(PSO lower)" in cost_table(v2).note

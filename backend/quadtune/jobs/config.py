@@ -9,7 +9,7 @@ from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.errors import ConfigError
 from quadtune.evaluation import DEFAULT_WIND_SEED
 from quadtune.optim import OPTIMIZERS
-from quadtune.scenarios import get_scenario
+from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
 from quadtune.tuning import DEFAULT_ALPHA
 
 # Budget limits (docs/api.md): one request cannot occupy the machine for days.
@@ -38,8 +38,13 @@ def normalize_config(
     hyper: dict | None = None,
     lower: Sequence[float] | None = None,
     upper: Sequence[float] | None = None,
+    eval_scenarios: Sequence[str | dict] = PAPER_SCENARIOS,
+    eval_wind_seed: int | None = None,
 ) -> dict:
-    """The full, explicit JSON config of one job (defaults filled in, scenarios as specs)."""
+    """The full, explicit JSON config of one job (defaults filled in, scenarios as specs).
+
+    After tuning, the runner flies the gains on ``eval_scenarios`` without and with wind
+    (``eval_wind_seed``; default: the first tuning wind seed, else the library's default realisation)."""
     if algorithm not in OPTIMIZERS:
         raise ConfigError(f"unknown algorithm {algorithm!r}")
     defaults = OPTIMIZERS[algorithm].defaults
@@ -57,8 +62,9 @@ def normalize_config(
         "hyper": full_hyper,
         "lower": [float(v) for v in (LOWER_BOUNDS if lower is None else lower)],
         "upper": [float(v) for v in (UPPER_BOUNDS if upper is None else upper)],
-        # evaluations "with wind" use the first tuning wind seed, else the library's default realisation
-        "eval_wind_seed": wind[0] if wind else DEFAULT_WIND_SEED,
+        "eval_scenarios": [get_scenario(s).to_dict() for s in eval_scenarios],
+        "eval_wind_seed": int(eval_wind_seed) if eval_wind_seed is not None
+        else (wind[0] if wind else DEFAULT_WIND_SEED),
     }
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 
 SUBSCRIBER_BACKLOG = 2000  # a client that falls this far behind loses events rather than memory
@@ -19,7 +20,14 @@ class _Subscriber:
 class EventBus:
     def __init__(self) -> None:
         self._subs: list[_Subscriber] = []
+        self._listeners: list[Callable[[str, dict], None]] = []
         self._lock = threading.Lock()
+
+    def listen(self, fn: Callable[[str, dict], None]) -> None:
+        """A plain callable called in the publishing thread for every event (the CLI's job driver
+        waits on these; SSE clients use ``subscribe``)."""
+        with self._lock:
+            self._listeners.append(fn)
 
     def subscribe(self, job_id: int | None = None) -> _Subscriber:
         sub = _Subscriber(asyncio.get_running_loop(), asyncio.Queue(SUBSCRIBER_BACKLOG), job_id)
@@ -37,6 +45,9 @@ class EventBus:
         job_id = data.get("job_id", data.get("id"))
         with self._lock:
             subs = list(self._subs)
+            listeners = list(self._listeners)
+        for fn in listeners:
+            fn(kind, data)
         for sub in subs:
             if sub.job_id is not None and sub.job_id != job_id:
                 continue

@@ -71,9 +71,11 @@ def run_job(
 
 
 def evaluate_result(gains, config: dict) -> tuple[list[dict], list[tuple[str, bool, bytes]]]:
-    """The three paper scenarios × wind off/on: metric rows and trajectory blobs."""
+    """The config's evaluation scenarios (default: the paper's three) × wind off/on: metric rows and
+    trajectory blobs."""
     rows, trajs = [], []
-    for e in evaluate_gains(gains, PAPER_SCENARIOS, (None, config.get("eval_wind_seed", DEFAULT_WIND_SEED))):
+    scenarios = config.get("eval_scenarios") or PAPER_SCENARIOS
+    for e in evaluate_gains(gains, scenarios, (None, config.get("eval_wind_seed", DEFAULT_WIND_SEED))):
         rows.append({"scenario": e.scenario, "wind": e.wind, "wind_seed": e.wind_seed, "diverged": bool(e.diverged),
                      **e.metrics})
         trajs.append((e.scenario, e.wind, e.trajectory.to_bytes()))

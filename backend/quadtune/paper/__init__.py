@@ -2,6 +2,10 @@
 evaluate on step, circle and lemniscate without and with wind, and write a report folder with the
 analogues of Tables 3–4 and Figures 3–9 beside the paper's own numbers.
 
+It is the service's pipeline without the HTTP server: the experiment's jobs go into a store (an
+SQLite file in the report folder), run through an ``Executor`` on the worker's ``run_job``, and
+the report renders the one comparison (``quadtune.comparison.compare``) the dashboard shows.
+
 ``run_protocol(config)`` is the Python API; ``run_paper_cli(args)`` serves ``quadtune paper``.
 """
 
@@ -23,15 +27,63 @@ def _default_out(config: ProtocolConfig) -> Path:
     return Path("reports") / f"{config.name}-{stamp}"
 
 
-def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None) -> Path:
-    """Run every (algorithm, seed), aggregate, and write the report folder; returns its path.
+STORE_NAME = "paper.sqlite3"  # the protocol's store, inside the report folder unless told otherwise
 
-    ``config`` is a ``ProtocolConfig``, its dict form, or the path of a JSON protocol file. With
-    more than one worker the runs go to a spawn-context process pool, so a script calling this must
-    do so under ``if __name__ == "__main__":`` (or set ``workers=1``)."""
-    from quadtune.paper.aggregate import aggregate
+
+def protocol_jobs(config: ProtocolConfig) -> list[tuple[dict, str]]:
+    """The experiment's jobs, in queue order (algorithm, then seed): normalised job configs and labels.
+
+    Each tunes on ``tuning_scenario`` (eq. 6) and is evaluated on ``scenarios`` without and with wind
+    ``wind_seed`` by the worker's ``run_job``, exactly like a job submitted to the service."""
+    from quadtune.jobs import normalize_config
+    from quadtune.scenarios import get_scenario
+
+    scen = get_scenario(config.tuning_scenario).name
+    return [
+        (normalize_config(alg, [config.tuning_scenario], config.population, config.iterations, seed,
+                          alpha=config.alpha, hyper=config.hyper.get(alg), eval_scenarios=config.scenarios,
+                          eval_wind_seed=config.wind_seed), f"{alg} {scen} seed {seed}")
+        for alg in config.algorithms for seed in config.seeds
+    ]
+
+
+def _experiment_key(config: ProtocolConfig) -> dict:
+    """What makes two runs the same experiment (where the report goes and how many workers do not)."""
+    return {k: v for k, v in config.to_dict().items() if k not in ("out", "workers")}
+
+
+def submit_protocol(manager, config: ProtocolConfig) -> list[int]:
+    """Create the experiment in the manager's store, or find the same one left by an interrupted run
+    (its finished jobs are kept, failed or cancelled ones queued again); returns its job ids."""
+    from quadtune.store import repository as repo
+
+    key = _experiment_key(config)
+    with manager.factory.begin() as s:
+        for exp in repo.list_experiments(s):
+            if exp.preset == "paper" and exp.config == key:
+                jobs, _ = repo.list_jobs(s, experiment_id=exp.id, limit=100_000, newest_first=False)
+                for job in jobs:
+                    repo.set_status(s, job.id, "queued", ("failed", "cancelled"))
+                return [j.id for j in jobs]
+    created = manager.submit_batch(config.name, "paper", key, protocol_jobs(config))
+    return [j["id"] for j in created["jobs"]]
+
+
+def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None, *, database_url: str | None = None,
+                 executor=None) -> Path:
+    """Create the protocol's experiment in a store, run its jobs, render the report; returns its folder.
+
+    ``config`` is a ``ProtocolConfig``, its dict form, or the path of a JSON protocol file. The store
+    is ``database_url`` (default: ``paper.sqlite3`` in the report folder, so that running the same
+    command again resumes an interrupted run). Jobs run on ``executor`` (default: the local worker
+    pool with ``config.worker_count()`` spawned processes), so a script calling this must do so under
+    ``if __name__ == "__main__":``."""
+    from quadtune.jobs import LocalProcessExecutor
+    from quadtune.jobs.driver import make_manager, run_jobs
     from quadtune.paper.report import machine, write_documents, write_figures
-    from quadtune.paper.runner import choose_workers, run_all
+    from quadtune.paper.tables import View
+    from quadtune.store import open_store
+    from quadtune.store.comparison import compare_jobs, load_outcomes
     from quadtune.version import code_version
 
     if isinstance(config, dict):
@@ -39,22 +91,36 @@ def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None) -> P
     elif isinstance(config, (str, Path)):
         config = ProtocolConfig.load(config)
     out = Path(config.out) if config.out else _default_out(config)
-    t0 = time.perf_counter()
-    runs = run_all(config, progress)
-    tuned_s = time.perf_counter() - t0
-    agg = aggregate(runs, list(config.algorithms), list(config.scenarios))
+    out.mkdir(parents=True, exist_ok=True)
+    say = progress or (lambda _msg: None)
+    engine, factory = open_store(database_url or f"sqlite:///{(out / STORE_NAME).resolve()}")
+    try:
+        workers = config.worker_count()
+        manager = make_manager(factory, executor or LocalProcessExecutor(workers))
+        t0 = time.perf_counter()
+        job_ids = submit_protocol(manager, config)
+        run_jobs(manager, job_ids, lambda job: say(
+            f"{job['label']}: J = {job['best_cost']:.6g} ({job['elapsed_s']:.1f} s)"))
+        tuned_s = time.perf_counter() - t0
+        with factory.begin() as s:
+            outcomes = load_outcomes(s, job_ids)
+            cmp = compare_jobs(s, job_ids)
+    finally:
+        engine.dispose()
     meta = {
         "config": config.to_dict(),
         "code_version": code_version(),
-        "workers": choose_workers(config),
+        "workers": getattr(executor, "workers", None) or workers,
         "machine": machine(),
+        "store": database_url or STORE_NAME,
         "tuning_and_evaluation_wall_s": tuned_s,
-        "run_wall_sum_s": sum(r["wall_s"] for r in runs),
+        "run_wall_sum_s": sum(o.wall_s for o in outcomes),
     }
-    made = write_figures(out, runs, agg, list(config.scenarios), config.wind_seed)
+    view = View.of(cmp, list(config.algorithms), len(config.seeds))
+    made = write_figures(out, view, config)
     meta["wall_s"] = time.perf_counter() - t0  # tuning, evaluation and figures
     meta["finished_at"] = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
-    write_documents(out, runs, agg, config, meta, made)
+    write_documents(out, outcomes, view, config, meta, made)
     return out
 
 
@@ -88,6 +154,12 @@ def run_paper_cli(args) -> int:
         config = config_from_args(args)
     except (ValueError, TypeError) as exc:  # reading the protocol only: its values are the user's
         raise ConfigError(str(exc).splitlines()[0]) from None
-    out = run_protocol(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    from quadtune.jobs.driver import JobsFailed
+
+    try:
+        out = run_protocol(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    except JobsFailed as exc:  # a run that went wrong is not a usage error: exit status 1
+        print(f"quadtune: error: {exc}", file=sys.stderr)
+        return 1
     print(f"wrote {out / 'report.md'} ({out / 'report.html'}, results.json, figures/)")
     return 0

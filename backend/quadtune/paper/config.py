@@ -6,6 +6,7 @@ line, recorded in full in every report so that a report says exactly how it was 
 
 from __future__ import annotations
 
+import os
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
@@ -34,7 +35,7 @@ class ProtocolConfig:
     hyper: dict[str, dict[str, float]] = field(default_factory=dict)  # per algorithm overrides
     scenarios: tuple[str, ...] = PAPER_SCENARIOS
     wind_seed: int = 0
-    workers: int | str = "auto"  # "auto": measured choice (see runner.choose_workers); 1 = in-process
+    workers: int | str = "auto"  # worker processes; "auto": see ``worker_count``
     out: str | None = None  # report folder; None → reports/<name>-<UTC time>
 
     def __post_init__(self):
@@ -77,6 +78,17 @@ class ProtocolConfig:
         if not (self.workers == "auto" or (isinstance(self.workers, int) and self.workers >= 1)):
             out.append(f"workers must be 'auto' or a positive integer, not {self.workers!r}")
         return out
+
+    def worker_count(self) -> int:
+        """``workers`` when given; "auto" → a process per core, but no more processes than jobs.
+
+        Each process then runs its numba kernels on cores // workers threads: two processes × one
+        thread beat one process × two threads when the batch kernel's chunks finish unevenly
+        (measured: see experiments/README.md)."""
+        if self.workers != "auto":
+            return int(self.workers)
+        cores = os.cpu_count() or 1
+        return max(1, min(cores, len(self.algorithms) * len(self.seeds)))
 
     def to_dict(self) -> dict:
         d = asdict(self)

@@ -6,11 +6,13 @@ from __future__ import annotations
 import html
 import json
 import platform
+from dataclasses import asdict
 from pathlib import Path
 
 from quadtune import figures
+from quadtune.comparison import JobOutcome, values
 from quadtune.evaluation import evaluate_gains
-from quadtune.paper.tables import Table, convergence_table, cost_table, gains_table, table3, table4
+from quadtune.paper.tables import Table, View, convergence_table, cost_table, gains_table, table3, table4
 from quadtune.scenarios import get_scenario
 
 # The paper's figure numbers for its scenarios (without wind: 3, 4, 5; wind forces: 6, 8; with wind: 7, 9).
@@ -39,42 +41,46 @@ DIFFERENCES = """\
 """
 
 
-def _flights(runs: list[dict], agg: dict, scenario: str, wind: bool, wind_seed: int) -> dict:
-    """Best-seed flights of each algorithm on one scenario, keyed by algorithm label."""
+def _flights(v: View, scenario: str, wind: bool, wind_seed: int) -> dict:
+    """Best-seed flights of each tuner on one scenario (flown again from the stored gains), by label."""
     out = {}
-    for a in agg["algorithms"]:
-        run = next(r for r in runs if r["algorithm"] == a and r["seed"] == agg["best_seed"][a])
-        ev = evaluate_gains(run["gains"], [scenario], [wind_seed if wind else None])[0]
-        out[f"{a.upper()} (seed {run['seed']})"] = ev.result
+    for a in v.tuners:
+        best = v.cmp["cost"][a]["best_job"]
+        ev = evaluate_gains(best["gains"], [scenario], [wind_seed if wind else None])[0]
+        out[f"{a.upper()} (seed {best['seed']})"] = ev.result
     return out
 
 
-def write_figures(
-    folder: Path, runs: list[dict], agg: dict, scenarios: list[str], wind_seed: int
-) -> list[tuple[str, str]]:
+def scenario_names(config) -> list[str]:
+    return [get_scenario(s).name for s in config.scenarios]
+
+
+def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
     """Every figure file, as (caption, relative path), in report order."""
     fig_dir = folder / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     made: list[tuple[str, str]] = []
+    wind_seed = config.wind_seed
 
     def save(fig, name: str, caption: str) -> None:
         figures.write_figure(fig, fig_dir / name)
         made.append((caption, f"figures/{name}"))
 
-    curves = {a.upper(): agg["convergence"][a] for a in agg["algorithms"]}
+    curves = {a.upper(): [c["best_cost"] for c in v.cmp["convergence"][a]] for a in v.tuners}
     save(figures.convergence(curves, "Convergence of the best J (eq. 6) over seeds"), "convergence.html",
          "Convergence: best J per iteration, median and mean over seeds with the min–max band")
-    save(figures.box_over_seeds({a.upper(): agg["cost"][a]["values"] for a in agg["algorithms"]},
+    save(figures.box_over_seeds({a.upper(): values(v.cmp["cost"][a]) for a in v.tuners},
                                 "Tuned J over seeds", "J (eq. 6)"), "box_cost.html", "Tuned J over seeds (box plot)")
+    scenarios = scenario_names(config)
     for scen in scenarios:
         if get_scenario(scen).kind == "step":
             continue
-        vals = {a.upper(): agg["metrics"][a][scen]["no_wind"]["itae"]["values"] for a in agg["algorithms"]}
+        vals = {a.upper(): values(v.summary(a, scen, False, "itae") or {"values": []}) for a in v.tuners}
         save(figures.box_over_seeds(vals, f"ITAE on {scen} over seeds", "ITAE [m s²]"), f"box_itae_{scen}.html",
              f"ITAE on {scen} over seeds (box plot)")
     for wind in (False, True):
         for scen in scenarios:
-            flights = _flights(runs, agg, scen, wind, wind_seed)
+            flights = _flights(v, scen, wind, wind_seed)
             num = PAPER_FIGURES.get((scen, wind))
             label = f"Figure {num} analogue: " if num else ""
             w = " under wind" if wind else ""
@@ -92,16 +98,16 @@ def write_figures(
     return made
 
 
-def tables_for(runs: list[dict], agg: dict, config) -> list[Table]:
-    n = len(config.seeds)
-    tracking = [s for s in config.scenarios if get_scenario(s).kind != "step"]
-    steps = [s for s in config.scenarios if get_scenario(s).kind == "step"]
-    out = [cost_table(agg)]
+def tables_for(v: View, config) -> list[Table]:
+    scenarios = scenario_names(config)
+    tracking = [s for s in scenarios if get_scenario(s).kind != "step"]
+    steps = [s for s in scenarios if get_scenario(s).kind == "step"]
+    out = [cost_table(v)]
     for s in steps:
-        out += [table3(agg, n, False, s), table3(agg, n, True, s)]
+        out += [table3(v, False, s), table3(v, True, s)]
     if tracking:
-        out += [table4(agg, n, tracking, False), table4(agg, n, tracking, True)]
-    out += [convergence_table(agg), gains_table(runs, agg)]
+        out += [table4(v, tracking, False), table4(v, tracking, True)]
+    out += [convergence_table(v), gains_table(v)]
     return out
 
 
@@ -113,14 +119,17 @@ def _header_lines(meta: dict) -> list[str]:
         f"{c['iterations']} iterations; tuned on `{c['tuning_scenario']}` (eq. 6, α = {c['alpha']})",
         f"- evaluated on {', '.join(c['scenarios'])}, without wind and with wind seed {c['wind_seed']}",
         f"- wall time: {meta['wall_s']:.1f} s on {meta['machine']['cpus']} CPU(s), {meta['workers']} worker "
-        f"process(es); sum of per-run times {meta['run_wall_sum_s']:.1f} s",
+        f"process(es); sum of per-job tuning times {meta['run_wall_sum_s']:.1f} s",
     ]
 
 
-def write_documents(folder: Path, runs: list[dict], agg: dict, config, meta: dict, made: list[tuple[str, str]]) -> None:
-    """report.md, report.html and results.json, once the figures (``made``) are written."""
+def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, meta: dict,
+                    made: list[tuple[str, str]]) -> None:
+    """report.md, report.html and results.json, once the figures (``made``) are written.
+
+    results.json holds every job's outcome (``runs``) and the comparison the tables were drawn from."""
     folder.mkdir(parents=True, exist_ok=True)
-    tables = tables_for(runs, agg, config)
+    tables = tables_for(v, config)
     diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed)
     config_json = json.dumps(meta["config"], indent=2)
 
@@ -146,7 +155,11 @@ def write_documents(folder: Path, runs: list[dict], agg: dict, config, meta: dic
             f"<style>{style}</style></head><body>{''.join(body)}</body></html>")
     (folder / "report.html").write_text(page)
 
-    results = {**meta, "runs": runs, "aggregate": agg, "figures": [{"caption": c, "path": p} for c, p in made]}
+    runs = [{**asdict(o), "gains": list(o.gains), "evaluations": list(o.evaluations),
+             "best_history": list(o.best_history), "mean_history": list(o.mean_history)} for o in outcomes]
+    for r in runs:
+        r.pop("extra", None)
+    results = {**meta, "runs": runs, "comparison": v.cmp, "figures": [{"caption": c, "path": p} for c, p in made]}
     (folder / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False))
 
 
