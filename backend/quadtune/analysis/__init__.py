@@ -1,0 +1,5 @@
+"""Analysis of tuned gains beyond the paper: stability at hover and Monte Carlo robustness."""
+
+from quadtune.analysis.stability import StabilityResult, stability
+
+__all__ = ["StabilityResult", "stability"]

@@ -1,0 +1,303 @@
+"""Stability of a gain vector at hover: eigenvalues and loop margins of the linearised closed loop.
+
+The closed loop is linearised as the simulator runs it: one step of the discrete map
+``X_{k+1} = F(X_k)`` with ``X = (12 states of eq. 2, 6 error integrals)``, where ``F`` is the
+simulator's own loop body — ``cascaded_pid`` (eq. 4–5) evaluated once, its controls held through
+``rk4_step`` of eq. 1 (zero-order hold at dt). Its Jacobian at hover (X = 0, reference 0) comes from
+Richardson-extrapolated central differences of those same compiled functions: no second copy of
+the physics or of the controller's wiring. docs/engine.md ("Stability at hover") states the
+assumptions.
+
+Why the discrete reading (|z| < 1) decides ``stable``: the controller is a zero-order hold at
+dt = 0.01 s and integrates its errors once a step, so the simulated vehicle *is* a sampled-data
+system; the hold's half-step delay costs phase that a continuous-time idealisation would not see.
+Continuous-time equivalents s = ln(z)/dt are reported for damping ratios and natural frequencies.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from quadtune.control.pid import AXES, N_GAINS, cascaded_pid, gains_from_any
+from quadtune.jit import jit
+from quadtune.model.dynamics import attitude_trig, rk4_step
+from quadtune.model.params import STATE_NAMES, QuadParams
+
+N_STATE = 12
+N_INTEG = 6
+N_X = N_STATE + N_INTEG
+STATE_LABELS = STATE_NAMES + tuple(f"int_{a}" for a in AXES)
+# Central-difference step and Richardson extrapolation: truncation O(h⁴) ≈ 1e-12 and rounding
+# ≈ eps·g/h ≈ 1e-12 relative at h = 1e-3 (the model's scales are metres, radians and seconds).
+FD_STEP = 1e-3
+N_DOMINANT = 3
+N_FREQ = 1500  # points of the loops' frequency responses (log-spaced)
+
+
+@jit
+def _closed_loop_map(xs, gains, p, dt, out):  # pragma: no cover - jitted
+    """One simulator step from each row of ``xs`` (m, 18) at a hover reference (r = ṙ = 0, no
+    wind): the kernel's loop body, ``cascaded_pid`` then ``rk4_step`` with the controls held."""
+    zero3 = (0.0, 0.0, 0.0)
+    for r in range(xs.shape[0]):
+        x = xs[r]
+        s = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11])
+        integ = (x[12], x[13], x[14], x[15], x[16], x[17])
+        trig = attitude_trig(s)
+        u, integ2 = cascaded_pid(s, trig, zero3, zero3, gains, integ, p, dt)
+        s2 = rk4_step(s, trig, u, zero3, p, dt)
+        for i in range(N_STATE):
+            out[r, i] = s2[i]
+        for i in range(N_INTEG):
+            out[r, N_STATE + i] = integ2[i]
+
+
+def closed_loop_jacobian(gains, params: QuadParams | dict | None = None, dt: float = 0.01) -> np.ndarray:
+    """∂F/∂X (18 × 18) of the simulator's closed-loop step at hover.
+
+    Central differences at h and h/2 combined by Richardson extrapolation (error O(h⁴)): the map
+    is smooth at hover (the thrust floor c_min is far away)."""
+    g = np.ascontiguousarray(gains_from_any(gains), dtype=np.float64)
+    p = _params(params).to_array()
+    eye = np.eye(N_X)
+    jac = []
+    for h in (FD_STEP, FD_STEP / 2):
+        xs = np.vstack([h * eye, -h * eye])
+        out = np.empty_like(xs)
+        _closed_loop_map(xs, g, p, float(dt), out)
+        jac.append(((out[:N_X] - out[N_X:]) / (2 * h)).T)
+    return (4 * jac[1] - jac[0]) / 3
+
+
+def _params(params: QuadParams | dict | None) -> QuadParams:
+    return params if isinstance(params, QuadParams) else QuadParams.from_dict(params)
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One closed-loop eigenvalue ``z`` with its continuous-time equivalent s = ln(z)/dt."""
+
+    z: complex
+    s: complex
+    natural_frequency_rad_s: float  # |s|
+    damping_ratio: float  # −Re(s)/|s|; 1 for a real stable pole, negative when unstable
+    axis: str  # the axis whose states carry most of the mode's eigenvector
+
+    def to_dict(self) -> dict:
+        return {
+            "axis": self.axis,
+            "z": [self.z.real, self.z.imag],
+            "s": [_finite(self.s.real), _finite(self.s.imag)],
+            "natural_frequency_rad_s": _finite(self.natural_frequency_rad_s),
+            "damping_ratio": self.damping_ratio,
+        }
+
+
+@dataclass
+class StabilityResult:
+    """Closed loop at hover. ``eigenvalues`` are the discrete-time poles z of the minimal
+    realisation (integrators whose ki is exactly 0 are dropped: they are decoupled modes at
+    z = 1 that no output sees). ``stable`` is max |z| < 1."""
+
+    eigenvalues: np.ndarray  # complex z, sorted by |z| descending (slowest first)
+    stable: bool
+    spectral_radius: float
+    dt: float
+    modes: list[Mode]  # one per eigenvalue, same order
+    unstable_axes: tuple[str, ...]  # axes that carry a mode with |z| ≥ 1
+    dominant: list[Mode]  # the slowest N_DOMINANT modes, a conjugate pair counted once
+    margins: dict[str, dict[str, float | None]]  # axis -> gain/phase margins and crossovers
+    states: tuple[str, ...]  # the state of each row of the minimal realisation
+    gains: np.ndarray = field(repr=False)
+    params: QuadParams = field(repr=False)
+
+    @property
+    def continuous_eigenvalues(self) -> np.ndarray:
+        """s = ln(z)/dt of each eigenvalue (the equivalent continuous-time poles)."""
+        return np.array([m.s for m in self.modes])
+
+    def to_dict(self) -> dict:
+        """JSON-able summary (stored per job, served by the API, printed by the CLI)."""
+        return {
+            "stable": self.stable,
+            "discrete": True,
+            "dt": self.dt,
+            "spectral_radius": self.spectral_radius,
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in self.eigenvalues],
+            "unstable_axes": list(self.unstable_axes),
+            "dominant": [m.to_dict() for m in self.dominant],
+            "margins": self.margins,
+            "states": list(self.states),
+        }
+
+
+def _mode(z: complex, dt: float, axis: str) -> Mode:
+    if z == 0:  # deadbeat: no finite continuous-time equivalent
+        return Mode(complex(z), complex(-math.inf, 0.0), math.inf, 1.0, axis)
+    s = complex(np.log(complex(z))) / dt
+    wn = abs(s)
+    zeta = -s.real / wn if wn > 0 else 1.0
+    return Mode(complex(z), s, float(wn), float(zeta), axis)
+
+
+def _dominant(modes: list[Mode], n: int) -> list[Mode]:
+    picked: list[Mode] = []
+    for m in modes:
+        if m.z.imag < 0:
+            continue  # keep the upper member of each conjugate pair
+        picked.append(m)
+        if len(picked) == n:
+            break
+    return picked
+
+
+def _finite(v: float) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def loop_response(loop: control.StateSpace) -> control.FrequencyResponseData:
+    """The loop's frequency response on a dense grid up to the Nyquist frequency π/dt.
+
+    Margins are read from it (python-control's ``frd`` method) rather than from a transfer
+    function: the loop has up to 17 states and poles at z ≈ 1, where the polynomial form loses
+    digits."""
+    nyquist = math.pi / loop.dt
+    omega = np.geomspace(1e-4, nyquist, N_FREQ, endpoint=False)
+    return control.frd(loop, omega, smooth=True)
+
+
+def loop_margins(loop: control.StateSpace) -> dict[str, float | None]:
+    """python-control's stability margins of an open loop ``loop`` (negative-feedback convention).
+
+    ``gain_margin``/``gain_margin_db``/``phase_crossover_rad_s``: python-control's pick, the
+    crossing closest to 0 dB; ``gain_margin_upper_db`` (how far the loop may be scaled up) and
+    ``gain_margin_lower_db`` (down, ≤ 0 dB; None when no crossing lies below) separate the two
+    directions. ``phase_margin_deg`` at ``gain_crossover_rad_s``, ``stability_margin`` the least
+    distance of the Nyquist curve to −1. Infinite values become None (JSON)."""
+    gms, pms, sms, wpcs, wgcs, _ = (
+        np.atleast_1d(np.asarray(v, float)) for v in control.stability_margins(loop_response(loop), returnall=True)
+    )
+    # python-control's own picks (its non-returnall rule): the gain crossing closest to 0 dB,
+    # the phase crossing of least |PM|, the least distance to −1.
+    gm = wpc = pm = wgc = sm = math.inf
+    if gms.size:
+        i = int(np.argmin(np.abs(np.log(gms))))
+        gm, wpc = float(gms[i]), float(wpcs[i])
+    if pms.size:
+        i = int(np.argmin(np.abs(pms)))
+        pm, wgc = float(pms[i]), float(wgcs[i])
+    if sms.size:
+        sm = float(sms.min())
+    up = gms[gms > 1.0]
+    down = gms[(gms < 1.0) & (gms > 0.0)]
+    return {
+        "gain_margin": _finite(gm),
+        "gain_margin_db": _db(gm),
+        "gain_margin_upper_db": _db(float(up.min())) if up.size else None,
+        "gain_margin_lower_db": _db(float(down.max())) if down.size else None,
+        "phase_margin_deg": _finite(pm),
+        "phase_crossover_rad_s": _finite(wpc),
+        "gain_crossover_rad_s": _finite(wgc),
+        "stability_margin": _finite(sm),
+    }
+
+
+def _db(ratio: float) -> float | None:
+    return _finite(20 * math.log10(ratio)) if ratio > 0 and math.isfinite(ratio) else None
+
+
+def axis_loop(full: np.ndarray, opened: np.ndarray, dt: float) -> control.StateSpace:
+    """The discrete open loop of one axis broken at the output of its PID (eq. 5), every other
+    loop closed, from the closed-loop Jacobians with (``full``) and without (``opened``: that
+    axis's three gains set to 0) the axis. For phi, theta, psi the break is at the plant input
+    U_phi, U_theta, U_psi, for z at the virtual u_z of the thrust law, for x, y at the virtual
+    U_x, U_y that eq. 4 turns into attitude references (the attitude loops stay closed).
+    Negative-feedback convention: 1 + L = 0 closes it.
+
+    Every signal the axis's PID output drives is linear in its three gains, so the two Jacobians
+    differ by a rank-one matrix b·c: b is how the PID output moves the next state, c how the state
+    makes the PID output. The loop is L(z) = −c (zI − A₀)⁻¹ b with A₀ = ``opened``, and scaling
+    the loop by k is exactly scaling the axis's three gains by k."""
+    u, sv, vt = np.linalg.svd(full - opened)
+    b = (u[:, 0] * sv[0])[:, None]
+    c = vt[0][None, :]
+    return control.ss(opened, b, -c, np.zeros((1, 1)), dt)
+
+
+def axis_loops(gains, params: QuadParams | dict | None = None, dt: float = 0.01) -> dict[str, control.StateSpace]:
+    """``axis_loop`` of each axis, on the minimal realisation's states."""
+    g = gains_from_any(gains)
+    keep = _kept_states(g)
+    full = closed_loop_jacobian(g, params, dt)[np.ix_(keep, keep)]
+    return {axis: axis_loop(full, _opened_jacobian(g, axis, params, dt)[np.ix_(keep, keep)], dt) for axis in AXES}
+
+
+def _opened_jacobian(g: np.ndarray, axis: str, params, dt: float) -> np.ndarray:
+    a = AXES.index(axis)
+    g0 = g.copy()
+    g0[3 * a : 3 * a + 3] = 0.0
+    return closed_loop_jacobian(g0, params, dt)
+
+
+def _axis_of(vector: np.ndarray, labels: tuple[str, ...]) -> str:
+    """The axis whose states carry most of an eigenvector (its angle or position, rate, integral)."""
+    weight = dict.fromkeys(AXES, 0.0)
+    for v, label in zip(np.abs(vector), labels):
+        name = label.removeprefix("int_").removeprefix("d")
+        weight[name] += float(v)
+    return max(weight, key=weight.__getitem__)
+
+
+def _kept_states(gains: np.ndarray) -> np.ndarray:
+    """Rows of the minimal realisation: every state except the integrators whose ki is exactly 0
+    (their state is reached by the error but never read: an exact, decoupled mode at z = 1)."""
+    keep = list(range(N_STATE))
+    keep += [N_STATE + a for a in range(N_INTEG) if gains[3 * a + 1] != 0.0]
+    return np.array(keep)
+
+
+def stability(gains, params: QuadParams | dict | None = None, dt: float = 0.01) -> StabilityResult:
+    """Linearise the simulated closed loop at hover and judge its stability (module docstring).
+
+    ``gains``: 18 values (``[kp, ki, kd]`` for x, y, z, phi, theta, psi), or the dict forms
+    ``gains_from_any`` accepts; ``params``: the vehicle (Table 1 by default); ``dt``: the
+    controller's sample time, the simulator's step."""
+    g = gains_from_any(gains)
+    if g.shape != (N_GAINS,) or not np.all(np.isfinite(g)):
+        raise ValueError("gains must be 18 finite numbers")
+    if not dt > 0:
+        raise ValueError("dt must be positive")
+    quad = _params(params)
+    keep = _kept_states(g)
+    labels = tuple(STATE_LABELS[i] for i in keep)
+    jac = closed_loop_jacobian(g, quad, dt)[np.ix_(keep, keep)]
+    # z − 1 from the eigenvalues of J − I keeps slow integrator poles (|z| ≈ 1 − 1e-7) accurate.
+    dz, vectors = np.linalg.eig(jac - np.eye(len(keep)))
+    z = 1.0 + dz
+    order = np.lexsort((-z.imag, -np.abs(z)))
+    z, vectors = z[order], vectors[:, order]
+    axes = [_axis_of(vectors[:, i], labels) for i in range(len(z))]
+    modes = [_mode(v, dt, ax) for v, ax in zip(z, axes)]
+    radius = float(np.max(np.abs(z)))
+    margins = {
+        axis: loop_margins(axis_loop(jac, _opened_jacobian(g, axis, quad, dt)[np.ix_(keep, keep)], dt))
+        for axis in AXES
+    }
+    return StabilityResult(
+        eigenvalues=z,
+        stable=bool(radius < 1.0),
+        spectral_radius=radius,
+        dt=float(dt),
+        modes=modes,
+        unstable_axes=tuple(a for a in AXES if any(m.axis == a and abs(m.z) >= 1.0 for m in modes)),
+        dominant=_dominant(modes, N_DOMINANT),
+        margins=margins,
+        states=labels,
+        gains=g,
+        params=quad,
+    )
