@@ -9,6 +9,7 @@ from quadtune.tuning import Objective, TuneResult, tune
 from quadtune.version import __version__, code_version
 
 __all__ = [
-    "Objective", "QuadParams", "SimResult", "StabilityResult", "TuneResult", "WindConfig", "__version__", "code_version",
-    "control_effort", "get_scenario", "simulate", "stability", "step_metrics", "tracking_metrics", "tune",
+    "Objective", "QuadParams", "SimResult", "StabilityResult", "TuneResult", "WindConfig", "__version__",
+    "code_version", "control_effort", "get_scenario", "simulate", "stability", "step_metrics", "tracking_metrics",
+    "tune",
 ]
