@@ -55,6 +55,8 @@ def test_info_and_meta(client):
     assert meta["algorithms"]["pso"]["defaults"]["w"] == 0.7
     assert meta["gain_names"] == list(GAIN_NAMES) and len(meta["upper_bounds"]) == 18
     assert meta["defaults"]["population"] == 200 and meta["limits"]["budget_max"] == 600_000
+    assert meta["job_statuses"]["all"] == ["queued", "running", "succeeded", "failed", "cancelled"]
+    assert set(meta["job_statuses"]["finished"]) == {"succeeded", "failed", "cancelled"}
 
 
 def test_submit_progress_results(server, client):

@@ -1,7 +1,8 @@
 """Where jobs execute: the ``Executor`` interface and the local worker-process pool.
 
-The manager (service process) hands an executor ``Task``s and reads back the runner's messages
-(see ``quadtune.jobs.runner``); it never cares where a task runs. A Dask-distributed executor
+The manager (service process) hands an executor ``Task``s and reads back the messages of
+``quadtune.jobs.messages`` (the runner's, and the pool's own ``Ready``/``Idle``/``Died``); it
+never cares where a task runs. A Dask-distributed executor
 implements the same five methods: ``submit`` becomes ``client.submit(run_job, ...)`` with a
 ``distributed.Queue`` as ``emit``, ``stop_job`` sets a ``distributed.Variable`` that
 ``stop_requested`` reads, and ``messages`` drains the queue. Nothing else changes: workers
@@ -18,7 +19,7 @@ import signal
 from dataclasses import dataclass
 from typing import Protocol
 
-from quadtune.jobs.runner import STOP_NONE, STOP_SHUTDOWN
+from quadtune.jobs.messages import Died, Idle, Message, Ready, StopReason
 
 
 @dataclass
@@ -35,9 +36,9 @@ class Executor(Protocol):
 
     def submit(self, task: Task) -> None: ...
 
-    def stop_job(self, job_id: int, reason: int) -> bool: ...
+    def stop_job(self, job_id: int, reason: StopReason) -> bool: ...
 
-    def messages(self, timeout: float) -> list[tuple]: ...
+    def messages(self, timeout: float) -> list[Message]: ...
 
     def shutdown(self) -> None: ...
 
@@ -47,7 +48,7 @@ def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the service decides
 
     def _on_term(_sig, _frame):  # a stray SIGTERM stops the current job gracefully (checkpoint first)
-        stop_flag.value = STOP_SHUTDOWN
+        stop_flag.value = StopReason.SHUTDOWN
 
     signal.signal(signal.SIGTERM, _on_term)
     import numba
@@ -65,7 +66,7 @@ def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads:
             os._exit(3)
         return int(stop_flag.value)
 
-    outbox.put(("ready", index, os.getpid()))
+    outbox.put(Ready(index, os.getpid()))
     while True:
         try:
             task = inbox.get(timeout=1.0)
@@ -76,7 +77,7 @@ def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads:
         if task is None:
             return
         run_job(task.job_id, task.config, task.state, outbox.put, stop_requested, ckpt_s)
-        outbox.put(("idle", index, task.job_id))
+        outbox.put(Idle(index, task.job_id))
 
 
 @dataclass
@@ -101,7 +102,7 @@ class LocalProcessExecutor:
 
     def _spawn(self, index: int) -> _Slot:
         inbox = self._ctx.Queue()
-        flag = self._ctx.Value("i", STOP_NONE, lock=False)
+        flag = self._ctx.Value("i", StopReason.NONE, lock=False)
         proc = self._ctx.Process(
             target=_worker_main, name=f"quadtune-worker-{index}", daemon=True,
             args=(index, inbox, self._outbox, flag, os.getpid(), self._threads, self.checkpoint_every_s),
@@ -115,28 +116,25 @@ class LocalProcessExecutor:
     def free_slots(self) -> int:
         return sum(1 for s in self._slots if s.job_id is None and s.process.is_alive())
 
-    def busy_jobs(self) -> list[int]:
-        return [s.job_id for s in self._slots if s.job_id is not None]
-
     def submit(self, task: Task) -> None:
         for slot in self._slots:
             if slot.job_id is None and slot.process.is_alive():
-                slot.stop_flag.value = STOP_NONE
+                slot.stop_flag.value = StopReason.NONE
                 slot.job_id = task.job_id
                 slot.inbox.put(task)
                 return
         raise RuntimeError("no free worker")
 
-    def stop_job(self, job_id: int, reason: int) -> bool:
+    def stop_job(self, job_id: int, reason: StopReason) -> bool:
         for slot in self._slots:
             if slot.job_id == job_id:
                 slot.stop_flag.value = reason
                 return True
         return False
 
-    def messages(self, timeout: float) -> list[tuple]:
-        """Runner messages (and the pool's own ``("idle", ...)``/``("died", job_id, text)``)."""
-        out: list[tuple] = []
+    def messages(self, timeout: float) -> list[Message]:
+        """Runner messages, and the pool's own ``Ready``/``Idle``/``Died``."""
+        out: list[Message] = []
         try:
             out.append(self._outbox.get(timeout=timeout))
             while len(out) < 500:
@@ -144,20 +142,20 @@ class LocalProcessExecutor:
         except queue.Empty:
             pass
         for msg in out:
-            if msg[0] == "idle":
-                self._slots[msg[1]].job_id = None
+            if isinstance(msg, Idle):
+                self._slots[msg.worker].job_id = None
         out.extend(self._reap())
         return out
 
-    def _reap(self) -> list[tuple]:
-        """Replace dead workers; a job that was on one is reported failed."""
-        died: list[tuple] = []
+    def _reap(self) -> list[Died]:
+        """Replace dead workers; a job that was on one is reported ``Died``."""
+        died: list[Died] = []
         if self._closing:
             return died
         for i, slot in enumerate(self._slots):
             if not slot.process.is_alive():
                 if slot.job_id is not None:
-                    died.append(("failed", slot.job_id, f"worker process died (exit code {slot.process.exitcode})"))
+                    died.append(Died(slot.job_id, slot.process.exitcode))
                 self._slots[i] = self._spawn(i)
         return died
 

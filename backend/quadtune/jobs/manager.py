@@ -18,9 +18,9 @@ from sqlalchemy.orm import Session, sessionmaker
 from quadtune.errors import Conflict, NotFound
 from quadtune.jobs.events import EventBus
 from quadtune.jobs.executor import Executor, Task
-from quadtune.jobs.runner import STOP_CANCEL, STOP_SHUTDOWN
+from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Idle, Message, Progress, Ready, Stopped, StopReason
 from quadtune.store import repository as repo
-from quadtune.store.models import FINISHED
+from quadtune.store.status import FINISHED, RETRYABLE, JobStatus
 from quadtune.version import code_version
 
 log = logging.getLogger("quadtune.jobs")
@@ -66,7 +66,7 @@ class JobManager:
 
     def _drain_for_shutdown(self) -> None:
         for job_id in list(self._running):
-            self.executor.stop_job(job_id, STOP_SHUTDOWN)
+            self.executor.stop_job(job_id, StopReason.SHUTDOWN)
         deadline = time.monotonic() + SHUTDOWN_GRACE_S
         while self._running and time.monotonic() < deadline:
             self._handle(self.executor.messages(POLL_S))
@@ -89,54 +89,60 @@ class JobManager:
             self.executor.submit(task)
             self.events.publish("job", data)
 
-    def _handle(self, messages: Sequence[tuple]) -> None:
+    def _handle(self, messages: Sequence[Message]) -> None:
+        """Write one batch of messages in one transaction, then publish their events."""
         if not messages:
             return
         progress: dict[int, list[dict]] = {}
         changed: list[int] = []
         with self.factory.begin() as s:
             for msg in messages:
-                kind, job_id = msg[0], msg[1]
-                if kind == "progress":
-                    progress.setdefault(job_id, []).append(msg[2])
-                    continue
-                if kind in ("checkpoint", "done", "stopped", "failed"):
-                    repo.record_progress(s, job_id, progress.pop(job_id, []))  # keep row order before the rest
-                if kind == "checkpoint":
-                    repo.save_checkpoint(s, job_id, msg[2], msg[3])
-                elif kind == "done":
-                    repo.record_success(s, job_id, msg[2], msg[3], msg[4])
-                    changed.append(job_id)
-                elif kind == "stopped":
-                    if msg[2] == "shutdown":
-                        repo.set_status(s, job_id, "queued", ("running",))
-                    else:
-                        repo.finish_job(s, job_id, "cancelled")
-                    changed.append(job_id)
-                elif kind == "failed":
-                    repo.finish_job(s, job_id, "failed", error=str(msg[2])[:10_000])
-                    changed.append(job_id)
+                match msg:
+                    case Progress(job_id=job_id):
+                        progress.setdefault(job_id, []).append(msg.row())
+                        continue
+                    case Ready() | Idle():  # the pool's bookkeeping: nothing to store
+                        continue
+                # keep row order: a job's pending progress rows go in before its checkpoint or end
+                repo.record_progress(s, msg.job_id, progress.pop(msg.job_id, []))
+                match msg:
+                    case Checkpoint(job_id=job_id, iteration=iteration, state_json=state_json):
+                        repo.save_checkpoint(s, job_id, iteration, state_json)
+                    case Done(job_id=job_id, result=result, evaluations=evaluations, trajectories=trajectories):
+                        repo.record_success(s, job_id, result, evaluations, trajectories)
+                        changed.append(job_id)
+                    case Stopped(job_id=job_id, reason=StopReason.SHUTDOWN):
+                        repo.set_status(s, job_id, JobStatus.QUEUED, (JobStatus.RUNNING,))
+                        changed.append(job_id)
+                    case Stopped(job_id=job_id):
+                        repo.finish_job(s, job_id, JobStatus.CANCELLED)
+                        changed.append(job_id)
+                    case Failed(job_id=job_id, error=error):
+                        repo.finish_job(s, job_id, JobStatus.FAILED, error=error[:10_000])
+                        changed.append(job_id)
+                    case Died(job_id=job_id, exit_code=code):
+                        repo.finish_job(s, job_id, JobStatus.FAILED, error=f"worker process died (exit code {code})")
+                        changed.append(job_id)
             for job_id, rows in progress.items():
                 repo.record_progress(s, job_id, rows)
             job_dicts = [repo.job_dict(s, j) for j in (repo.get_job(s, i) for i in changed) if j is not None]
         for msg in messages:
-            if msg[0] == "progress":
-                self._publish_progress(msg[1], msg[2])
+            if isinstance(msg, Progress):
+                self._publish_progress(msg)
         for data in job_dicts:
             self._running.discard(data["id"])
             self._iterations.pop(data["id"], None)
             self.events.publish("job", data)
 
-    def _publish_progress(self, job_id: int, row: dict) -> None:
-        iterations = self._iterations.get(job_id)
-        done = row["iteration"] + 1
+    def _publish_progress(self, p: Progress) -> None:
+        iterations = self._iterations.get(p.job_id)
+        done = p.iteration + 1
         eta = None
-        if iterations and done > 0 and row["elapsed_s"] > 0:
-            eta = row["elapsed_s"] / done * max(iterations - done, 0)
+        if iterations and done > 0 and p.elapsed_s > 0:
+            eta = p.elapsed_s / done * max(iterations - done, 0)
         self.events.publish("progress", {
-            "job_id": job_id, "iteration": done, "iterations": iterations, "best_cost": row["best_cost"],
-            "mean_cost": row["mean_cost"], "evaluations": row["evaluations"], "elapsed_s": row["elapsed_s"],
-            "eta_s": eta,
+            "job_id": p.job_id, "iteration": done, "iterations": iterations, "best_cost": p.best_cost,
+            "mean_cost": p.mean_cost, "evaluations": p.evaluations, "elapsed_s": p.elapsed_s, "eta_s": eta,
         })
 
     # -- commands from the API ----------------------------------------------------------------
@@ -166,17 +172,17 @@ class JobManager:
             job = _existing_job(s, job_id)
             if job.status in FINISHED:
                 raise Conflict(f"job {job_id} is already {job.status}")
-            repo.finish_job(s, job_id, "cancelled", from_statuses=("queued", "running"))
+            repo.finish_job(s, job_id, JobStatus.CANCELLED, from_statuses=(JobStatus.QUEUED, JobStatus.RUNNING))
             s.refresh(job)
             data = repo.job_dict(s, job)
-        self.executor.stop_job(job_id, STOP_CANCEL)  # no-op when it was still queued
+        self.executor.stop_job(job_id, StopReason.CANCEL)  # no-op when it was still queued
         self.events.publish("job", data)
         return data
 
     def retry(self, job_id: int) -> dict:
         with self.factory.begin() as s:
             job = _existing_job(s, job_id)
-            if job.status not in ("failed", "cancelled"):
+            if job.status not in RETRYABLE:
                 raise Conflict(f"job {job_id} is {job.status}; only failed or cancelled jobs can be retried")
             new = repo.create_job(s, job.config, code_version=code_version(), experiment_id=job.experiment_id,
                                   label=job.label)

@@ -1,15 +1,10 @@
 """Run one job (in a worker process): ``quadtune.tune`` with progress rows and checkpoints sent back
 as messages, then the best gains evaluated on the paper's scenarios with and without wind.
 
-The runner never touches the database: it only emits messages (plain tuples of picklable values),
-so it can run in a local process, or on a Dask worker, unchanged.
-
-Messages (``emit(msg)``):
-- ``("progress", job_id, row)``: row = {iteration (0-based), best_cost, mean_cost, evaluations, elapsed_s}
-- ``("checkpoint", job_id, iteration, state_json)``: iteration = completed iterations in the state
-- ``("done", job_id, result, evaluations, trajectories)``: trajectories = [(scenario, wind, bytes)]
-- ``("stopped", job_id, reason)`` after a cancel/shutdown request (the last checkpoint is sent first)
-- ``("failed", job_id, error_text)``
+The runner never touches the database: it only emits the frozen dataclasses of
+``quadtune.jobs.messages`` (``Progress``, ``Checkpoint``, then one of ``Done``, ``Stopped`` — after
+a cancel/shutdown request, the last checkpoint sent first — or ``Failed``), so it can run in a
+local process, or on a Dask worker, unchanged.
 """
 
 from __future__ import annotations
@@ -21,33 +16,29 @@ from collections.abc import Callable
 
 from quadtune.evaluation import DEFAULT_WIND_SEED, evaluate_gains
 from quadtune.jobs.config import tune_kwargs
+from quadtune.jobs.messages import Checkpoint, Done, Failed, Progress, RunnerMessage, Stopped, StopReason
 from quadtune.scenarios import PAPER_SCENARIOS
 from quadtune.tuning import IterationInfo, tune
-
-STOP_NONE, STOP_CANCEL, STOP_SHUTDOWN = 0, 1, 2
-STOP_REASONS = {STOP_CANCEL: "cancel", STOP_SHUTDOWN: "shutdown"}
 
 
 def run_job(
     job_id: int,
     config: dict,
     state: dict | None,
-    emit: Callable[[tuple], None],
-    stop_requested: Callable[[], int],
+    emit: Callable[[RunnerMessage], None],
+    stop_requested: Callable[[], int],  # a StopReason value; NONE (0) to go on
     checkpoint_every_s: float = 2.0,
 ) -> None:
     """Run (or resume from ``state``) one job to its end, a stop request, or an error."""
     last_ckpt = time.monotonic()
 
     def checkpoint(info: IterationInfo) -> None:
-        emit(("checkpoint", job_id, info.iteration + 1, json.dumps(info.optimizer.state_dict())))
+        emit(Checkpoint(job_id, info.iteration + 1, json.dumps(info.optimizer.state_dict())))
 
     def callback(info: IterationInfo) -> bool:
         nonlocal last_ckpt
-        emit(("progress", job_id, {
-            "iteration": info.iteration, "best_cost": float(info.best_cost), "mean_cost": float(info.mean_cost),
-            "evaluations": int(info.evaluations), "elapsed_s": float(info.elapsed_s),
-        }))
+        emit(Progress(job_id, int(info.iteration), float(info.best_cost), float(info.mean_cost),
+                      int(info.evaluations), float(info.elapsed_s)))
         reason = stop_requested()
         now = time.monotonic()
         if reason or now - last_ckpt >= checkpoint_every_s:
@@ -59,15 +50,16 @@ def run_job(
         result = tune(**tune_kwargs(config), callback=callback, state=state)
         done_iterations = len(result.best_history)
         if done_iterations < config["iterations"]:
-            emit(("stopped", job_id, STOP_REASONS.get(stop_requested(), "cancel")))
+            shutdown = stop_requested() == StopReason.SHUTDOWN
+            emit(Stopped(job_id, StopReason.SHUTDOWN if shutdown else StopReason.CANCEL))
             return
         evals, trajs = evaluate_result(result.gains, config)
-        emit(("done", job_id, {
+        emit(Done(job_id, {
             "gains": [float(g) for g in result.gains], "cost": float(result.cost),
             "evaluations": int(result.evaluations), "elapsed_s": float(result.elapsed_s),
         }, evals, trajs))
     except Exception as exc:  # noqa: BLE001 - a job's failure must never take the worker down
-        emit(("failed", job_id, f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"))
+        emit(Failed(job_id, f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"))
 
 
 def evaluate_result(gains, config: dict) -> tuple[list[dict], list[tuple[str, bool, bytes]]]:

@@ -10,11 +10,12 @@ from sqlalchemy.orm import Session
 from quadtune.comparison import JobOutcome, compare
 from quadtune.evaluation import METRIC_FIELDS
 from quadtune.store import repository as repo
+from quadtune.store.status import JobStatus
 
 
 def load_outcomes(s: Session, job_ids: list[int]) -> list[JobOutcome]:
     """The succeeded ones among ``job_ids``, in job-id order, with their flights and curves."""
-    jobs, _ = repo.list_jobs(s, ids=job_ids, status="succeeded", limit=10_000, newest_first=False)
+    jobs, _ = repo.list_jobs(s, ids=job_ids, status=JobStatus.SUCCEEDED, limit=10_000, newest_first=False)
     ids = [j.id for j in jobs]
     flights: dict[int, list[dict]] = defaultdict(list)
     for r in repo.evaluations(s, ids):

@@ -28,9 +28,9 @@ from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 
 from quadtune.control import GAIN_NAMES
 from quadtune.evaluation import METRIC_FIELDS
+from quadtune.store.status import FINISHED, JobStatus
 
-JOB_STATUSES = ("queued", "running", "succeeded", "failed", "cancelled")
-FINISHED = ("succeeded", "failed", "cancelled")
+__all__ = ["FINISHED", "JobStatus"]  # re-exported: the status column's vocabulary
 
 
 def utcnow() -> datetime:
@@ -64,7 +64,7 @@ class Job(Base):
         ForeignKey("experiments.id", ondelete="CASCADE"), nullable=True, index=True
     )
     label: Mapped[str] = mapped_column(String(200), default="")
-    status: Mapped[str] = mapped_column(String(16), index=True, default="queued")
+    status: Mapped[str] = mapped_column(String(16), index=True, default=JobStatus.QUEUED)  # a JobStatus
     algorithm: Mapped[str] = mapped_column(String(40), index=True)
     scenario: Mapped[str] = mapped_column(String(40), index=True)  # first tuning scenario's name
     scenarios: Mapped[list] = mapped_column(JSON)

@@ -17,7 +17,6 @@ from sqlalchemy.orm import Session
 from quadtune.control import GAIN_NAMES
 from quadtune.evaluation import METRIC_FIELDS
 from quadtune.store.models import (
-    FINISHED,
     Checkpoint,
     ConvergenceRow,
     EvaluationRow,
@@ -28,6 +27,7 @@ from quadtune.store.models import (
     utcnow,
 )
 from quadtune.store.serialize import experiment_to_dict, job_to_dict
+from quadtune.store.status import ACTIVE, FINISHED, JobStatus
 
 # -- jobs -------------------------------------------------------------------------------------
 
@@ -38,7 +38,7 @@ def create_job(s: Session, config: dict, *, code_version: str, experiment_id: in
     job = Job(
         experiment_id=experiment_id,
         label=label or f"{config['algorithm']} seed {config['seed']}",
-        status="queued",
+        status=JobStatus.QUEUED,
         algorithm=config["algorithm"],
         scenario=_scenario_name(config["scenarios"][0]),
         scenarios=config["scenarios"],
@@ -77,7 +77,7 @@ def jobs_dicts(s: Session, jobs: Sequence[Job]) -> list[dict]:
     return [job_to_dict(j, results.get(j.id)) for j in jobs]
 
 
-def list_jobs(s: Session, *, status: str | None = None, algorithm: str | None = None, scenario: str | None = None,
+def list_jobs(s: Session, *, status: JobStatus | None = None, algorithm: str | None = None, scenario: str | None = None,
               experiment_id: int | None = None, ids: Iterable[int] | None = None, limit: int = 100,
               offset: int = 0, newest_first: bool = True) -> tuple[list[Job], int]:
     q = select(Job)
@@ -102,13 +102,13 @@ def claim_next(s: Session) -> tuple[Job, dict | None] | None:
     Convergence rows past the checkpoint are deleted, so a resumed run appends exactly the rows
     an uninterrupted one would have written — never duplicates."""
     while True:
-        job_id = s.scalar(select(Job.id).where(Job.status == "queued").order_by(Job.id).limit(1))
+        job_id = s.scalar(select(Job.id).where(Job.status == JobStatus.QUEUED).order_by(Job.id).limit(1))
         if job_id is None:
             return None
         claimed = s.execute(
-            update(Job).where(Job.id == job_id, Job.status == "queued")
-            .values(status="running", started_at=func.coalesce(Job.started_at, utcnow()), attempts=Job.attempts + 1,
-                    error=None)
+            update(Job).where(Job.id == job_id, Job.status == JobStatus.QUEUED)
+            .values(status=JobStatus.RUNNING, started_at=func.coalesce(Job.started_at, utcnow()),
+                    attempts=Job.attempts + 1, error=None)
         ).rowcount
         if claimed:
             break
@@ -130,29 +130,29 @@ def claim_next(s: Session) -> tuple[Job, dict | None] | None:
 def requeue_running(s: Session) -> list[int]:
     """After a crash or restart: every job left ``running`` goes back to the queue (it resumes from its
     checkpoint when dispatched)."""
-    ids = list(s.scalars(select(Job.id).where(Job.status == "running")))
+    ids = list(s.scalars(select(Job.id).where(Job.status == JobStatus.RUNNING)))
     if ids:
-        s.execute(update(Job).where(Job.id.in_(ids)).values(status="queued"))
+        s.execute(update(Job).where(Job.id.in_(ids)).values(status=JobStatus.QUEUED))
     return ids
 
 
 def record_progress(s: Session, job_id: int, rows: Sequence[dict]) -> None:
     """Store convergence rows (idempotent per iteration) and the job's running counters."""
     job = s.get(Job, job_id)
-    if not rows or job is None or job.status != "running":  # cancelled/deleted meanwhile: drop late rows
+    if not rows or job is None or job.status != JobStatus.RUNNING:  # cancelled/deleted meanwhile: drop late rows
         return
     for r in rows:
         s.merge(ConvergenceRow(job_id=job_id, iteration=r["iteration"], best_cost=r["best_cost"],
                                mean_cost=r["mean_cost"], evaluations=r["evaluations"], elapsed_s=r["elapsed_s"]))
     last = rows[-1]
-    s.execute(update(Job).where(Job.id == job_id, Job.status == "running").values(
+    s.execute(update(Job).where(Job.id == job_id, Job.status == JobStatus.RUNNING).values(
         iteration=last["iteration"] + 1, evaluations=last["evaluations"], elapsed_s=last["elapsed_s"],
         best_cost=last["best_cost"]))
 
 
 def save_checkpoint(s: Session, job_id: int, iteration: int, state_json: str) -> None:
     job = s.get(Job, job_id)
-    if job is None or job.status != "running":
+    if job is None or job.status != JobStatus.RUNNING:
         return
     s.merge(Checkpoint(job_id=job_id, iteration=iteration, state=state_json, saved_at=utcnow()))
 
@@ -165,7 +165,7 @@ def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[
                    trajectories: Sequence[tuple[str, bool, bytes]]) -> bool:
     """The final result, its evaluations and trajectories, and status succeeded — in one transaction."""
     job = s.get(Job, job_id)
-    if job is None or job.status != "running":
+    if job is None or job.status != JobStatus.RUNNING:
         return False
     s.execute(delete(Result).where(Result.job_id == job_id))
     s.execute(delete(EvaluationRow).where(EvaluationRow.job_id == job_id))
@@ -177,7 +177,7 @@ def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[
                             diverged=e["diverged"], **{k: e.get(k) for k in METRIC_FIELDS}))
     for scenario, wind, data in trajectories:
         s.add(TrajectoryRow(job_id=job_id, scenario=scenario, wind=wind, data=data))
-    job.status = "succeeded"
+    job.status = JobStatus.SUCCEEDED
     job.finished_at = utcnow()
     job.best_cost = result["cost"]
     job.iteration = job.iterations
@@ -187,15 +187,15 @@ def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[
     return True
 
 
-def finish_job(s: Session, job_id: int, status: str, error: str | None = None,
-               from_statuses: Sequence[str] = ("running",)) -> bool:
+def finish_job(s: Session, job_id: int, status: JobStatus, error: str | None = None,
+               from_statuses: Sequence[JobStatus] = (JobStatus.RUNNING,)) -> bool:
     """running → failed | cancelled (or queued → cancelled); False if the job was not in ``from_statuses``."""
     n = s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
                   .values(status=status, finished_at=utcnow(), error=error)).rowcount
     return bool(n)
 
 
-def set_status(s: Session, job_id: int, status: str, from_statuses: Sequence[str]) -> bool:
+def set_status(s: Session, job_id: int, status: JobStatus, from_statuses: Sequence[JobStatus]) -> bool:
     n = s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
                   .values(status=status)).rowcount
     return bool(n)
@@ -256,7 +256,7 @@ def list_experiments(s: Session) -> list[Experiment]:
 
 def delete_experiment(s: Session, exp_id: int) -> bool:
     active = s.scalar(select(func.count()).select_from(Job).where(
-        Job.experiment_id == exp_id, Job.status.in_(["queued", "running"])))
+        Job.experiment_id == exp_id, Job.status.in_(list(ACTIVE))))
     if active:
         return False
     for job_id in list(s.scalars(select(Job.id).where(Job.experiment_id == exp_id))):

@@ -5,6 +5,7 @@ from __future__ import annotations
 from datetime import UTC, datetime
 
 from quadtune.store.models import ConvergenceRow, Experiment, Job, Result
+from quadtune.store.status import JobStatus
 
 
 def iso(dt: datetime | None) -> str | None:
@@ -17,7 +18,7 @@ def iso(dt: datetime | None) -> str | None:
 
 def eta_s(job: Job) -> float | None:
     """Remaining time of a running job, from its mean time per completed iteration."""
-    if job.status != "running" or job.iteration <= 0 or job.elapsed_s <= 0:
+    if job.status != JobStatus.RUNNING or job.iteration <= 0 or job.elapsed_s <= 0:
         return None
     return float(job.elapsed_s / job.iteration * max(job.iterations - job.iteration, 0))
 

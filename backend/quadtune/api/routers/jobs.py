@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import Literal
-
 from fastapi import APIRouter, Query, Response
 from sqlalchemy.orm import Session
 
@@ -15,9 +13,9 @@ from quadtune.sim.trajectory import Trajectory
 from quadtune.store import repository as repo
 from quadtune.store.models import Experiment
 from quadtune.store.serialize import convergence_to_dict
+from quadtune.store.status import JobStatus
 
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
-Status = Literal["queued", "running", "succeeded", "failed", "cancelled"]
 
 
 def _job_or_404(s: Session, job_id: int):
@@ -39,7 +37,7 @@ def submit(body: JobCreate, m: ManagerDep, s: SessionDep) -> dict:
 
 
 @router.get("")
-def list_jobs(s: SessionDep, status: Status | None = None, algorithm: str | None = None, scenario: str | None = None,
+def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: str | None = None, scenario: str | None = None,
               experiment_id: int | None = None, limit: int = Query(100, ge=1, le=500),
               offset: int = Query(0, ge=0)) -> dict:
     jobs, total = repo.list_jobs(s, status=status, algorithm=algorithm, scenario=scenario,
