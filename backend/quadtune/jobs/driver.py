@@ -16,7 +16,7 @@ from quadtune.jobs.events import EventBus
 from quadtune.jobs.executor import Executor
 from quadtune.jobs.manager import JobManager
 from quadtune.store import repository as repo
-from quadtune.store.models import FINISHED
+from quadtune.store.status import FINISHED, JobStatus
 
 
 class JobsFailed(RuntimeError):
@@ -74,7 +74,7 @@ def run_jobs(
         jobs, _ = repo.list_jobs(s, ids=list(wanted), limit=len(wanted) + 1, newest_first=False)
         dicts = {d["id"]: d for d in repo.jobs_dicts(s, jobs)}
     out = [dicts[i] for i in job_ids if i in dicts]
-    bad = [d for d in out if d["status"] != "succeeded"]
+    bad = [d for d in out if d["status"] != JobStatus.SUCCEEDED]
     if bad:
         first = bad[0]
         detail = (first["error"] or "").strip().splitlines()

@@ -56,6 +56,7 @@ def submit_protocol(manager, config: ProtocolConfig) -> list[int]:
     """Create the experiment in the manager's store, or find the same one left by an interrupted run
     (its finished jobs are kept, failed or cancelled ones queued again); returns its job ids."""
     from quadtune.store import repository as repo
+    from quadtune.store.status import RETRYABLE, JobStatus
 
     key = _experiment_key(config)
     with manager.factory.begin() as s:
@@ -63,7 +64,7 @@ def submit_protocol(manager, config: ProtocolConfig) -> list[int]:
             if exp.preset == "paper" and exp.config == key:
                 jobs, _ = repo.list_jobs(s, experiment_id=exp.id, limit=100_000, newest_first=False)
                 for job in jobs:
-                    repo.set_status(s, job.id, "queued", ("failed", "cancelled"))
+                    repo.set_status(s, job.id, JobStatus.QUEUED, tuple(RETRYABLE))
                 return [j.id for j in jobs]
     created = manager.submit_batch(config.name, "paper", key, protocol_jobs(config))
     return [j["id"] for j in created["jobs"]]
