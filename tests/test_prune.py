@@ -13,7 +13,7 @@ from quadtune import Objective, simulate, tune
 from quadtune.optim import get_optimizer
 from quadtune.scenarios import Step
 from quadtune.sim import prepare, run_batch
-from quadtune.sim.core import Pruning, threads_for
+from quadtune.sim.core import PARALLEL_MIN_BATCH, Pruning, threads_for
 from quadtune.sim.exits import ExitReason
 from quadtune.sim.kernel import N_OUT, OUT_COST, OUT_EXIT, OUT_STEPS, eq6_cost, objective_bound
 from quadtune.tuning import DIVERGENCE_PENALTY
@@ -141,7 +141,7 @@ def test_exit_reasons_name_why_a_flight_ended(stable_gains):
 
 
 def test_threading_rule_and_identical_results_on_any_thread_count(stable_gains):
-    assert threads_for(1) == 1 and threads_for(10) == 1
+    assert threads_for(1) == 1 and threads_for(PARALLEL_MIN_BATCH - 1) == 1
     rng = np.random.default_rng(0)
     gains = stable_gains * rng.uniform(0.3, 3.0, (80, 18))
     setup = prepare("step", duration=2.0)

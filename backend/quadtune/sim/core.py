@@ -4,8 +4,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numba
@@ -33,7 +31,7 @@ MAX_DISTANCE_M = 20.0
 # under load was ~20× slower through the parallel path. Larger batches use every numba thread
 # with a dynamic schedule of PARALLEL_CHUNK candidates per grab, because diverging and pruned
 # flights make flight lengths very unequal and a static split leaves a core idle.
-PARALLEL_MIN_BATCH = 64
+PARALLEL_MIN_BATCH = 128
 PARALLEL_CHUNK = 4
 
 
@@ -102,17 +100,6 @@ def threads_for(n: int) -> int:
     return 1 if n < PARALLEL_MIN_BATCH else numba.get_num_threads()
 
 
-@contextmanager
-def _dynamic_schedule(chunk: int) -> Iterator[None]:
-    """numba's ``prange`` hands out ``chunk`` iterations per grab while inside (numba ≥ 0.57)."""
-    previous = numba.get_parallel_chunksize()
-    numba.set_parallel_chunksize(chunk)
-    try:
-        yield
-    finally:
-        numba.set_parallel_chunksize(previous)
-
-
 @dataclass(frozen=True)
 class Pruning:
     """Per-candidate exact early abandoning for one batch (docs/engine.md, "Exact early
@@ -174,7 +161,7 @@ def run_batch(
         previous = numba.get_num_threads()
         numba.set_num_threads(min(nthreads, numba.config.NUMBA_NUM_THREADS))
         try:
-            with _dynamic_schedule(PARALLEL_CHUNK):
+            with numba.parallel_chunksize(PARALLEL_CHUNK):  # dynamic: a thread grabs 4 at a time
                 simulate_batch_parallel(*args)
         finally:
             numba.set_num_threads(previous)
