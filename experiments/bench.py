@@ -6,9 +6,17 @@ Prints, in one run:
   3. the ratio against a plain-Python RK4 loop of the same model and controller (below, written
      independently from eq. 1, eq. 4–5 and DESIGN.md's controller), after checking on a small
      sample that it agrees with ``quadtune.simulate`` to about 1e-9;
-  4. the start-up time of a second process (import + first simulate, warm on-disk numba cache).
+  4. the start-up time of a second process (import + first simulate, warm on-disk numba cache);
+  5. exact early abandoning (issue 14): RK4 steps and wall time with and without pruning for FPA
+     and PSO at 200 × 150 and 200 × 300 on the step (seed 3), their ratios, and a check that the
+     results are identical;
+  6. the threading rule: ``quadtune.simulate`` of one 30-s flight against the single-thread kernel
+     (and against the parallel path it no longer takes), and batches of 16–256 on one thread
+     against two threads with a static and a dynamic schedule, with and without pruning;
+  7. the full paper protocol's wall time (``quadtune paper --config experiments/paper.json``).
 
-Run: ``.venv/bin/python experiments/bench.py`` (``--quick`` skips the paper-scale tuning runs).
+Run: ``.venv/bin/python experiments/bench.py`` (``--quick`` skips the paper-scale tuning runs, the
+pruning runs and the paper protocol; ``--only prune,threads,paper`` runs just those sections).
 """
 
 from __future__ import annotations
@@ -176,10 +184,129 @@ def startup_seconds() -> tuple[float, float]:
     return time.perf_counter() - t0, float(out.strip())
 
 
+def _timed_min(fn, repeats: int) -> float:
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def prune_runs(population: int = POPULATION, iterations: int = 300, half: int = 150, seed: int = 3) -> list[dict]:
+    """FPA and PSO on the step with and without pruning. The 200 × ``half`` figures are read at
+    iteration ``half`` of the 200 × ``iterations`` run through the callback: nothing in FPA or PSO
+    depends on the total, so the first ``half`` iterations are exactly the shorter run."""
+    from quadtune import tune
+
+    rows = []
+    for alg in ("fpa", "pso"):
+        runs = {}
+        for prune in (False, True):
+            at_half = {}
+
+            def record(info, at_half=at_half):
+                if info.iteration == half - 1:
+                    at_half.update(steps=info.steps_simulated, wall=info.elapsed_s, best=info.best_cost)
+
+            tune(alg, "step", 8, 1, seed, prune=prune)  # compile / load outside the timing
+            r = tune(alg, "step", population, iterations, seed, prune=prune, callback=record)
+            runs[prune] = (r, at_half)
+        (full, full_half), (cut, cut_half) = runs[False], runs[True]
+        same = (full.cost == cut.cost and full.best_history == cut.best_history
+                and full.mean_history == cut.mean_history and bool(np.array_equal(full.gains, cut.gains)))
+        for label, f, c in ((f"{population} × {half}", full_half, cut_half),
+                            (f"{population} × {iterations}", {"steps": full.steps_simulated, "wall": full.elapsed_s},
+                             {"steps": cut.steps_simulated, "wall": cut.elapsed_s})):
+            rows.append({"algorithm": alg, "budget": label, "steps_full": f["steps"], "steps_pruned": c["steps"],
+                         "wall_full": f["wall"], "wall_pruned": c["wall"], "identical": same})
+    return rows
+
+
+def print_prune(rows: list[dict]) -> None:
+    print("exact early abandoning, step (10 s), seed 3 — prune=False vs prune=True:")
+    for r in rows:
+        print(f"  {r['algorithm'].upper()} {r['budget']}: steps {r['steps_full']:,} → {r['steps_pruned']:,} "
+              f"({r['steps_full'] / r['steps_pruned']:.2f}× fewer); wall {r['wall_full']:.1f} s → "
+              f"{r['wall_pruned']:.1f} s ({r['wall_full'] / r['wall_pruned']:.2f}× less); "
+              f"identical results: {r['identical']}")
+
+
+def thread_figures() -> None:
+    """One flight through ``simulate`` vs the single-thread kernel; batches on 1 vs 2 threads."""
+    import numba
+
+    from quadtune import simulate
+    from quadtune.sim import prepare, run_batch
+    from quadtune.sim.core import Pruning, threads_for
+    from quadtune.sim.kernel import OUT_COST
+
+    setup = prepare(SCENARIO)
+    g = STABLE_GAINS[None, :]
+    run_batch(setup, g, True, threads=1)
+    run_batch(setup, np.repeat(g, 4, axis=0), threads=2)
+    threads_before = numba.get_num_threads()
+
+    def single_thread_simulate():
+        numba.set_num_threads(1)
+        try:
+            simulate(STABLE_GAINS, SCENARIO)
+        finally:
+            numba.set_num_threads(threads_before)
+
+    t_simulate = _timed_min(lambda: simulate(STABLE_GAINS, SCENARIO), 9)
+    t_single = _timed_min(single_thread_simulate, 9)
+    t_serial = _timed_min(lambda: run_batch(setup, g, True, threads=1), 9)
+    t_parallel = _timed_min(lambda: run_batch(setup, g, True, threads=2), 9)
+    print(f"one 30-s flight: quadtune.simulate {t_simulate * 1e3:.2f} ms with numba's {threads_before} threads, "
+          f"{t_single * 1e3:.2f} ms with 1 thread ({t_simulate / t_single:.2f}×); its kernel call alone "
+          f"{t_serial * 1e3:.2f} ms on the calling thread, {t_parallel * 1e3:.2f} ms through the 2-thread "
+          f"parallel path ({t_parallel / t_serial:.1f}×, the path it no longer takes)")
+    step = prepare("step")
+    rng = np.random.default_rng(0)
+    gains = STABLE_GAINS * rng.uniform(0.7, 1.3, (256, 18))
+    full, _, _ = run_batch(step, gains, alpha=10.0)
+    limit = np.full(256, np.quantile(full[:, OUT_COST], 0.3))  # ~70 % pruned, at very different times
+    print(f"batches on the 10-s step (numba threads {numba.get_num_threads()}, rule: 1 thread below "
+          f"{threads_for.__globals__['PARALLEL_MIN_BATCH']}), best of 5, ms:")
+    print("  n    mode     1 thread  2 static  2 dynamic(4)")
+    for mode in ("full", "pruned"):
+        for n in (16, 32, 64, 128, 200, 256):
+            pr = None if mode == "full" else Pruning(limit[:n], np.zeros(n), 1.0e6, 1)
+            cols = []
+            for threads, chunk in ((1, 0), (2, 0), (2, 4)):
+                def run(threads=threads, chunk=chunk, n=n, pr=pr):
+                    with numba.parallel_chunksize(chunk):
+                        run_batch(step, gains[:n], alpha=10.0, pruning=pr, threads=threads)
+                cols.append(_timed_min(run, 5) * 1e3)
+            print(f"  {n:<4d} {mode:<8} {cols[0]:8.1f}  {cols[1]:8.1f}  {cols[2]:8.1f}")
+
+
+def paper_protocol_seconds() -> float:
+    """Wall time of ``quadtune paper --config experiments/paper.json`` into a temporary folder."""
+    import tempfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    exe = Path(sys.executable).with_name("quadtune")
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        subprocess.run([str(exe), "paper", "--config", str(root / "experiments" / "paper.json"), "--out",
+                        str(Path(tmp) / "paper")], check=True, capture_output=True, cwd=tmp)
+        return time.perf_counter() - t0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="skip the paper-scale tuning runs")
+    ap.add_argument("--quick", action="store_true", help="skip the paper-scale tuning, pruning and paper runs")
+    ap.add_argument("--only", default="", help="comma list of sections: kernel, prune, threads, paper")
     args = ap.parse_args(argv)
+    only = {s.strip() for s in args.only.split(",") if s.strip()}
+    import os
+
+    print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if only and "kernel" not in only:
+        return _sections(only, args.quick)
     import numba
 
     from quadtune import tune
@@ -221,6 +348,20 @@ def main(argv: list[str] | None = None) -> int:
                   f"{floats_total / 3600:.1f} h (floats, {floats_total / r.elapsed_s:,.0f}×)")
     wall, inside = startup_seconds()
     print(f"second process start-up (warm numba cache): {wall:.2f} s wall, {inside:.2f} s import + first simulate")
+    return _sections(only or {"prune", "threads", "paper"}, args.quick)
+
+
+def _sections(only: set[str], quick: bool) -> int:
+    import os
+
+    if "threads" in only:
+        thread_figures()
+    if "prune" in only and not quick:
+        print_prune(prune_runs())
+    if "paper" in only and not quick:
+        wall = paper_protocol_seconds()
+        print(f"full paper protocol (experiments/paper.json, 20 runs of 200 × 300, pruning on): {wall:.1f} s wall")
+    print(f"load average at end: {os.getloadavg()[0]:.1f}")
     return 0
 
 

@@ -75,6 +75,8 @@ def test_submit_progress_results(server, client):
     assert done["status"] == "succeeded", done["error"]
     assert len(done["gains"]) == 18 and done["best_cost"] > 0
     assert done["iteration"] == 12 and done["evaluations"] == 20 * 12 and done["finished_at"]
+    # exact pruning: fewer RK4 steps than every candidate flying the whole 10-s step
+    assert 0 < done["steps_simulated"] < done["evaluations"] * 1000
     conv = client.get(f"/api/jobs/{job['id']}/convergence").json()
     assert [r["iteration"] for r in conv] == list(range(12))
     assert all(a["best_cost"] >= b["best_cost"] for a, b in zip(conv, conv[1:], strict=False))
@@ -91,6 +93,8 @@ def test_submit_progress_results(server, client):
     assert isinstance(step["rmse"], float) and isinstance(step["overshoot_pct_x"], float)
     circle = next(e for e in evals if e["scenario"] == "circle")
     assert circle["overshoot_pct_x"] is None
+    assert all(e["exit_reason"] in ("completed", "non_finite", "tilt", "too_far") for e in evals)
+    assert all((e["exit_reason"] != "completed") == e["diverged"] for e in evals)
     traj = client.get(f"/api/jobs/{job['id']}/trajectory", params={"scenario": "circle", "wind": "true"}).json()
     assert traj["job_id"] == job["id"] and traj["wind"] is True and len(traj["t"]) == 3001
     assert len(traj["position"][0]) == 3 and len(traj["wind_force"]) == 3000

@@ -148,6 +148,8 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
     axes, terms = ("x", "y", "z", "phi", "theta", "psi"), ("kp", "ki", "kd")
     assert [n for n, _ in cells] == [f"{t}_{a}" for a in axes for t in terms]  # by axis and term
     assert dict(cells) == {n: f"{g:.4f}" for n, g in zip(names, job["gains"], strict=True)}
+    stored = client.get(f"/api/jobs/{job['id']}").json()
+    assert page.text_content("#job-steps") == f"{stored['steps_simulated']:,} RK4 steps"
 
     rows = client.get(f"/api/jobs/{job['id']}/convergence").json()
     page.wait_for_function("document.getElementById('convergence-plot').data?.length === 2")

@@ -33,6 +33,22 @@ def test_schema_wal_and_typed_columns(tmp_path):
         assert c.execute(text("SELECT count(*) FROM schema_version")).scalar() == 1
 
 
+def test_v1_database_gains_steps_and_exit_reason_columns(tmp_path):
+    """Version 2 adds jobs.steps_simulated and evaluations.exit_reason to a version-1 file."""
+    engine, _ = _store(tmp_path)
+    with engine.begin() as c:  # make it a v1 file: the columns as they were, the version 1
+        c.execute(text("ALTER TABLE jobs DROP COLUMN steps_simulated"))
+        c.execute(text("ALTER TABLE evaluations DROP COLUMN exit_reason"))
+        c.execute(text("UPDATE schema_version SET version = 1"))
+    engine.dispose()
+    engine, _ = _store(tmp_path)
+    with engine.connect() as c:
+        assert c.execute(text("SELECT version FROM schema_version")).scalar() == SCHEMA_VERSION >= 2
+        assert "steps_simulated" in {r[1] for r in c.execute(text("PRAGMA table_info(jobs)"))}
+        assert "exit_reason" in {r[1] for r in c.execute(text("PRAGMA table_info(evaluations)"))}
+    engine.dispose()
+
+
 def test_claim_order_and_resume_drops_rows_past_checkpoint(tmp_path):
     _, factory = _store(tmp_path)
     cfg = normalize_config("pso", ["step"], 8, 10, 1)

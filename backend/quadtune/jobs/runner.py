@@ -57,6 +57,7 @@ def run_job(
         emit(Done(job_id, {
             "gains": [float(g) for g in result.gains], "cost": float(result.cost),
             "evaluations": int(result.evaluations), "elapsed_s": float(result.elapsed_s),
+            "steps_simulated": int(result.steps_simulated),
         }, evals, trajs))
     except Exception as exc:  # noqa: BLE001 - a job's failure must never take the worker down
         emit(Failed(job_id, f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"))
@@ -69,6 +70,6 @@ def evaluate_result(gains, config: dict) -> tuple[list[dict], list[tuple[str, bo
     scenarios = config.get("eval_scenarios") or PAPER_SCENARIOS
     for e in evaluate_gains(gains, scenarios, (None, config.get("eval_wind_seed", DEFAULT_WIND_SEED))):
         rows.append({"scenario": e.scenario, "wind": e.wind, "wind_seed": e.wind_seed, "diverged": bool(e.diverged),
-                     **e.metrics})
+                     "exit_reason": e.result.exit_reason.label, **e.metrics})
         trajs.append((e.scenario, e.wind, e.trajectory.to_bytes()))
     return rows, trajs

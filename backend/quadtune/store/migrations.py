@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from sqlalchemy import Connection, inspect, select
+from sqlalchemy import Connection, inspect, select, text
 
 from quadtune.store.models import Base, SchemaVersion
 
@@ -19,7 +19,20 @@ def _v1_initial(conn: Connection) -> None:
     Base.metadata.create_all(conn)
 
 
-MIGRATIONS: list[Callable[[Connection], None]] = [_v1_initial]
+def _add_column_if_missing(conn: Connection, table: str, column: str, ddl_type: str) -> None:
+    # v1 is ``create_all`` of today's models, so a database created by this code already has it.
+    if column not in {c["name"] for c in inspect(conn).get_columns(table)}:
+        conn.execute(text(f"ALTER TABLE {table} ADD COLUMN {column} {ddl_type}"))
+
+
+def _v2_steps_and_exit_reasons(conn: Connection) -> None:
+    """Version 2 (exact early abandoning): ``jobs.steps_simulated`` (RK4 steps a run integrated)
+    and ``evaluations.exit_reason`` (why each evaluation flight ended), both nullable."""
+    _add_column_if_missing(conn, "jobs", "steps_simulated", "INTEGER")
+    _add_column_if_missing(conn, "evaluations", "exit_reason", "VARCHAR(16)")
+
+
+MIGRATIONS: list[Callable[[Connection], None]] = [_v1_initial, _v2_steps_and_exit_reasons]
 SCHEMA_VERSION = len(MIGRATIONS)
 
 

@@ -88,6 +88,9 @@ class Job(Base):
     best_cost: Mapped[float | None] = mapped_column(Float, nullable=True)
     error: Mapped[str | None] = mapped_column(Text, nullable=True)
     attempts: Mapped[int] = mapped_column(Integer, default=0)
+    # RK4 steps the run integrated (``TuneResult.steps_simulated``; lower with exact pruning).
+    # Null for jobs finished before schema version 2.
+    steps_simulated: Mapped[int | None] = mapped_column(Integer, nullable=True)
 
 
 class ConvergenceRow(Base):
@@ -130,6 +133,8 @@ evaluations_table = Table(
     Column("wind", Boolean, nullable=False),
     Column("wind_seed", Integer, nullable=True),
     Column("diverged", Boolean, nullable=False),
+    # ``ExitReason.label`` of the flight ("completed", "non_finite", "tilt", "too_far"); null before v2.
+    Column("exit_reason", String(16), nullable=True),
     *[Column(name, Float, nullable=True) for name in METRIC_FIELDS],
     UniqueConstraint("job_id", "scenario", "wind", name="uq_evaluation"),
 )
@@ -142,7 +147,7 @@ class EvaluationRow(Base):
 
     def to_dict(self) -> dict:
         out = {"scenario": self.scenario, "wind": bool(self.wind), "wind_seed": self.wind_seed,
-               "diverged": bool(self.diverged)}
+               "diverged": bool(self.diverged), "exit_reason": self.exit_reason}
         out.update({name: getattr(self, name) for name in METRIC_FIELDS})
         return out
 

@@ -174,7 +174,8 @@ def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[
                  elapsed_s=result["elapsed_s"], **dict(zip(GAIN_NAMES, result["gains"], strict=True))))
     for e in evaluations:
         s.add(EvaluationRow(job_id=job_id, scenario=e["scenario"], wind=e["wind"], wind_seed=e["wind_seed"],
-                            diverged=e["diverged"], **{k: e.get(k) for k in METRIC_FIELDS}))
+                            diverged=e["diverged"], exit_reason=e.get("exit_reason"),
+                            **{k: e.get(k) for k in METRIC_FIELDS}))
     for scenario, wind, data in trajectories:
         s.add(TrajectoryRow(job_id=job_id, scenario=scenario, wind=wind, data=data))
     job.status = JobStatus.SUCCEEDED
@@ -183,6 +184,7 @@ def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[
     job.iteration = job.iterations
     job.evaluations = result["evaluations"]
     job.elapsed_s = result["elapsed_s"]
+    job.steps_simulated = result.get("steps_simulated")
     job.error = None
     return True
 

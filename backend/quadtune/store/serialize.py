@@ -47,6 +47,7 @@ def job_to_dict(job: Job, result: Result | None) -> dict:
         "iteration": job.iteration,
         "evaluations": job.evaluations,
         "elapsed_s": job.elapsed_s,
+        "steps_simulated": job.steps_simulated,
         "eta_s": eta_s(job),
         "best_cost": result.best_cost if result is not None else job.best_cost,
         "gains": result.gains if result is not None else None,

@@ -27,7 +27,11 @@ export function headerPanel(ctx) {
     bar = progressBar(job);
     timeEl = h("span", { id: "job-time" }, timeText(job));
     bestEl = h("strong", { id: "job-best" }, num(job.best_cost));
-    fill(progressEl, bar, timeEl, h("span", {}, "best J = ", bestEl));
+    // RK4 steps the finished run integrated (exact early abandoning makes it fewer than a full flight each)
+    const steps = job.steps_simulated == null ? null
+      : h("span", { id: "job-steps", title: "RK4 steps integrated over the run; flights the optimizer would certainly reject are stopped early (docs/engine.md)" },
+        `${job.steps_simulated.toLocaleString("en-US")} RK4 steps`);
+    fill(progressEl, bar, timeEl, h("span", {}, "best J = ", bestEl), steps);
     fill(actionsEl, actionButtons(job, (kind, result) => {
       if (kind === "delete") location.hash = "#/jobs";
       else if (kind === "retry" && result?.id) location.hash = `#/jobs/${result.id}`;
