@@ -174,6 +174,27 @@ def sims_per_second(gains: np.ndarray, repeats: int = 5) -> float:
     return len(gains) / best
 
 
+def robustness_vs_objective(samples: int = 400, repeats: int = 3) -> tuple[float, float]:
+    """Best-of wall time of ``quadtune.robustness`` (``samples`` vehicles, ±20 %, wind) and of
+    one objective evaluation of as many candidates, on the circle, measured in the same run."""
+    from quadtune import robustness
+    from quadtune.tuning import Objective
+
+    objective = Objective(scenarios=[SCENARIO])
+    population = STABLE_GAINS * np.random.default_rng(1).uniform(0.9, 1.1, (samples, 18))
+    objective(population[:70])
+    robustness(STABLE_GAINS, SCENARIO, samples=70)
+    times: dict[str, list[float]] = {"robust": [], "objective": []}
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        robustness(STABLE_GAINS, SCENARIO, samples=samples)
+        times["robust"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        objective(population)
+        times["objective"].append(time.perf_counter() - t0)
+    return min(times["robust"]), min(times["objective"])
+
+
 def startup_seconds() -> tuple[float, float]:
     """(wall of a fresh interpreter that imports quadtune and simulates once, that part measured inside)."""
     code = ("import time; t = time.perf_counter(); import quadtune; quadtune.simulate([1.0] * 18, 'circle'); "
@@ -346,6 +367,10 @@ def main(argv: list[str] | None = None) -> int:
                   f"({r.evaluations / r.elapsed_s:,.0f} sims/s); the plain loops would take "
                   f"{plain_total / 3600:.1f} h (numpy state, {plain_total / r.elapsed_s:,.0f}×) and "
                   f"{floats_total / 3600:.1f} h (floats, {floats_total / r.elapsed_s:,.0f}×)")
+    robust_s, objective_s = robustness_vs_objective()
+    print(f"Monte Carlo robustness, 400 perturbed vehicles under wind on the 30-s circle: {robust_s:.2f} s; "
+          f"a 400-candidate objective evaluation there: {objective_s:.2f} s ({robust_s / objective_s:.1f}×, "
+          f"target ≤ 3×)")
     wall, inside = startup_seconds()
     print(f"second process start-up (warm numba cache): {wall:.2f} s wall, {inside:.2f} s import + first simulate")
     return _sections(only or {"prune", "threads", "paper"}, args.quick)

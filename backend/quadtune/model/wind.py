@@ -6,7 +6,7 @@ are computed up front with numpy and handed to the kernel as an array.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -58,11 +58,17 @@ def ou_turbulence(n: int, dt: float, sigma: np.ndarray, tau: float, rng: np.rand
     """eq. 19, the exact OU update X_k = a X_{k-1} + sigma sqrt(1 - a^2) eta_k, a = exp(-dt/tau).
 
     Starts from X_0 = 0 (the paper gives no initial value); (n, 3)."""
+    return ou_recurrence(rng.standard_normal((n, 3)), dt, sigma, tau)
+
+
+def ou_recurrence(eta: np.ndarray, dt: float, sigma: np.ndarray, tau: float) -> np.ndarray:
+    """eq. 19's update driven by the normal draws ``eta`` (n, ...) along the first axis; ``sigma``
+    broadcasts against one step ``eta[k]`` (many winds at once: ``wind_forces_batch``, with the same
+    operations per element as one wind)."""
     a = np.exp(-dt / tau)
-    eta = rng.standard_normal((n, 3))
-    out = np.zeros((n, 3))
+    out = np.zeros(eta.shape)
     gain = np.asarray(sigma) * np.sqrt(1.0 - a * a)
-    for k in range(1, n):
+    for k in range(1, eta.shape[0]):
         out[k] = a * out[k - 1] + gain * eta[k]
     return out
 
@@ -84,3 +90,22 @@ def wind_forces(t: np.ndarray, config: WindConfig | None, dt: float) -> np.ndarr
     if config is None:
         return np.zeros((len(t), 3))
     return drag_force(wind_speed(t, config, dt), config.rho, config.cd, config.area)
+
+
+def wind_forces_batch(t: np.ndarray, configs: list[WindConfig], dt: float) -> np.ndarray:
+    """``wind_forces`` of many winds that differ only in their seed, (len(configs), N, 3), equal
+    element for element to calling ``wind_forces`` on each (Monte Carlo studies)."""
+    if not configs:
+        return np.zeros((0, len(t), 3))
+    first = configs[0]
+    if any(replace(c, seed=first.seed) != first for c in configs):
+        raise ValueError("wind_forces_batch: the winds may differ in their seed only")
+    # Time-major (N, samples, 3) so that each step of the recurrence works on one contiguous block.
+    eta = np.empty((len(t), len(configs), 3))
+    for i, c in enumerate(configs):
+        eta[:, i] = np.random.default_rng(c.seed).standard_normal((len(t), 3))
+    sigma = np.array([first.sigma_x, first.sigma_y, first.sigma_z])
+    ou = ou_recurrence(eta.reshape(len(t), 1, -1), dt, np.tile(sigma, len(configs)), first.tau)
+    ou = np.ascontiguousarray(ou.reshape(len(t), len(configs), 3).transpose(1, 0, 2))
+    speed = first.scale * (mean_wind(t) + ou)
+    return drag_force(speed, first.rho, first.cd, first.area)

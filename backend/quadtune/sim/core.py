@@ -119,6 +119,16 @@ class Pruning:
         ]))
 
 
+def per_flight(rows: np.ndarray | None, shared: np.ndarray, n: int, name: str) -> np.ndarray:
+    """The kernel's per-flight array: ``rows`` (one per flight) or ``shared`` as a single row."""
+    if rows is None:
+        return np.ascontiguousarray(shared[None], dtype=np.float64)
+    rows = np.ascontiguousarray(rows, dtype=np.float64)
+    if rows.shape != (n, *shared.shape):
+        raise ValueError(f"{name} must have shape {(n, *shared.shape)}, not {rows.shape}")
+    return rows
+
+
 def run_batch(
     setup: SimSetup,
     gains: np.ndarray,
@@ -127,13 +137,18 @@ def run_batch(
     alpha: float = math.nan,
     pruning: Pruning | None = None,
     threads: int | None = None,
+    params: np.ndarray | None = None,
+    forces: np.ndarray | None = None,
 ):
     """Run a population (n, 18) on ``setup``; returns (out, states, controls).
 
     ``out`` (n, N_OUT) holds the kernel's accumulators, steps, ExitReason code and eq. 6 cost with
     weight ``alpha`` (NaN when no alpha is given; see ``quadtune.sim.kernel``). ``pruning`` (needs
     a finite ``alpha`` ≥ 0) lets the kernel abandon flights the optimizer will certainly reject.
-    ``threads`` overrides the threading rule (``threads_for``)."""
+    ``threads`` overrides the threading rule (``threads_for``). ``params`` (n, 10, in
+    ``QuadParams.to_array`` order) and ``forces`` (n, N+1, 3) give each flight its own vehicle and
+    external force instead of the setup's (Monte Carlo robustness, ``quadtune.robustness``); the
+    controller keeps assuming the setup's vehicle."""
     gains = np.ascontiguousarray(np.atleast_2d(gains), dtype=np.float64)
     n = gains.shape[0]
     out = np.zeros((n, N_OUT))
@@ -151,7 +166,8 @@ def run_batch(
             raise ValueError("pruning needs alpha >= 0 and one threshold per candidate")
         table = pruning.table()
     args = (
-        gains, setup.reference, setup.reference_rate, setup.force, setup.param_array, setup.dt,
+        gains, setup.reference, setup.reference_rate, per_flight(forces, setup.force, n, "forces"),
+        per_flight(params, setup.param_array, n, "params"), setup.param_array, setup.dt,
         setup.os_dir, MAX_DISTANCE_M, float(alpha), table, int(record), states, controls, out,
     )
     nthreads = threads_for(n) if threads is None else int(threads)
@@ -219,20 +235,36 @@ def simulate(
     setup = prepare(scenario, duration, dt, wind, params)
     g = gains_from_any(gains)
     out, states, controls = run_batch(setup, g[None, :], record=True)
-    steps = int(out[0, OUT_STEPS])
+    return flight_result(setup, g, out[0], states[0], controls[0])
+
+
+def flight_result(
+    setup: SimSetup,
+    gains: np.ndarray,
+    out: np.ndarray,
+    states: np.ndarray,
+    controls: np.ndarray,
+    force: np.ndarray | None = None,
+    wind: WindConfig | None = None,
+    params: QuadParams | None = None,
+) -> SimResult:
+    """The SimResult of one recorded flight of a batch (its ``out`` row, ``states`` and
+    ``controls``), cut where it ended. ``force``/``wind``/``params`` override the setup's for a
+    flight that had its own (``run_batch(..., params=, forces=)``)."""
+    steps = int(out[OUT_STEPS])
     n_pts = steps + 1
     return SimResult(
         t=setup.t[:n_pts].copy(),
-        state=states[0, :n_pts],
+        state=states[:n_pts],
         reference=setup.reference[:n_pts].copy(),
         reference_rate=setup.reference_rate[:n_pts].copy(),
-        control=controls[0, :steps],
-        wind_force=setup.force[:steps].copy(),
-        exit_reason=ExitReason(int(out[0, OUT_EXIT])),
-        gains=g,
+        control=controls[:steps],
+        wind_force=(setup.force if force is None else force)[:steps].copy(),
+        exit_reason=ExitReason(int(out[OUT_EXIT])),
+        gains=gains,
         scenario=setup.scenario,
         dt=setup.dt,
         duration=setup.duration,
-        wind=setup.wind,
-        params=setup.params,
+        wind=setup.wind if force is None else wind,
+        params=setup.params if params is None else params,
     )

@@ -106,9 +106,12 @@ def objective_bound(cost, prior, floor, n_flights):  # pragma: no cover - jitted
 
 @jit
 def simulate_one(
-    ga, ref, refdot, force, pa, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    ga, ref, refdot, force, pa, ca, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Fly one gain vector from the zero state (paper section 3.3) over the grid of ``ref``.
+
+    ``pa`` is the vehicle that flies (eq. 1), ``ca`` the vehicle the controller assumes (its
+    m·g feed-forward and eq. 4's g): the same in tuning, different in a Monte Carlo study.
 
     ``prune`` = (reject_above, prior, floor, n_flights): after each grid point's sample the flight
     stops as pruned once ``objective_bound`` of its partial cost exceeds ``reject_above`` (+inf:
@@ -117,6 +120,7 @@ def simulate_one(
     n_steps = ref.shape[0] - 1
     # Tuples, not arrays: loop-invariant values the compiler can keep in registers and hoist.
     p = (pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], pa[6], pa[7], pa[8], pa[9])
+    c = (ca[0], ca[1], ca[2], ca[3], ca[4], ca[5], ca[6], ca[7], ca[8], ca[9])
     g = (
         ga[0], ga[1], ga[2], ga[3], ga[4], ga[5], ga[6], ga[7], ga[8],
         ga[9], ga[10], ga[11], ga[12], ga[13], ga[14], ga[15], ga[16], ga[17],
@@ -139,7 +143,7 @@ def simulate_one(
             break
         trig = attitude_trig(s)
         u, integ = cascaded_pid(
-            s, trig, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]), g, integ, p, dt
+            s, trig, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]), g, integ, c, dt
         )
         s = rk4_step(s, trig, u, (force[k, 0], force[k, 1], force[k, 2]), p, dt)
         if record:
@@ -161,11 +165,14 @@ def simulate_one(
 
 @jit(inline="always")
 def _fly(
-    i, j, gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    i, j, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
 ):  # pragma: no cover - jitted
-    """Candidate ``i``, recording into row ``j`` of ``states``/``controls``."""
+    """Candidate ``i``, recording into row ``j`` of ``states``/``controls``. ``p`` (m, 10) and
+    ``force`` (m, N+1, 3) hold one vehicle and one wind per flight (m = n) or one shared by all
+    (m = 1): Monte Carlo studies fly perturbed vehicles in one batch; ``cp`` (10,) is the vehicle
+    the controller assumes."""
     simulate_one(
-        gains[i], ref, refdot, force, p, dt, os_dir, max_distance, alpha,
+        gains[i], ref, refdot, force[i % force.shape[0]], p[i % p.shape[0]], cp, dt, os_dir, max_distance, alpha,
         (prune[i, 0], prune[i, 1], prune[i, 2], prune[i, 3]),
         record, states[j], controls[j], out[i],
     )
@@ -173,26 +180,28 @@ def _fly(
 
 @jit
 def simulate_batch_serial(
-    gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) one after the other on the calling thread: a single flight, or a
     batch too small to pay for threads. Arguments as ``simulate_batch_parallel``."""
     for i in range(gains.shape[0]):
-        _fly(i, i * record, gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record,
+        _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record,
              states, controls, out)
 
 
 @jit(parallel=True)
 def simulate_batch_parallel(
-    gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) on the reference grid ``ref``/``refdot`` (N+1, 3) with per-step
-    external forces ``force`` (N+1, 3) and eq. 6 weight ``alpha``. ``prune`` (n, 4) holds per
+    external forces ``force`` (1 or n, N+1, 3), vehicle parameters ``p`` (1 or n, 10: one row
+    shared by every candidate, or one per candidate), the controller's model of the vehicle ``cp``
+    (10,) and eq. 6 weight ``alpha``. ``prune`` (n, 4) holds per
     candidate (reject_above, prior, floor, n_flights) — see ``simulate_one``. Writes ``out``
     (n, N_OUT) and, if ``record``, ``states`` (n, N+1, 12) and ``controls`` (n, N, 4).
 
     ``prange`` over candidates; the caller sets numba's thread count and chunk size."""
     for i in prange(gains.shape[0]):
         # without recording, every candidate shares the 1-row dummy arrays
-        _fly(i, i * record, gains, ref, refdot, force, p, dt, os_dir, max_distance, alpha, prune, record,
+        _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record,
              states, controls, out)

@@ -1,0 +1,105 @@
+"""quadtune.robustness: Monte Carlo over perturbed vehicles and winds, batched in the kernel."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from quadtune import QuadParams, robustness, simulate
+from quadtune.errors import ConfigError
+from quadtune.evaluation import flat_metrics
+from quadtune.model.wind import WindConfig, wind_forces, wind_forces_batch
+from quadtune.sim.core import prepare, run_batch
+from quadtune.sim.kernel import OUT_STEPS
+from tests.test_stability import PSO_STEP
+
+
+def _same(sample: float, reference: float | None) -> bool:
+    return math.isnan(sample) if reference is None else sample == reference
+
+
+@pytest.mark.parametrize("scenario", ["circle", "step"])
+def test_zero_spread_without_wind_is_simulate_exactly(scenario):
+    res = robustness(PSO_STEP, scenario, samples=5, spread=0.0, wind=None, duration=6.0)
+    ref = flat_metrics(simulate(PSO_STEP, scenario, duration=6.0))
+    for name, value in ref.items():
+        assert all(_same(v, value) for v in res.metrics[name]), name
+    assert res.success_rate == 1.0
+    assert all(s == {k: getattr(QuadParams(), k) for k in s} for s in res.samples)
+
+
+def test_each_sample_flies_its_own_wind_seed():
+    res = robustness(PSO_STEP, "circle", samples=3, spread=0.0, wind=True, duration=4.0)
+    assert len(set(res.wind_seeds)) == 3
+    for i, seed in enumerate(res.wind_seeds):
+        ref = flat_metrics(simulate(PSO_STEP, "circle", duration=4.0, wind=seed))
+        assert res.metrics["rmse"][i] == ref["rmse"]
+        assert res.metrics["itae"][i] == ref["itae"]
+
+
+def test_batched_wind_equals_one_wind_at_a_time():
+    t = np.arange(501) * 0.01
+    winds = [WindConfig(seed=s, sigma_z=0.7) for s in (3, 1, 4)]
+    batch = wind_forces_batch(t, winds, 0.01)
+    for w, forces in zip(winds, batch):
+        assert np.array_equal(forces, wind_forces(t, w, 0.01))
+    with pytest.raises(ValueError):
+        wind_forces_batch(t, [WindConfig(seed=1), WindConfig(seed=2, tau=3.0)], 0.01)
+
+
+def test_same_seed_same_numbers_and_seeds_matter():
+    a = robustness(PSO_STEP, "circle", samples=6, seed=3, spread=0.2, wind=True, duration=3.0)
+    b = robustness(PSO_STEP, "circle", samples=6, seed=3, spread=0.2, wind=True, duration=3.0)
+    c = robustness(PSO_STEP, "circle", samples=6, seed=4, spread=0.2, wind=True, duration=3.0)
+    assert a.samples == b.samples and a.wind_seeds == b.wind_seeds
+    assert np.array_equal(a.metrics["rmse"], b.metrics["rmse"])
+    assert a.samples != c.samples and not np.array_equal(a.metrics["rmse"], c.metrics["rmse"])
+    for s in a.samples:
+        for k, v in s.items():
+            assert 0.8 * getattr(QuadParams(), k) <= v <= 1.2 * getattr(QuadParams(), k)
+    json.dumps(a.to_dict(), allow_nan=False)
+    q = a.summary()["quantiles"]["rmse"]
+    assert q["q05"] <= q["q50"] <= q["q95"]
+    assert a.metrics["itae"][a.worst] == np.nanmax(a.metrics["itae"])
+
+
+def test_per_parameter_spreads_leave_the_others_nominal():
+    res = robustness(PSO_STEP, "step", samples=4, spread={"m": 0.3}, wind=None, duration=2.0)
+    nominal = QuadParams()
+    assert len({s["m"] for s in res.samples}) == 4
+    assert all(s["Ix"] == nominal.Ix and s["Kz"] == nominal.Kz for s in res.samples)
+
+
+def test_a_heavier_vehicle_sags_by_the_feed_forward_error():
+    """The controller keeps assuming the nominal mass: with ki_z = 0 a vehicle 20 % heavier hovers
+    below the set-point by g·(m/m₀ − 1)/kp_z (u_z = kp_z e_z must supply the missing thrust)."""
+    g = PSO_STEP.copy()
+    g[7] = 0.0
+    setup = prepare("step", duration=20.0)
+    rows = np.stack([QuadParams().to_array(), QuadParams(m=1.2).to_array()])
+    out, states, _ = run_batch(setup, np.tile(g, (2, 1)), record=True, params=rows)
+    assert out[:, OUT_STEPS].tolist() == [setup.n_steps] * 2
+    z_err = setup.reference[-1, 2] - states[:, -1, 10]
+    assert abs(z_err[0]) < 1e-4
+    assert z_err[1] == pytest.approx(9.81 * 0.2 / g[6], rel=1e-3)
+
+
+def test_diverging_samples_count_as_failures_with_undefined_metrics():
+    g = PSO_STEP.copy()
+    g[10], g[11], g[13], g[14] = 0.5, 0.0, 0.5, 0.0  # attitude kd = 0: unstable
+    res = robustness(g, "step", samples=4, spread=0.1, wind=None, duration=10.0)
+    assert res.success_rate == 0.0 and res.diverged.all()
+    assert np.isnan(res.metrics["rmse"]).all()
+    assert res.summary()["worst"]["diverged"] is True
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"samples": 0}, {"samples": 2.5}, {"spread": 1.0}, {"spread": -0.1}, {"spread": {"mass": 0.1}}],
+)
+def test_bad_input_is_a_config_error(kwargs):
+    with pytest.raises(ConfigError):
+        robustness(PSO_STEP, "step", duration=1.0, **{"samples": 2, **kwargs})
