@@ -69,7 +69,7 @@ def test_sigkill_mid_job_then_resume_is_exact(tmp_path):
 
 def test_sigterm_checkpoints_and_requeues(tmp_path):
     """Graceful shutdown: the running job checkpoints, goes back to the queue, and a restart finishes it."""
-    body = {**BODY, "seed": 9, "iterations": 200}
+    body = {**BODY, "seed": 9, "iterations": 1000}  # pruned FPA at 40 × 1000 outlasts the poll under load
     with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
         job = c.post("/api/jobs", json=body).json()
         deadline = time.monotonic() + 60
