@@ -24,7 +24,16 @@ def source() -> MemoryViewerSource:
 
 
 class _FakeHandle:
+    """What the routes use of a ViewerHandle: its port, its per-process instance and the tabs."""
+
     port = 18080
+    instance = "abc123"
+
+    def __init__(self) -> None:
+        self.tabs: dict[str, Selection] = {}
+
+    def selection_of(self, tab: str) -> Selection | None:
+        return self.tabs.get(tab)
 
 
 @pytest.fixture()
@@ -53,6 +62,28 @@ def test_page_embeds_viser_with_selection(app):
     info = TestClient(app).get("/api/viewer/info?job=3&scenario=circle").json()
     assert info["enabled"] and info["port"] == 18080
     assert info["embed_url"] == "http://testserver:18080/?websocket=ws://testserver:18080/select/3/circle/0"
+
+
+def test_unknown_job_says_not_found_and_a_partial_one_warns(app):
+    app.state.viewer = _FakeHandle()
+    r = TestClient(app).get("/viewer?jobs=9999&scenario=circle&wind=0")
+    assert r.status_code == 404 and "No job 9999 with a stored flight" in r.text
+    assert "<iframe" not in r.text  # it must not silently show another job
+    r = TestClient(app).get("/viewer?jobs=1,9999&scenario=circle&wind=0")
+    assert r.status_code == 200 and "not found: job 9999" in r.text and "iframe id='viser'" in r.text
+    # the embedded page's way back opens the dashboard in the whole window, not inside the iframe
+    assert '<a id="to-dashboard" href="/" target="_top">' in r.text
+
+
+def test_info_reports_the_instance_and_what_a_tab_shows_now(app):
+    handle = _FakeHandle()
+    app.state.viewer = handle
+    client = TestClient(app)
+    info = client.get("/api/viewer/info?tab=t1").json()
+    assert info["instance"] == "abc123" and info["selection"] is None  # not connected yet
+    handle.tabs["t1"] = Selection((1, 4), "circle", True)  # chosen inside the viewer
+    info = client.get("/api/viewer/info?tab=t1").json()
+    assert info["selection"] == {"jobs": [1, 4], "scenario": "circle", "wind": True}
 
 
 def test_export_viser_file_and_html(app):

@@ -11,9 +11,9 @@ import pytest
 
 from quadtune.viewer import MemoryViewerSource, RunSpec, Selection, build_scene, pose_at, rotation_matrix
 from quadtune.viewer.pose import euler_to_wxyz, wxyz_to_matrix
-from quadtune.viewer.scene import ROOT, camera_framing
+from quadtune.viewer.scene import ROOT, camera_framing, stable_colours
 from quadtune.viewer.server import load_runs
-from quadtune.viewer.source import resolve
+from quadtune.viewer.source import resolve, tab_from_path
 
 from .conftest import STABLE_GAINS
 
@@ -164,8 +164,19 @@ def test_selection_path_and_defaults(source):
     assert Selection.from_path(sel.to_path()) == sel
     assert Selection.from_path("/select/3/my%20path/1") == Selection((3,), "my path", True)
     assert Selection.from_path("/") is None and Selection.from_path(None) is None
+    # the /viewer page adds its tab token as a fifth segment
+    assert Selection.from_path("/select/3/circle/1/k2x9") == Selection((3,), "circle", True)
+    assert tab_from_path("/select/3/circle/1/k2x9") == "k2x9" and tab_from_path("/select/3/circle/1") is None
     assert Selection.from_query("1, 2,x", "circle", "1") == Selection((1, 2), "circle", True)
     jobs = source.list_jobs()
     assert resolve(None, jobs) == Selection((2,), "circle", False)  # newest job holding the scenario
     assert resolve(Selection((1, 99), None, True), jobs) == Selection((1,), "circle", True)
     assert load_runs(source, Selection((1, 2), "lemniscate", False))[0].key == "job1"  # job 2 has none
+
+
+def test_a_job_keeps_its_colour_when_runs_are_added():
+    """Run colours follow the job, not its place in the selection (adding a run recolours none)."""
+    before = dict(zip([3, 7], stable_colours([3, 7])))
+    after = dict(zip([3, 5, 7], stable_colours([3, 5, 7])))
+    assert before[3] == after[3] and before[7] == after[7]
+    assert len(set(stable_colours([1, 9, 17]))) == 3  # a shared slot moves to the next free colour

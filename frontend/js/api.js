@@ -20,6 +20,16 @@ export class ApiError extends Error {
   }
 }
 
+/** No answer at all (server stopped, restarting, network down): status 0, `unreachable` true. */
+export const UNREACHABLE = "The service is unreachable (no answer from the server)";
+export class Unreachable extends ApiError {
+  constructor(cause) {
+    super(0, UNREACHABLE);
+    this.unreachable = true;
+    this.cause = cause;
+  }
+}
+
 function describe(status, detail) {
   if (typeof detail === "string") return detail;
   if (Array.isArray(detail)) return detail.map((d) => `${(d.loc || []).filter((x) => x !== "body").join(".")}: ${d.msg}`).join("; ");
@@ -54,9 +64,15 @@ async function request(path, { method = "GET", body, query } = {}) {
     const s = q.toString();
     if (s) url += `?${s}`;
   }
-  const response = await fetch(url, init);
+  let response;
+  try {
+    response = await fetch(url, init);
+  } catch (err) {
+    throw new Unreachable(err); // fetch rejects only when no HTTP answer came back
+  }
   if (response.status === 204) return null;
-  const text = await response.text();
+  let text;
+  try { text = await response.text(); } catch (err) { throw new Unreachable(err); }
   let data = null;
   if (text) {
     try { data = JSON.parse(text); } catch { data = text; }

@@ -58,3 +58,22 @@ export function download(filename, text, type = "text/plain") {
   a.remove();
   setTimeout(() => URL.revokeObjectURL(url), 1000);
 }
+
+/**
+ * Give every body cell a `data-label` naming its column (the header's text), so that on narrow
+ * screens a `table.cards` shows one card per row with "label: value" lines. Rows with fewer cells
+ * than headers (a rowspan cell above) are aligned on the right, where the value columns are.
+ */
+export function labelCells(table) {
+  const heads = [...(table.tHead?.rows[0]?.cells || [])].map((c) => c.textContent.trim());
+  for (const tr of table.tBodies[0]?.rows || []) {
+    const cells = [...tr.cells];
+    const offset = heads.length - cells.length;
+    cells.forEach((cell, i) => {
+      const label = heads[i + offset];
+      if (label && cell.tagName === "TD" && !cell.dataset.label) cell.dataset.label = label;
+    });
+  }
+  table.classList.add("cards");
+  return table;
+}

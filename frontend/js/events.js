@@ -19,14 +19,23 @@ function setState(next) {
   emit("state", next);
 }
 
+const RETRY_MS = 3000;
+
 export function startEvents() {
   if (source) return;
-  source = new EventSource("/api/events");
-  source.onopen = () => setState("live");
-  // EventSource reconnects by itself; we only tell the user the stream is down meanwhile.
-  source.onerror = () => setState(source.readyState === EventSource.CLOSED ? "closed" : "reconnecting");
+  const es = new EventSource("/api/events");
+  source = es;
+  es.onopen = () => setState("live");
+  // EventSource reconnects by itself after a network error; after an HTTP error (a proxy's 502
+  // while the service restarts) it gives up (CLOSED), so then we open a new one ourselves.
+  es.onerror = () => {
+    if (es.readyState !== EventSource.CLOSED) { setState("reconnecting"); return; }
+    if (source === es) source = null;
+    setState("closed");
+    setTimeout(startEvents, RETRY_MS);
+  };
   for (const type of TYPES) {
-    source.addEventListener(type, (event) => {
+    es.addEventListener(type, (event) => {
       let data;
       try { data = JSON.parse(event.data); } catch { return; }
       emit(type, data);

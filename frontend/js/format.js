@@ -48,19 +48,48 @@ export function scenarioName(spec) {
   return typeof spec === "string" ? spec : spec.type || JSON.stringify(spec);
 }
 
-/** Human names of the evaluation metrics (the flat names of quadtune.metrics). */
-const METRIC_LABELS = {
-  rmse: "RMSE", mae: "MAE", iae: "IAE", itae: "ITAE", control_effort: "Control effort",
+/**
+ * The tuning scenario(s) of a job by name: a robust job (several scenarios, tuned on their mean
+ * cost) lists all of them, not just the first.
+ */
+export function scenarioNames(job) {
+  const list = job.scenarios && job.scenarios.length ? job.scenarios : [job.scenario];
+  return list.map(scenarioName);
+}
+export function scenariosText(job) {
+  return scenarioNames(job).join(" + ");
+}
+
+/**
+ * Names and units of the evaluation metrics (the flat names of quadtune.metrics). e is the 3-D
+ * position error in metres, so RMSE and MAE are in m, IAE = ∫|e| dt in m·s, ITAE = ∫t|e| dt in
+ * m·s²; control effort ∫(U_z − mg)² + U_φ² + U_θ² + U_ψ² dt adds a force term (N²·s) and torque
+ * terms ((N·m)²·s), labelled by its force part.
+ */
+const METRICS = {
+  rmse: ["RMSE", "m"], mae: ["MAE", "m"], iae: ["IAE", "m·s"], itae: ["ITAE", "m·s²"], control_effort: ["Control effort", "N²·s"],
 };
+const STEP_METRICS = {
+  overshoot_pct: ["Overshoot", "%"], settling_time_s: ["Settling (2 %)", "s"], settling_time_5pct_s: ["Settling (5 %)", "s"],
+  rise_time_s: ["Rise", "s"], steady_state_error: ["SS error", "m"],
+};
+const STEP_RE = /^(overshoot_pct|settling_time_5pct_s|settling_time_s|rise_time_s|steady_state_error)_(x|y|z)$/;
+
+/** [name, unit] of a metric ("settling_time_s_x" → ["Settling (2 %) x", "s"]); unit "" if unknown. */
+export function metricParts(name) {
+  if (METRICS[name]) return METRICS[name];
+  const m = name.match(STEP_RE);
+  if (!m) return [name, ""];
+  const [base, unit] = STEP_METRICS[m[1]];
+  return [`${base} ${m[2]}`, unit];
+}
+export function metricUnit(name) {
+  return metricParts(name)[1];
+}
+/** A metric's header: its name with the unit, "RMSE (m)". */
 export function metricLabel(name) {
-  if (METRIC_LABELS[name]) return METRIC_LABELS[name];
-  const m = name.match(/^(overshoot_pct|settling_time_5pct_s|settling_time_s|rise_time_s|steady_state_error)_(x|y|z)$/);
-  if (!m) return name;
-  const base = {
-    overshoot_pct: "Overshoot %", settling_time_s: "Settling (2 %) s", settling_time_5pct_s: "Settling (5 %) s",
-    rise_time_s: "Rise s", steady_state_error: "SS error",
-  }[m[1]];
-  return `${base} ${m[2]}`;
+  const [label, unit] = metricParts(name);
+  return unit ? `${label} (${unit})` : label;
 }
 
 /** Parse "0-4, 7, 9" into [0,1,2,3,4,7,9]; throws Error with a user-facing message. */

@@ -10,6 +10,7 @@ import * as comparePage from "./pages/compare.js";
 import * as jobPage from "./pages/job.js";
 import * as jobsPage from "./pages/jobs.js";
 import * as newPage from "./pages/new.js";
+import { setupThemeToggle } from "./theme.js";
 
 const ROUTES = [
   { pattern: /^\/?$/, page: jobsPage, nav: "jobs" },
@@ -21,6 +22,34 @@ const ROUTES = [
 
 let cleanup = null;
 let generation = 0;
+let stopWaiting = null; // ends the wait for an unreachable service
+
+const PROBE_MS = 3000;
+
+/**
+ * Call `then` once the service answers again: when the live-event stream reconnects, or when a
+ * probe of /api/info (every few seconds) gets an HTTP answer, whichever comes first.
+ */
+function waitForService(then) {
+  stopWaiting?.();
+  let armed = false;
+  const finish = () => { if (!armed) return; stopWaiting?.(); then(); };
+  const off = onEvent("state", (s) => { if (s === "live") finish(); });
+  const timer = setInterval(() => {
+    fetch("/api/info", { headers: { Accept: "application/json" } }).then(finish, () => {});
+  }, PROBE_MS);
+  armed = true;
+  stopWaiting = () => { off(); clearInterval(timer); armed = false; stopWaiting = null; };
+}
+
+function showUnreachable(main, err) {
+  main.dataset.state = "unreachable";
+  fill(main, h("h1", {}, "The service is unreachable"),
+    h("p", { role: "alert", class: "diverged" }, `${err.message}.`),
+    h("p", {}, "This page loads by itself as soon as the service answers again. ",
+      h("button", { type: "button", id: "retry-now", onclick: route }, "Retry now")));
+  waitForService(route);
+}
 
 /** "#/jobs/7?x=1" → {path: "/jobs/7", query: URLSearchParams("x=1")}. */
 export function parseHash(hash = location.hash) {
@@ -37,6 +66,8 @@ async function route() {
     cleanup = null;
   }
   const mine = ++generation;
+  stopWaiting?.();
+  delete main.dataset.state;
   fill(main);
   const match = ROUTES.map((r) => ({ r, m: path.match(r.pattern) })).find((x) => x.m);
   for (const a of document.querySelectorAll("nav a[data-route]")) {
@@ -57,6 +88,7 @@ async function route() {
     cleanup = typeof result === "function" ? result : null;
   } catch (err) {
     if (isStale()) return;
+    if (err.unreachable) { showUnreachable(main, err); return; }
     console.error(err);
     fill(main, h("h1", {}, "Something went wrong"), h("p", { class: "diverged", role: "alert" }, String(err.message || err)));
   }
@@ -92,6 +124,7 @@ function setupToken() {
 }
 
 window.addEventListener("hashchange", route);
+setupThemeToggle(document.getElementById("theme-button"));
 setupLiveStatus();
 setupToken();
 startEvents();

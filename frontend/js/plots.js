@@ -11,19 +11,41 @@ export function styleOf(i) {
   return { color: COLORS[i % COLORS.length], dash: DASHES[i % DASHES.length], symbol: SYMBOLS[i % SYMBOLS.length] };
 }
 
+import { isDark, onThemeChange } from "./theme.js";
+
 const CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ["sendDataToCloud"] };
 
 export function plotlyReady() {
   return typeof window.Plotly !== "undefined";
 }
 
+/**
+ * Legends sit above the plot area (plotly widens the top margin to fit them) and axis titles get
+ * automargin, so a legend never covers an axis title; titles, where a plot has one, are short.
+ */
 const BASE_LAYOUT = {
   margin: { l: 60, r: 20, t: 36, b: 48 },
-  font: { family: "system-ui, sans-serif", size: 12 },
-  legend: { orientation: "h", y: -0.22 },
-  paper_bgcolor: "#fff",
-  plot_bgcolor: "#fff",
+  legend: { orientation: "h", x: 0, xanchor: "left", y: 1.02, yanchor: "bottom" },
 };
+
+/** Reference lines and markers: near-black on light, near-white on dark. */
+export function ink(dark = isDark()) {
+  return dark ? "#d0d7de" : "#111111";
+}
+
+/** The colours of the current theme as a plotly layout (a template reaches every axis and scene). */
+export function themeLayout(dark = isDark()) {
+  const fg = dark ? "#e6edf3" : "#1b1f24";
+  const grid = dark ? "#30363d" : "#e5e7eb";
+  const bg = dark ? "#161b22" : "#ffffff";
+  const axis = { gridcolor: grid, zerolinecolor: grid, linecolor: grid, automargin: true, title: { standoff: 8 } };
+  const axis3d = { gridcolor: grid, zerolinecolor: grid, linecolor: grid, backgroundcolor: bg };
+  return {
+    paper_bgcolor: bg, plot_bgcolor: bg,
+    font: { family: "system-ui, sans-serif", size: 12, color: fg },
+    template: { layout: { xaxis: axis, yaxis: axis, scene: { xaxis: axis3d, yaxis: axis3d, zaxis: axis3d } } },
+  };
+}
 
 /** Draw (or redraw) a plot into `el`; returns a promise. A missing plotly leaves a note, not an error. */
 export function draw(el, traces, layout = {}) {
@@ -32,8 +54,23 @@ export function draw(el, traces, layout = {}) {
     return Promise.resolve(null);
   }
   el.classList.add("plotted");
-  return window.Plotly.react(el, traces, { ...BASE_LAYOUT, ...layout }, CONFIG);
+  return window.Plotly.react(el, traces, { ...BASE_LAYOUT, ...themeLayout(), ...layout }, CONFIG);
 }
+
+/** Recolour every drawn plot when the theme changes (reference traces swap their ink too). */
+onThemeChange((dark) => {
+  if (!plotlyReady()) return;
+  const from = ink(!dark);
+  const to = ink(dark);
+  for (const el of document.querySelectorAll(".plotted")) {
+    const data = (el.data || []).map((t) => ({
+      ...t,
+      line: t.line && t.line.color === from ? { ...t.line, color: to } : t.line,
+      marker: t.marker && t.marker.color === from ? { ...t.marker, color: to } : t.marker,
+    }));
+    window.Plotly.react(el, data, { ...el.layout, ...themeLayout(dark) }, CONFIG);
+  }
+});
 
 export function extend(el, update, indices) {
   if (!plotlyReady() || !el.classList.contains("plotted")) return;
@@ -76,12 +113,12 @@ export function trajectory3dTraces(traj, label = "flown") {
   const r = traj.reference;
   return [
     { type: "scatter3d", mode: "lines", name: "reference", x: column(r, 0), y: column(r, 1), z: column(r, 2),
-      line: { color: "#111", width: 4, dash: "dash" } },
+      line: { color: ink(), width: 4, dash: "dash" } },
     { type: "scatter3d", mode: "lines", name: label, x: column(p, 0), y: column(p, 1), z: column(p, 2),
       line: { color: COLORS[0], width: 5 } },
     // a step's reference is one point: mark where it ends (and where the flight started)
     { type: "scatter3d", mode: "markers", name: "target (end of reference)", x: [r[r.length - 1][0]], y: [r[r.length - 1][1]],
-      z: [r[r.length - 1][2]], marker: { symbol: "diamond", size: 6, color: "#111" } },
+      z: [r[r.length - 1][2]], marker: { symbol: "diamond", size: 6, color: ink() } },
     { type: "scatter3d", mode: "markers", name: "start", x: [p[0][0]], y: [p[0][1]], z: [p[0][2]],
       marker: { symbol: "circle-open", size: 6, color: COLORS[0] } },
   ];
@@ -95,7 +132,7 @@ export function axesTraces(traj) {
   for (let k = 0; k < 3; k++) {
     const axis = k === 0 ? "" : String(k + 1);
     traces.push({ name: `${AXIS_LABELS[k]} reference`, x: traj.t, y: column(traj.reference, k), mode: "lines",
-      xaxis: `x${axis}`, yaxis: `y${axis}`, line: { color: "#111", dash: "dash", width: 1.5 }, legendgroup: "ref",
+      xaxis: `x${axis}`, yaxis: `y${axis}`, line: { color: ink(), dash: "dash", width: 1.5 }, legendgroup: "ref",
       showlegend: k === 0 });
     traces.push({ name: `${AXIS_LABELS[k]} flown`, x: traj.t, y: column(traj.position, k), mode: "lines",
       xaxis: `x${axis}`, yaxis: `y${axis}`, line: { color: COLORS[k], width: 2 } });
@@ -103,14 +140,25 @@ export function axesTraces(traj) {
   return traces;
 }
 
-export function axesLayout(title) {
+/** Three stacked panels (x, y, z against t); the page's heading names the flight. */
+export function axesLayout() {
   return {
-    title: { text: title },
-    grid: { rows: 3, columns: 1, pattern: "independent" },
+    grid: { rows: 3, columns: 1, pattern: "independent", ygap: 0.12 },
     yaxis: { title: { text: "x (m)" } }, yaxis2: { title: { text: "y (m)" } }, yaxis3: { title: { text: "z (m)" } },
     xaxis3: { title: { text: "t (s)" } },
-    legend: { orientation: "h", y: -0.12 },
   };
+}
+
+/**
+ * "data" keeps true proportions, but a step's path is nearly a line and squeezes the scene until
+ * its axis titles clip: below a 1:4 ratio of the spans, use a cube instead.
+ */
+export function aspectFor(traj) {
+  const spans = [0, 1, 2].map((k) => {
+    const v = [...column(traj.position, k), ...column(traj.reference, k)].filter(Number.isFinite);
+    return v.length ? Math.max(...v) - Math.min(...v) : 0;
+  });
+  return Math.min(...spans) < Math.max(...spans) / 4 ? "cube" : "data";
 }
 
 /** Wind force components (eq. 20) against time; held over each step so t has one fewer point. */

@@ -43,40 +43,105 @@ def embed_url(host: str, viser_port: int, selection: Selection) -> str:
 
 @router.get("/api/viewer/info")
 def viewer_info(request: Request, jobs: str | None = None, job: int | None = None, scenario: str | None = None,
-                wind: str | None = None) -> dict:
-    """Whether playback runs, its port, and the iframe URL for a selection (host as requested)."""
+                wind: str | None = None, tab: str | None = None) -> dict:
+    """Whether playback runs, its port, and the iframe URL for a selection (host as requested);
+    with ``tab``, also what that /viewer tab shows now (``selection``, null until it connects) and
+    the server's ``instance`` (changes on restart)."""
     handle = getattr(request.app.state, "viewer", None)
     sel = _selection(jobs, job, scenario, wind)
     if handle is None:
-        return {"enabled": False, "port": None, "url": None, "embed_url": None, "selection_path": sel.to_path()}
+        return {"enabled": False, "port": None, "url": None, "embed_url": None, "selection_path": sel.to_path(),
+                "instance": None, "selection": None}
     host = request.url.hostname or "127.0.0.1"
+    current = handle.selection_of(tab) if tab else None
     return {"enabled": True, "port": handle.port, "url": f"http://{host}:{handle.port}",
-            "embed_url": embed_url(host, handle.port, sel), "selection_path": sel.to_path()}
+            "embed_url": embed_url(host, handle.port, sel), "selection_path": sel.to_path(),
+            "instance": handle.instance,
+            "selection": None if current is None else {
+                "jobs": list(current.jobs), "scenario": current.scenario, "wind": current.wind}}
 
 
 _PAGE = """<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>quadtune 3-D playback</title><link rel="icon" href="data:,">
 <style>
 html,body{{margin:0;height:100%;font-family:system-ui,sans-serif}}
-header{{padding:6px 12px;background:#1f2937;color:#f9fafb;display:flex;gap:16px;align-items:center}}
-header a{{color:#93c5fd}} main{{position:absolute;top:36px;bottom:0;left:0;right:0}}
-iframe{{border:0;width:100%;height:100%}} .off{{padding:24px}}
+body{{display:flex;flex-direction:column}}
+header{{padding:6px 12px;background:#1f2937;color:#f9fafb;display:flex;flex-wrap:wrap;gap:4px 16px;align-items:center}}
+header a{{color:#93c5fd}} main{{position:relative;flex:1;min-height:0}}
+iframe{{border:0;width:100%;height:100%;display:block}} .off{{padding:24px}}
+.warn{{color:#fca5a5;font-weight:600}}
+@media (prefers-color-scheme: dark){{body{{background:#0d1117;color:#e6edf3}}}}
 </style></head><body>
-<header><strong>3-D playback</strong><span id="sel">{summary}</span>
+<header><strong>3-D playback</strong><span id="sel">{summary}</span>{warning}
 <a id="export-viser" href="{export}&amp;format=viser">download .viser</a>
 <a id="export-html" href="{export}&amp;format=html">download offline page</a>
-<a href="/">dashboard</a></header>
+<a id="to-dashboard" href="/" target="_top">dashboard</a><span id="conn" class="warn" role="status"></span></header>
 <main>{body}</main>
 <script>
+// The viser client inside the iframe does not retry its websocket while the iframe lacks focus,
+// so after a service restart this page reloads it: /api/viewer/info's "instance" changes with
+// every server process. The same poll reads what the tab shows now (choices made inside the
+// viewer) and keeps the header and export links in step with it.
 const cfg = {cfg};
+const POLL_MS = 2000;
 if (cfg.port) {{
-  const host = window.location.hostname;
-  const src = "http://" + host + ":" + cfg.port + "/?websocket=ws://" + host + ":" + cfg.port + cfg.path;
+  const tab = Math.random().toString(36).slice(2, 12).replace(/[^a-z0-9]/g, "") || "tab";
   const frame = document.getElementById("viser");
-  frame.src = src;
-  document.getElementById("open-tab").href = src;
+  const status = document.getElementById("conn");
+  let port = cfg.port;
+  let instance = null;
+  let down = false;
+  const url = (path) => {{
+    const host = window.location.hostname;
+    return "http://" + host + ":" + port + "/?websocket=ws://" + host + ":" + port + path;
+  }};
+  const load = () => {{
+    frame.src = url(cfg.path + "/" + tab);
+    document.getElementById("open-tab").href = url(cfg.path);
+  }};
+  const show = (sel) => {{
+    const jobs = sel.jobs.join(",");
+    document.getElementById("sel").textContent = "jobs " + (sel.jobs.join(", ") || "(none)") + " · " +
+      (sel.scenario || "(no scenario)") + " · wind " + (sel.wind ? "on" : "off");
+    const q = "/api/viewer/export?jobs=" + jobs + "&scenario=" + encodeURIComponent(sel.scenario || "") +
+      "&wind=" + (sel.wind ? 1 : 0);
+    document.getElementById("export-viser").href = q + "&format=viser";
+    document.getElementById("export-html").href = q + "&format=html";
+  }};
+  const poll = async () => {{
+    let info;
+    try {{
+      const r = await fetch("/api/viewer/info?tab=" + tab, {{ cache: "no-store" }});
+      info = await r.json();
+    }} catch (err) {{
+      down = true;
+      status.textContent = "service unreachable: the view reconnects by itself";
+      return;
+    }}
+    if (!info.enabled) return;
+    if ((instance !== null && info.instance !== instance) || (down && info.selection === null)) {{
+      port = info.port;
+      load();
+    }}
+    instance = info.instance;
+    down = false;
+    status.textContent = "";
+    if (info.selection) show(info.selection);
+  }};
+  load();
+  setInterval(poll, POLL_MS);
+  poll();
 }}
 </script></body></html>"""
+
+
+def _missing_jobs(request: Request, sel: Selection) -> tuple[int, ...]:
+    """The asked-for job ids the store has no flight of (the viewer would silently show another)."""
+    source = getattr(request.app.state, "viewer_source", None)
+    if source is None or not sel.jobs:
+        return ()
+    known = {int(j["id"]) for j in source.list_jobs()}
+    return tuple(j for j in sel.jobs if j not in known)
 
 
 @router.get("/viewer", response_class=HTMLResponse)
@@ -85,6 +150,19 @@ def viewer_page(request: Request, jobs: str | None = None, job: int | None = Non
     """The page dashboard links open: the viser client in an iframe with the selection made."""
     handle = getattr(request.app.state, "viewer", None)
     sel = _selection(jobs, job, scenario, wind)
+    missing = _missing_jobs(request, sel) if handle is not None else ()
+    found = tuple(j for j in sel.jobs if j not in missing)
+    warning = ""
+    names = html.escape(", ".join(map(str, missing)))
+    if missing:
+        warning = (f"<span class='warn' id='not-found' role='alert'>not found: job {names}"
+                   " (no such job, or no stored flight)</span>")
+    if missing and not found:
+        body = (f"<p class='off' id='not-found-text'>No job {names} with a stored flight. "
+                "<a href='/#/jobs' target='_top'>Choose one on the jobs page.</a></p>")
+        page = _PAGE.format(summary="", warning=warning, export="/api/viewer/export?", body=body,
+                            cfg=json.dumps({"port": None, "path": sel.to_path()}))
+        return HTMLResponse(page, status_code=404)
     summary = (f"jobs {', '.join(map(str, sel.jobs)) or '(newest)'} · {sel.scenario or '(first scenario)'}"
                f" · wind {'on' if sel.wind else 'off'}")
     query = f"jobs={','.join(map(str, sel.jobs))}&scenario={sel.scenario or ''}&wind={int(sel.wind)}"
@@ -95,8 +173,9 @@ def viewer_page(request: Request, jobs: str | None = None, job: int | None = Non
         body = ("<iframe id='viser' title='viser 3-D playback' allow='fullscreen'></iframe>"
                 "<a id='open-tab' style='position:absolute;right:8px;bottom:8px' target='_blank'>open in a tab</a>")
         cfg = {"port": handle.port, "path": sel.to_path()}
-    page = _PAGE.format(summary=html.escape(summary), export=html.escape("/api/viewer/export?" + query),
-                        body=body, cfg=json.dumps(cfg).replace("</", "<\\/"))
+    page = _PAGE.format(summary=html.escape(summary), warning=warning,
+                        export=html.escape("/api/viewer/export?" + query), body=body,
+                        cfg=json.dumps(cfg).replace("</", "<\\/"))
     return HTMLResponse(page)
 
 

@@ -62,6 +62,25 @@ class RunSpec:
     label: str  # shown next to the body and in the legend
     trajectory: Trajectory
     wind: bool
+    colour: int = -1  # index into PALETTE; -1: by position in the selection
+
+
+def stable_colours(job_ids: list[int]) -> list[int]:
+    """A palette index per job that does not change when runs are added or removed: the job id's
+    own slot (id mod palette size), or the next free one when two jobs of the selection share it."""
+    taken: set[int] = set()
+    out = []
+    for job_id in job_ids:
+        slot = job_id % len(PALETTE)
+        while slot in taken and len(taken) < len(PALETTE):
+            slot = (slot + 1) % len(PALETTE)
+        taken.add(slot)
+        out.append(slot)
+    return out
+
+
+def run_colour(run: RunSpec, i: int) -> tuple[int, int, int]:
+    return PALETTE[(run.colour if run.colour >= 0 else i) % len(PALETTE)]
 
 
 def _polyline(points: np.ndarray, max_points: int = MAX_PATH_POINTS) -> np.ndarray:
@@ -188,7 +207,7 @@ def build_scene(target: SceneTarget, runs: list[RunSpec], *, grid: bool = True) 
     wind_scale = 4.0 * arm / max_force if max_force > 0 else 0.0
     for i, run in enumerate(runs):
         base = f"{ROOT}/runs/{i}"
-        color = PALETTE[i % len(PALETTE)]
+        color = run_colour(run, i)
         nodes[f"{base}/path"] = target.add_line_segments(
             f"{base}/path", _polyline(run.trajectory.position), color, thickness=3.0,
             thickness_units="screen",

@@ -23,13 +23,14 @@ from __future__ import annotations
 
 import threading
 import time
+import uuid
 from dataclasses import dataclass, field
 from typing import Any
 
 import viser
 
-from quadtune.viewer.scene import PALETTE, RunSpec, Scene, build_scene, camera_framing
-from quadtune.viewer.source import Selection, ViewerSource, available, has_trajectory, resolve
+from quadtune.viewer.scene import RunSpec, Scene, build_scene, camera_framing, run_colour, stable_colours
+from quadtune.viewer.source import Selection, ViewerSource, available, has_trajectory, resolve, tab_from_path
 
 FPS = 20.0  # playback frame rate: smooth enough, light enough for software WebGL
 SPEEDS = ("0.25x", "0.5x", "1x", "2x", "4x")
@@ -51,13 +52,15 @@ def load_runs(source: ViewerSource, selection: Selection, jobs: list[dict] | Non
         return []
     by_id = {int(j["id"]): j for j in (jobs if jobs is not None else source.list_jobs())}
     runs = []
+    # sorted ids: a job keeps its colour whichever order or company it is selected in
+    colours = dict(zip(sorted(selection.jobs), stable_colours(sorted(selection.jobs))))
     for job_id in selection.jobs:
         traj = source.load(job_id, selection.scenario, selection.wind)
         if traj is None:
             continue
         job = by_id.get(job_id, {})
         label = str(job.get("label") or f"job {job_id}")
-        runs.append(RunSpec(f"job{job_id}", label, traj, selection.wind))
+        runs.append(RunSpec(f"job{job_id}", label, traj, selection.wind, colours[job_id]))
     return runs
 
 
@@ -68,6 +71,7 @@ class ClientSession:
     client: Any  # viser.ClientHandle
     source: ViewerSource
     selection: Selection
+    tab: str | None = None  # the /viewer page's token for this tab (see tab_from_path)
     scene: Scene | None = None
     playing: bool = False
     _lock: threading.RLock = field(default_factory=threading.RLock)
@@ -192,7 +196,7 @@ class ClientSession:
                 poses = self.scene.set_time(t)
             lines = [f"**t = {t:.2f} s** of {self.scene.t1:.1f} s"]
             for i, (run, pose) in enumerate(zip(self.scene.runs, poses)):
-                r, gr, b = PALETTE[i % len(PALETTE)]
+                r, gr, b = run_colour(run, i)
                 swatch = f"<span style='color:rgb({r},{gr},{b})'>■</span>"
                 wind = f", wind {float((pose.wind_force ** 2).sum() ** 0.5):.2f} N" if run.wind else ""
                 lines.append(f"{swatch} {run.label}: error {pose.error_norm:.3f} m{wind}")
@@ -257,6 +261,16 @@ class ViewerHandle:
     source: ViewerSource
     host: str
     sessions: dict[int, ClientSession] = field(default_factory=dict)
+    # a new value per process: a page that sees it change knows the service restarted and that its
+    # viser client (which, inside an iframe without focus, does not retry) must be reloaded
+    instance: str = field(default_factory=lambda: uuid.uuid4().hex[:12])
+
+    def selection_of(self, tab: str) -> Selection | None:
+        """What the tab with this token shows now (its in-viewer choices included), or None."""
+        for session in list(self.sessions.values()):
+            if session.tab == tab:
+                return session.selection
+        return None
 
     @property
     def port(self) -> int:
@@ -287,8 +301,9 @@ def start_viewer(source: ViewerSource, host: str = "127.0.0.1", port: int = 8080
 
     @server.on_client_connect
     def _connect(client: viser.ClientHandle) -> None:
-        selection = Selection.from_path(connection_path(server, client.client_id))
-        session = ClientSession(client, source, selection or Selection())
+        path = connection_path(server, client.client_id)
+        selection = Selection.from_path(path)
+        session = ClientSession(client, source, selection or Selection(), tab_from_path(path))
         handle.sessions[client.client_id] = session
         try:
             session.start()

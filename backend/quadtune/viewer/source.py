@@ -52,10 +52,19 @@ class Selection:
         if not path:
             return None
         parts = path.split("?", 1)[0].strip("/").split("/")
-        if len(parts) != 4 or parts[0] != "select":
+        if len(parts) not in (4, 5) or parts[0] != "select":
             return None
         scen = unquote(parts[2])
         return cls.from_query(parts[1] if parts[1] != "-" else "", None if scen == "-" else scen, parts[3])
+
+
+def tab_from_path(path: str | None) -> str | None:
+    """The page's tab token, an optional fifth segment ``/select/<jobs>/<scenario>/<wind>/<tab>``:
+    the /viewer page asks ``/api/viewer/info?tab=`` for what that tab shows now."""
+    if not path:
+        return None
+    parts = path.split("?", 1)[0].strip("/").split("/")
+    return parts[4] if len(parts) == 5 and parts[0] == "select" and parts[4].isalnum() else None
 
 
 def available(jobs: list[dict]) -> tuple[list[str], dict[int, dict]]:

@@ -13,12 +13,13 @@
  * - `load()`: once at mount, awaited with the results (a failure fails the page);
  * - `finished()`: the job has just reached succeeded / failed / cancelled;
  * - `results(evaluations)`: the stored evaluations were loaded (empty until it succeeded);
- * - `showFlight({scenario, wind, scroll})`: a panel asked to show one flight's plots.
+ * - `showFlight({scenario, wind, scroll})`: a panel asked to show one flight's plots;
+ * - `reconnected()`: the live stream is back after an outage (ctx.job refetched; reload what you show).
  */
 
 import { api, info } from "../api.js";
 import { fill, h, toast } from "../dom.js";
-import { bufferedEvents } from "../events.js";
+import { bufferedEvents, liveState, onEvent } from "../events.js";
 import { FINISHED } from "../format.js";
 import { mountPanels } from "../panels.js";
 import { purgeAll } from "../plots.js";
@@ -83,5 +84,14 @@ export async function mount(root, params) {
     throw err;
   }
   live.start({ job: onJob, progress: onProgress });
-  return () => { live.off(); page.destroy(); purgeAll(root); };
+  // After the stream was down, events may have been missed: refetch the job once it is back.
+  let lastState = liveState();
+  const offState = onEvent("state", (s) => {
+    const back = s === "live" && lastState !== "live";
+    lastState = s;
+    if (!back) return;
+    api.job(id).then((j) => { onJob(j); return page.emit("reconnected"); })
+      .catch((err) => toast(`Could not refresh the job: ${err.message}`, { error: true }));
+  });
+  return () => { live.off(); offState(); page.destroy(); purgeAll(root); };
 }

@@ -110,7 +110,7 @@ export async function mount(root, _params, query) {
   }
   const isHidden = (el) => Boolean(el.closest("[hidden]"));
 
-  function showErrors(errors) {
+  function showErrors(errors, heading = "The request was refused:") {
     for (const { input, error, group } of fields.values()) {
       error.textContent = "";
       if (input) input.removeAttribute("aria-invalid");
@@ -130,7 +130,7 @@ export async function mount(root, _params, query) {
       first ??= f.input;
     }
     if (unplaced.length) {
-      fill(formErrors, h("strong", {}, "The request was refused:"),
+      fill(formErrors, h("strong", {}, heading),
         h("ul", {}, unplaced.map((e) => h("li", {}, e.field ? `${e.field}: ${e.msg}` : e.msg))));
     }
     if (errors.length) (first || formErrors).focus();
@@ -162,6 +162,10 @@ export async function mount(root, _params, query) {
     } catch (err) {
       const fe = fieldErrors(err);
       if (fe.length) showErrors(fe);
+      else if (err.unreachable) {
+        showErrors([{ field: "", path: [], msg: `${err.message}. The form keeps what you entered: submit again once the header shows ● live.` }],
+          "The service is unreachable:");
+      }
       else if (err.status === 401) showErrors([{ field: "", path: [], msg: `${err.message}: set it under “API token” at the top right` }]);
       else showErrors([{ field: "", path: [], msg: err.message }]);
     } finally {

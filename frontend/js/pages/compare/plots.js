@@ -5,8 +5,8 @@
 
 import { api } from "../../api.js";
 import { fill, h, toast } from "../../dom.js";
-import { metricLabel, windLabel } from "../../format.js";
-import { COLORS, DASHES, column, draw, logAxis, purgeAll, relayout, styleOf } from "../../plots.js";
+import { metricLabel, metricParts, metricUnit, windLabel } from "../../format.js";
+import { COLORS, DASHES, column, draw, ink, logAxis, purgeAll, relayout, styleOf } from "../../plots.js";
 import { TABLE3, TABLE4 } from "./tables.js";
 
 const STEP_JOBS_MAX = 16; // step responses drawn at most (each is a trajectory download)
@@ -73,7 +73,7 @@ function drawConvergence(cmp, el, log) {
     traces.push({ x, y: hi, mode: "lines", line: { width: 0 }, fill: "tonexty", fillcolor: `${st.color}33`, name: `${tuner} min–max`, legendgroup: tuner, hoverinfo: "skip" });
     traces.push({ x, y: mid, mode: "lines", name: `${tuner} median of ${curves.length} seed(s)`, line: { color: st.color, dash: st.dash, width: 2.5 }, legendgroup: tuner });
   });
-  draw(el, traces, { title: { text: "Best cost per iteration" }, xaxis: { title: { text: "iteration" } }, yaxis: logAxis(log, "best cost J") });
+  draw(el, traces, { xaxis: { title: { text: "iteration" } }, yaxis: logAxis(log, "best cost J (eq. 6)") });
 }
 
 function drawBoxes(cmp, grid, key) {
@@ -93,8 +93,8 @@ function drawBoxes(cmp, grid, key) {
       text: (g.metrics?.[m]?.values || []).map((v) => `job ${v.job_id}, seed ${v.seed}`),
       boxpoints: "all", jitter: 0.4, pointpos: 0, marker: { color: COLORS[i % COLORS.length], symbol: styleOf(i).symbol }, line: { color: COLORS[i % COLORS.length] },
     }));
-    draw(el, traces, { title: { text: metricLabel(m), font: { size: 13 } }, showlegend: false, height: 260,
-      margin: { l: 50, r: 10, t: 36, b: 40 }, yaxis: { zeroline: false } });
+    draw(el, traces, { title: { text: metricParts(m)[0], font: { size: 13 } }, showlegend: false, height: 260,
+      margin: { l: 56, r: 10, t: 36, b: 40 }, yaxis: { zeroline: false, title: { text: metricUnit(m) || "value" } } });
   });
 }
 
@@ -116,7 +116,7 @@ async function drawSteps(cmp, el, note) {
       const axis = k === 0 ? "" : String(k + 1);
       if (!refDone[k]) {
         traces.push({ x: traj.t, y: column(traj.reference, k), mode: "lines", name: "reference", xaxis: `x${axis}`, yaxis: `y${axis}`,
-          line: { color: "#111", dash: "dot", width: 1 }, legendgroup: "ref", showlegend: k === 0 });
+          line: { color: ink(), dash: "dot", width: 1 }, legendgroup: "ref", showlegend: k === 0 });
         refDone[k] = true;
       }
       traces.push({ x: traj.t, y: column(traj.position, k), mode: "lines", name: `${j.tuner} · job ${j.id}${j.seed !== undefined ? ` (seed ${j.seed})` : ""}`,
@@ -124,5 +124,5 @@ async function drawSteps(cmp, el, note) {
     }
   });
   await draw(el, traces, { grid: { rows: 3, columns: 1, pattern: "independent" }, yaxis: { title: { text: "x (m)" } }, yaxis2: { title: { text: "y (m)" } },
-    yaxis3: { title: { text: "z (m)" } }, xaxis3: { title: { text: "t (s)" } }, legend: { orientation: "h", y: -0.12 }, height: 620 });
+    yaxis3: { title: { text: "z (m)" } }, xaxis3: { title: { text: "t (s)" } }, height: 620 });
 }

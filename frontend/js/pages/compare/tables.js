@@ -4,7 +4,7 @@
  * mean ± standard deviation over seeds, the best marked ★, the paper's rows and rank-sum p-values.
  */
 
-import { h } from "../../dom.js";
+import { h, labelCells } from "../../dom.js";
 import { metricLabel, num, windLabel } from "../../format.js";
 
 export const TABLE3 = ["settling_time_s_x", "settling_time_s_y", "settling_time_s_z", "overshoot_pct_x", "overshoot_pct_y", "overshoot_pct_z"];
@@ -40,7 +40,7 @@ function costTable(cmp) {
   const tuners = cmp.tuners;
   const best = Math.min(...tuners.map((t) => cmp.cost?.[t]?.mean ?? Infinity));
   return h("section", { class: "card", "aria-labelledby": "h-cost" }, h("h2", { id: "h-cost" }, "Final tuning cost J (eq. 6)"),
-    h("div", { class: "table-wrap" }, h("table", { id: "cost-table" },
+    h("div", { class: "table-wrap" }, labelCells(h("table", { id: "cost-table" },
       h("thead", {}, h("tr", {}, ["tuner", "n", "mean ± std", "best", "median", "worst"].map((c, i) => h("th", { scope: "col", class: i ? "num" : "" }, c)))),
       h("tbody", {}, tuners.map((t) => {
         const s = cmp.cost?.[t] || {};
@@ -48,7 +48,7 @@ function costTable(cmp) {
         return h("tr", { dataset: { tuner: t } }, h("th", { scope: "row" }, t), h("td", { class: "num" }, s.n ?? "—"),
           h("td", { class: `num${isBest ? " best" : ""}`, dataset: { metric: "cost", mean: s.mean ?? "" } }, cellText(s), isBest ? h("span", { class: "sr-only" }, " (best)") : ""),
           h("td", { class: "num" }, num(s.best)), h("td", { class: "num" }, num(s.median)), h("td", { class: "num" }, num(s.worst)));
-      })))));
+      }))))));
 }
 
 /** A paper-style table: per scenario, one row per tuner, then the paper's rows, then p-values. */
@@ -102,7 +102,7 @@ function metricTable(cmp, { scenarios, metrics, wind, title }) {
         })));
     }
   }
-  return h("section", { class: "card" }, h("div", { class: "table-wrap" }, h("table", { class: "compare-table", dataset: { wind: String(wind), kind: metrics === TABLE3 ? "step" : "tracking" } },
-    h("caption", {}, title), h("thead", {}, head), h("tbody", {}, rows))),
+  return h("section", { class: "card" }, h("div", { class: "table-wrap" }, labelCells(h("table", { class: "compare-table", dataset: { wind: String(wind), kind: metrics === TABLE3 ? "step" : "tracking" } },
+    h("caption", {}, title), h("thead", {}, head), h("tbody", {}, rows)))),
   h("p", { class: "hint" }, "Paper rows: the values the paper reports (no wind). * p < 0.05."));
 }

@@ -1,17 +1,29 @@
 /** Job page panel: the run's configuration, in words and as the full JSON. */
 
 import { fill, h } from "../../dom.js";
-import { dateTime } from "../../format.js";
+import { dateTime, scenariosText } from "../../format.js";
 
-export function configPanel() {
+/** "12 000 evaluations so far" while it runs, the final count once it has ended. */
+function evaluationsText(job) {
+  if (job.status === "queued") return "not started";
+  const n = job.evaluations ?? 0;
+  if (job.status === "running") return n ? `${n.toLocaleString()} evaluations so far` : "first iteration running";
+  return `${n.toLocaleString()} evaluations`;
+}
+
+export function configPanel(ctx) {
   const el = h("section", { class: "card", "aria-labelledby": "h-config" });
+  const evals = h("span", { id: "job-evaluations" });
   return {
     el,
+    progress() { evals.textContent = evaluationsText(ctx.job); },
     job(job) {
+      evals.textContent = evaluationsText(job);
       const hyper = Object.entries(job.hyper || {}).map(([k, v]) => `${k} = ${v}`).join(", ") || "none";
       const rows = [
-        ["Algorithm", job.algorithm], ["Tuning scenario(s)", (job.scenarios || []).map((s) => JSON.stringify(s)).join("; ") || job.scenario],
-        ["Population × iterations", `${job.population} × ${job.iterations} (${job.evaluations ?? 0} evaluations so far)`],
+        ["Algorithm", job.algorithm],
+        ["Tuning scenario(s)", (job.scenarios || []).length > 1 ? `${scenariosText(job)} (robust: tuned on the mean cost over them)` : scenariosText(job)],
+        ["Population × iterations", [`${job.population} × ${job.iterations} (`, evals, ")"]],
         ["Seed", job.seed], ["Wind seeds", job.wind_seeds?.length ? job.wind_seeds.join(", ") : "none (no wind)"],
         ["α (eq. 6)", job.alpha], ["Duration override", job.duration ?? "none"], ["Hyper-parameters", hyper],
         ["Experiment", job.experiment_id ? h("a", { href: `#/compare?experiment=${job.experiment_id}` }, `#${job.experiment_id} (compare)`) : "none"],

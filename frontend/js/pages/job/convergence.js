@@ -12,8 +12,7 @@ export function convergencePanel(ctx) {
   let conv = [];
   let refetching = false;
 
-  const layout = () => ({ title: { text: "Cost J (eq. 6) per iteration" }, xaxis: { title: { text: "iteration" } },
-    yaxis: logAxis(logToggle.checked, "cost J") });
+  const layout = () => ({ xaxis: { title: { text: "iteration" } }, yaxis: logAxis(logToggle.checked, "cost J (eq. 6)") });
   async function load() {
     conv = await api.convergence(ctx.id);
     note.textContent = conv.length ? "" : "No iteration finished yet.";
@@ -45,5 +44,6 @@ export function convergencePanel(ctx) {
     load,
     progress,
     finished: () => load().catch(() => {}),
+    reconnected: () => load().catch(() => {}),
   };
 }

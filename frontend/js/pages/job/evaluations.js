@@ -1,7 +1,7 @@
 /** Job page panel: the metrics of the best gains on each scenario, with and without wind. */
 
 import { viewerUrl } from "../../api.js";
-import { fill, h } from "../../dom.js";
+import { fill, h, labelCells } from "../../dom.js";
 import { metricLabel, num } from "../../format.js";
 
 export const TABLE_METRICS = [
@@ -27,10 +27,10 @@ export function evaluationsPanel(ctx) {
         h("th", { scope: "row" }, r.scenario, r.diverged ? h("span", { class: "diverged" }, " ⚠ diverged") : ""),
         h("td", {}, r.wind ? `wind (seed ${r.wind_seed ?? "?"})` : "no wind"),
         TABLE_METRICS.map((k) => h("td", { class: "num", dataset: { metric: k } }, num(r[k]))),
-        h("td", {}, h("div", { class: "row" },
+        h("td", { class: "flight" }, h("div", { class: "row" },
           h("button", { type: "button", class: "small", onclick: () => ctx.emit("showFlight", { scenario: r.scenario, wind: r.wind, scroll: true }) }, "plots"),
           h("a", { href: viewerUrl(ctx.id, r.scenario, r.wind), target: "_blank", rel: "noopener", class: "viewer-link" }, "3-D playback ↗")))))));
-    fill(el, heading(), h("div", { class: "table-wrap" }, table));
+    fill(el, heading(), h("div", { class: "table-wrap" }, labelCells(table)));
   }
 
   render([]);

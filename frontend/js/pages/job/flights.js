@@ -7,7 +7,7 @@
 import { api, viewerUrl } from "../../api.js";
 import { fill, h, toast } from "../../dom.js";
 import { windLabel } from "../../format.js";
-import { axesLayout, axesTraces, draw, trajectory3dTraces, windTraces } from "../../plots.js";
+import { aspectFor, axesLayout, axesTraces, draw, trajectory3dTraces, windTraces } from "../../plots.js";
 
 export function flightsPanel(ctx) {
   const el = h("section", { class: "card", id: "flights", "aria-labelledby": "h-flights", hidden: true });
@@ -54,13 +54,13 @@ export function flightsPanel(ctx) {
       if (current.scenario !== scenario || current.wind !== wind) return;
       await draw(plot3d, trajectory3dTraces(traj, `flown (job ${id})`), {
         title: { text: `3-D path: ${scenario}, ${windLabel(wind)}${traj.diverged ? " (diverged)" : ""}` },
-        scene: { xaxis: { title: { text: "x (m)" } }, yaxis: { title: { text: "y (m)" } }, zaxis: { title: { text: "z (m)" } }, aspectmode: "data" },
-        margin: { l: 0, r: 0, t: 40, b: 0 }, legend: { orientation: "h", y: 0 } });
-      await draw(plotAxes, axesTraces(traj), axesLayout(`x, y, z against time: ${scenario}, ${windLabel(wind)}`));
+        scene: { xaxis: { title: { text: "x (m)" } }, yaxis: { title: { text: "y (m)" } }, zaxis: { title: { text: "z (m)" } }, aspectmode: aspectFor(traj) },
+        margin: { l: 10, r: 10, t: 40, b: 10 }, legend: { orientation: "h", x: 0, y: 0, yanchor: "top" } });
+      await draw(plotAxes, axesTraces(traj), axesLayout());
       if (wind) {
         windNote.textContent = "";
         plotWind.hidden = false;
-        await draw(plotWind, windTraces(traj), { title: { text: "Wind forces (eq. 20)" }, xaxis: { title: { text: "t (s)" } }, yaxis: { title: { text: "force (N)" } } });
+        await draw(plotWind, windTraces(traj), { xaxis: { title: { text: "t (s)" } }, yaxis: { title: { text: "wind force, eq. 20 (N)" } } });
       } else {
         plotWind.hidden = true;
         windNote.textContent = "No wind on this flight: pick a “with wind” tab for the wind forces.";

@@ -1,7 +1,7 @@
 /** Job page panel: title, status badge, live progress, the actions and the error of a failed run. */
 
 import { fill, h } from "../../dom.js";
-import { duration, num, scenarioName } from "../../format.js";
+import { duration, num, scenariosText } from "../../format.js";
 import { actionButtons, progressBar, statusBadge, updateProgressBar } from "../../jobui.js";
 
 export function headerPanel(ctx) {
@@ -22,7 +22,7 @@ export function headerPanel(ctx) {
 
   function render(job) {
     document.title = `Job #${job.id} · quadtune`;
-    fill(title, `Job #${job.id} · ${job.algorithm} · ${scenarioName(job.scenario)} · seed ${job.seed}`);
+    fill(title, `Job #${job.id} · ${job.algorithm} · ${(job.scenarios || []).length > 1 ? "robust: " : ""}${scenariosText(job)} · seed ${job.seed}`);
     fill(statusEl, statusBadge(job.status));
     bar = progressBar(job);
     timeEl = h("span", { id: "job-time" }, timeText(job));

@@ -1,13 +1,13 @@
 /** Jobs page panel: the filters (status, algorithm, scenario, experiment, free text) over the loaded jobs. */
 
 import { h } from "../../dom.js";
-import { STATUSES } from "../../format.js";
+import { scenarioNames, STATUSES } from "../../format.js";
 
 /** Whether a job passes the filters in `state` (the page's filter and sort state). */
 export function matches(state, job) {
   if (state.status && job.status !== state.status) return false;
   if (state.algorithm && job.algorithm !== state.algorithm) return false;
-  if (state.scenario && job.scenario !== state.scenario) return false;
+  if (state.scenario && !scenarioNames(job).includes(state.scenario)) return false;
   if (state.experiment && String(job.experiment_id) !== state.experiment) return false;
   if (state.text && !(`#${job.id} ${job.label || ""}`.toLowerCase().includes(state.text))) return false;
   return true;

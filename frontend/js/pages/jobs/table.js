@@ -5,14 +5,14 @@
  */
 
 import { fill, h } from "../../dom.js";
-import { duration, num, scenarioName, STATUSES } from "../../format.js";
+import { duration, num, scenariosText, STATUSES } from "../../format.js";
 import { actionButtons, budgetText, progressBar, statusBadge, updateProgressBar } from "../../jobui.js";
 
 export const COLUMNS = [
   { key: "id", label: "#", num: true, value: (j) => j.id },
   { key: "status", label: "Status", value: (j) => STATUSES.indexOf(j.status) },
   { key: "algorithm", label: "Algorithm", value: (j) => j.algorithm },
-  { key: "scenario", label: "Scenario", value: (j) => j.scenario },
+  { key: "scenario", label: "Scenario", value: (j) => scenariosText(j) },
   { key: "seed", label: "Seed", num: true, value: (j) => j.seed },
   { key: "budget", label: "Budget (pop × iter)", num: true, value: (j) => j.population * j.iterations },
   { key: "best_cost", label: "Best cost J", num: true, value: (j) => j.best_cost ?? Infinity },
@@ -67,8 +67,7 @@ export function tablePanel(ctx) {
       h("td", { class: "num" }, h("a", { href: `#/jobs/${job.id}`, "aria-label": `Open job ${job.id}` }, `#${job.id}`)),
       h("td", { class: "status-cell", "data-label": "Status" }, statusBadge(job.status)),
       h("td", { "data-label": "Algorithm" }, job.algorithm),
-      h("td", { title: JSON.stringify(job.scenarios || job.scenario), "data-label": "Scenario" }, scenarioName(job.scenario),
-        (job.scenarios || []).length > 1 ? ` +${job.scenarios.length - 1}` : "",
+      h("td", { class: "scenario-cell", title: JSON.stringify(job.scenarios || job.scenario), "data-label": "Scenario" }, scenariosText(job),
         (job.wind_seeds || []).length ? h("span", { title: `wind seeds ${job.wind_seeds.join(", ")}` }, " · wind") : ""),
       h("td", { class: "num", "data-label": "Seed" }, job.seed),
       h("td", { class: "num", "data-label": "Budget" }, budgetText(job)),
