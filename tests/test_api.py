@@ -57,6 +57,7 @@ def test_info_and_meta(client):
     assert meta["defaults"]["population"] == 200 and meta["limits"]["budget_max"] == 600_000
     assert meta["job_statuses"]["all"] == ["queued", "running", "succeeded", "failed", "cancelled"]
     assert set(meta["job_statuses"]["finished"]) == {"succeeded", "failed", "cancelled"}
+    assert meta["limits"]["flight_seconds_max"] == 6_000_000
 
 
 def test_submit_progress_results(server, client):
@@ -130,7 +131,7 @@ def test_validation_names_the_field(client, body, field):
 
 def test_experiment_validation(client):
     r = client.post("/api/experiments", json={"algorithms": ["fpa", "nope"]})
-    assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "algorithms"
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"][:2] == ["body", "algorithms"]
     r = client.post("/api/experiments", json={"hyper": {"pso": {"gamma": 1}}})
     assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "hyper"
     r = client.post("/api/experiments", json={"lower": [0] * 18, "upper": [0] * 18})

@@ -191,7 +191,7 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
 
 def test_job_page_updates_live_then_cancel(page, browser, server, client):
     # big enough to be still running while we watch (~0.1 s per iteration), cancelled after a few seconds
-    r = client.post("/api/jobs", json={"algorithm": "fpa", "scenario": "circle", "seed": 3, "population": 200,
+    r = client.post("/api/jobs", json={"algorithm": "fpa", "scenario": "circle", "seed": 3, "population": 100,
                                        "iterations": 2000})
     assert r.status_code == 201, r.text
     job_id = r.json()["id"]

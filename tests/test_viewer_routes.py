@@ -115,7 +115,7 @@ def test_service_app_includes_viewer_routes(tmp_path):
     api = pytest.importorskip("quadtune.api.app")
     from quadtune.api.settings import Settings
 
-    app = api.create_app(Settings(data_dir=tmp_path, viewer=False, workers=1))
+    app = api.create_app(Settings(data_dir=tmp_path, viewer=False, workers=1, allowed_hosts=("testserver",)))
     client = TestClient(app)  # no lifespan: the job manager's workers are not needed here
     assert app.state.viewer is None and app.state.viewer_source.list_jobs() == []
     assert "--no-viewer" in client.get("/viewer?jobs=1&scenario=circle").text

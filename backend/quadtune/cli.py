@@ -211,6 +211,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--database-url", default=None, help="SQLAlchemy URL (default: SQLite in the data folder)")
     s.add_argument("--viser-port", type=int, default=8080)
     s.add_argument("--no-viewer", action="store_true", help="do not start the viser 3-D viewer")
+    s.add_argument("--allowed-host", action="append", metavar="NAME",
+                   help="also answer requests for this host name (repeatable; '*' for any; IP addresses and "
+                        "localhost are always accepted)")
     s.set_defaults(func=_cmd_serve)
     return p
 

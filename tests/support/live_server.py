@@ -94,6 +94,7 @@ def live_server(
     viewer: bool = False,
     env: dict | None = None,
     port: int | None = None,
+    extra_args: list[str] | tuple[str, ...] = (),
 ) -> Iterator[LiveServer]:
     """Run ``quadtune serve`` on 127.0.0.1 with its data in ``data_dir``; SIGTERM it on exit."""
     data_dir = Path(data_dir)
@@ -106,6 +107,7 @@ def live_server(
     ]
     if not viewer:
         cmd.append("--no-viewer")
+    cmd.extend(extra_args)
     full_env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}
     log_path = data_dir / f"server-{port}.log"
     log = open(log_path, "ab")  # noqa: SIM115 - closed below

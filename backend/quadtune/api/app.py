@@ -7,12 +7,15 @@ import logging
 from pathlib import Path
 
 from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from quadtune.api.deps import STATE_CHANGING, token_ok
+from quadtune.api.guards import Guards
 from quadtune.api.routers import events, experiments, export, info, jobs
 from quadtune.api.settings import Settings
+from quadtune.api.validation import validation_error_handler
 from quadtune.errors import ConfigError, Conflict, NotFound
 from quadtune.jobs import JobManager, LocalProcessExecutor
 from quadtune.store import open_store
@@ -97,6 +100,10 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
             return JSONResponse({"detail": "missing or wrong API token"}, status_code=401,
                                 headers={"WWW-Authenticate": "Bearer"})
         return await call_next(request)
+
+    app.add_exception_handler(RequestValidationError, validation_error_handler)
+    bound = () if settings.host in ("0.0.0.0", "::", "") else (settings.host,)
+    app.add_middleware(Guards, allowed_hosts=(*bound, *settings.allowed_hosts), max_body_bytes=settings.max_body_bytes)
 
     for r in (info.router, jobs.router, experiments.router, events.router, export.router):
         app.include_router(r)

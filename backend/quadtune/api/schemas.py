@@ -1,13 +1,26 @@
 """Request bodies with their limits (docs/api.md). Each check sits on the field it is about, so a
-422 names that field in ``loc``."""
+422 names that field in ``loc``.
+
+Every body is strict (``"population": "10"`` or ``"duration": true`` is a 422, not a coercion) and
+takes finite numbers only (NaN, Infinity and 1e400 are 422s): nothing that passes here can break a
+worker, the results insert or a later JSON export.
+"""
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationInfo,
+    WithJsonSchema,
+    field_validator,
+    model_validator,
+)
 
-from quadtune.control import GAIN_NAMES
+from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.jobs.config import (
     BATCH_JOBS_MAX,
     BUDGET_MAX,
@@ -21,19 +34,44 @@ from quadtune.jobs.config import (
     WIND_SEEDS_MAX,
 )
 from quadtune.optim import OPTIMIZERS
-from quadtune.scenarios import get_scenario
+from quadtune.optim.base import validate_hyper
+from quadtune.scenarios import SCENARIOS, get_scenario
+from quadtune.scenarios.base import PARAM_ABS_MAX, POINTS_MAX, parameter_shapes
 
 N = len(GAIN_NAMES)
-ScenarioSpec = str | dict[str, Any]
+ID_MAX = 2**63 - 1  # SQLite's INTEGER: a larger id can name no row (and would overflow the query)
+SEED_MAX = 2**32 - 1
+BOUND_ABS_MAX = 1.0e6
+HYPER_KEYS_MAX = 20
+
+AlgorithmName = Literal[tuple(OPTIMIZERS)]  # type: ignore[valid-type]
+ScenarioName = Literal[tuple(SCENARIOS)]  # type: ignore[valid-type]
+Seed = Annotated[int, Field(ge=0, le=SEED_MAX)]
+Bound = Annotated[float, Field(ge=-BOUND_ABS_MAX, le=BOUND_ABS_MAX)]
 
 
-def _check_algorithm(name: str) -> str:
-    if name not in OPTIMIZERS:
-        raise ValueError(f"unknown algorithm {name!r}; known: {', '.join(sorted(OPTIMIZERS))}")
-    return name
+def _shape_schema(shape: str) -> dict:
+    number = {"type": "number", "minimum": -PARAM_ABS_MAX, "maximum": PARAM_ABS_MAX}
+    vector = {"type": "array", "items": number, "minItems": 3, "maxItems": 3}
+    return {"number": number, "vector3": vector,
+            "numbers": {"type": "array", "items": number, "minItems": 2, "maxItems": POINTS_MAX},
+            "vectors3": {"type": "array", "items": vector, "minItems": 2, "maxItems": POINTS_MAX}}[shape]
 
 
-def _check_scenario(spec: ScenarioSpec) -> ScenarioSpec:
+def scenario_json_schema() -> dict:
+    """A scenario name, or a spec object of one type with its own parameters (from the dataclasses)."""
+    specs = [{"type": "object", "title": f"{name} scenario", "additionalProperties": False, "required": ["type"],
+              "properties": {"type": {"const": name},
+                             **{k: _shape_schema(v) for k, v in parameter_shapes(cls).items()}}}
+             for name, cls in SCENARIOS.items()]
+    return {"oneOf": [{"type": "string", "enum": list(SCENARIOS)}, *specs]}
+
+
+# validated by ``get_scenario`` (the one home of what a spec may hold), documented by the schema above
+ScenarioSpec = Annotated[str | dict[str, Any], WithJsonSchema(scenario_json_schema())]
+
+
+def _check_scenario(spec: str | dict[str, Any]) -> str | dict[str, Any]:
     try:
         get_scenario(spec)
     except (ValueError, TypeError) as exc:
@@ -44,41 +82,16 @@ def _check_scenario(spec: ScenarioSpec) -> ScenarioSpec:
 def _check_hyper(algorithm: str | None, hyper: dict[str, float]) -> None:
     if algorithm is None:
         return
-    unknown = set(hyper) - set(OPTIMIZERS[algorithm].defaults)
-    if unknown:
-        known = ", ".join(OPTIMIZERS[algorithm].defaults) or "none"
-        raise ValueError(f"{algorithm} has no hyper-parameter(s) {', '.join(sorted(unknown))}; known: {known}")
-    OPTIMIZERS[algorithm].check_hyper({**OPTIMIZERS[algorithm].defaults, **hyper})
+    validate_hyper(OPTIMIZERS[algorithm], hyper)
 
 
 def _check_bounds(lower: list[float] | None, upper: list[float] | None) -> None:
-    from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
-
+    """lower < upper per gain; a side not given is Table 2's default, so one side alone is checked too."""
     lo = list(LOWER_BOUNDS) if lower is None else lower
     up = list(UPPER_BOUNDS) if upper is None else upper
     bad = [GAIN_NAMES[i] for i in range(N) if not lo[i] < up[i]]
     if bad:
         raise ValueError(f"every lower bound must be below its upper bound (not so for {', '.join(bad)})")
-
-
-class _Budget:
-    """population × iterations within BUDGET_MAX, reported on ``iterations``."""
-
-    @field_validator("iterations")
-    @classmethod
-    def _budget(cls, v: int, info: ValidationInfo) -> int:
-        _check_budget(info.data.get("population"), v)
-        return v
-
-
-class _Bounds:
-    """Optional search-space bounds (18 each, Table 2 by default), checked on ``upper``."""
-
-    @field_validator("upper")
-    @classmethod
-    def _bounds(cls, v: list[float] | None, info: ValidationInfo) -> list[float] | None:
-        _check_bounds(info.data.get("lower"), v)
-        return v
 
 
 def _check_budget(population: int | None, iterations: int) -> None:
@@ -87,26 +100,53 @@ def _check_budget(population: int | None, iterations: int) -> None:
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+    @field_validator("iterations", check_fields=False)
+    @classmethod
+    def _budget(cls, v: int, info: ValidationInfo) -> int:
+        """population × iterations within BUDGET_MAX, reported on ``iterations``."""
+        _check_budget(info.data.get("population"), v)
+        return v
+
+    @field_validator("upper", check_fields=False)
+    @classmethod
+    def _bounds(cls, v: list[float] | None, info: ValidationInfo) -> list[float] | None:
+        """Optional search-space bounds (18 each, Table 2 by default), checked on ``upper``."""
+        if "lower" in info.data:  # else ``lower`` itself failed and has its own error
+            _check_bounds(info.data["lower"], v)
+        return v
 
 
-class JobCreate(_Budget, _Bounds, _Strict):
-    algorithm: str = DEFAULTS["algorithm"]
+def _population():
+    return Field(DEFAULTS["population"], ge=POPULATION_MIN, le=POPULATION_MAX)
+
+
+def _iterations():
+    return Field(DEFAULTS["iterations"], ge=ITERATIONS_MIN, le=ITERATIONS_MAX, validate_default=True)
+
+
+def _bounds_field(upper: bool = False):
+    return Field(None, min_length=N, max_length=N, validate_default=upper,
+                 description="18 gains' search bounds (Table 2 when not given)")
+
+
+class JobCreate(_Strict):
+    algorithm: AlgorithmName = DEFAULTS["algorithm"]
     scenario: ScenarioSpec = DEFAULTS["scenario"]
     scenarios: list[ScenarioSpec] | None = Field(None, min_length=1, max_length=10)
-    population: int = Field(DEFAULTS["population"], ge=POPULATION_MIN, le=POPULATION_MAX)
-    iterations: int = Field(DEFAULTS["iterations"], ge=ITERATIONS_MIN, le=ITERATIONS_MAX)
-    seed: int = Field(DEFAULTS["seed"], ge=0, le=2**32 - 1)
-    wind_seeds: list[int] = Field(default_factory=list, max_length=WIND_SEEDS_MAX)
+    population: int = _population()
+    iterations: int = _iterations()
+    seed: Seed = DEFAULTS["seed"]
+    wind_seeds: list[Seed] = Field(default_factory=list, max_length=WIND_SEEDS_MAX)
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
     duration: float | None = Field(None, ge=0.5, le=120)
-    hyper: dict[str, float] = Field(default_factory=dict)
-    lower: list[float] | None = Field(None, min_length=N, max_length=N)
-    upper: list[float] | None = Field(None, min_length=N, max_length=N)
+    hyper: dict[str, float] = Field(default_factory=dict, max_length=HYPER_KEYS_MAX)
+    lower: list[Bound] | None = _bounds_field()
+    upper: list[Bound] | None = _bounds_field(upper=True)
     label: str | None = Field(None, max_length=200)
-    experiment_id: int | None = None
+    experiment_id: int | None = Field(None, ge=1, le=ID_MAX)
 
-    _alg = field_validator("algorithm")(classmethod(lambda cls, v: _check_algorithm(v)))
     _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))
 
     @field_validator("scenarios")
@@ -120,24 +160,25 @@ class JobCreate(_Budget, _Bounds, _Strict):
         _check_hyper(info.data.get("algorithm"), v)
         return v
 
-    def tuning_scenarios(self) -> list[ScenarioSpec]:
+    def tuning_scenarios(self) -> list[str | dict[str, Any]]:
         return list(self.scenarios) if self.scenarios else [self.scenario]
 
 
-class ExperimentCreate(_Budget, _Bounds, _Strict):
+class ExperimentCreate(_Strict):
     name: str = Field("experiment", min_length=1, max_length=200)
     preset: Literal["paper"] | None = None
-    algorithms: list[str] = Field(default_factory=lambda: ["fpa", "pso"], min_length=1, max_length=len(OPTIMIZERS))
-    seeds: list[int] = Field(default_factory=lambda: [0], min_length=1, max_length=SEEDS_MAX)
+    algorithms: list[AlgorithmName] = Field(default_factory=lambda: ["fpa", "pso"], min_length=1,
+                                            max_length=len(OPTIMIZERS))
+    seeds: list[Seed] = Field(default_factory=lambda: [0], min_length=1, max_length=SEEDS_MAX)
     scenarios: list[ScenarioSpec] = Field(default_factory=lambda: ["step"], min_length=1, max_length=10)
-    population: int = Field(DEFAULTS["population"], ge=POPULATION_MIN, le=POPULATION_MAX)
-    iterations: int = Field(DEFAULTS["iterations"], ge=ITERATIONS_MIN, le=ITERATIONS_MAX)
-    wind_seeds: list[int] = Field(default_factory=list, max_length=WIND_SEEDS_MAX)
+    population: int = _population()
+    iterations: int = _iterations()
+    wind_seeds: list[Seed] = Field(default_factory=list, max_length=WIND_SEEDS_MAX)
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
     duration: float | None = Field(None, ge=0.5, le=120)
-    hyper: dict[str, dict[str, float]] = Field(default_factory=dict)
-    lower: list[float] | None = Field(None, min_length=N, max_length=N)
-    upper: list[float] | None = Field(None, min_length=N, max_length=N)
+    hyper: dict[AlgorithmName, dict[str, float]] = Field(default_factory=dict)
+    lower: list[Bound] | None = _bounds_field()
+    upper: list[Bound] | None = _bounds_field(upper=True)
 
     @model_validator(mode="before")
     @classmethod
@@ -147,23 +188,16 @@ class ExperimentCreate(_Budget, _Bounds, _Strict):
             data = {**PAPER_PRESET, "name": "paper reproduction", **data}
         return data
 
-    @field_validator("algorithms")
-    @classmethod
-    def _algorithms(cls, v: list[str]) -> list[str]:
-        return [_check_algorithm(a) for a in v]
-
     @field_validator("seeds")
     @classmethod
     def _seeds(cls, v: list[int]) -> list[int]:
-        if any(s < 0 or s > 2**32 - 1 for s in v):
-            raise ValueError("seeds are integers in 0..2^32-1")
         if len(set(v)) != len(v):
             raise ValueError("seeds must be distinct")
         return v
 
     @field_validator("scenarios")
     @classmethod
-    def _scenarios(cls, v: list[ScenarioSpec], info: ValidationInfo) -> list[ScenarioSpec]:
+    def _scenarios(cls, v: list, info: ValidationInfo) -> list:
         n = len(info.data.get("algorithms") or [1]) * len(info.data.get("seeds") or [1]) * len(v)
         if n > BATCH_JOBS_MAX:
             raise ValueError(f"the batch would make {n} jobs; the limit is {BATCH_JOBS_MAX}")
@@ -173,6 +207,5 @@ class ExperimentCreate(_Budget, _Bounds, _Strict):
     @classmethod
     def _hyper(cls, v: dict[str, dict[str, float]], info: ValidationInfo) -> dict[str, dict[str, float]]:
         for alg, params in v.items():
-            _check_algorithm(alg)
             _check_hyper(alg, params)
         return v

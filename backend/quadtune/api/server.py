@@ -1,15 +1,27 @@
-"""``quadtune serve``: uvicorn + the worker pool + the 3-D viewer, from the CLI's arguments."""
+"""``quadtune serve``: uvicorn + the worker pool + the 3-D viewer, from the CLI's arguments.
+
+uvicorn runs with the limits of docs/service.md: a connection cap (``limit_concurrency``, the
+file-descriptor limit raised to fit), a keep-alive timeout, a bounded request head, and a
+header-read timeout — uvicorn has none of its own, so a connection that has not sent a complete
+request head within ``timeout_header_s`` is closed (:class:`HeaderTimeoutH11Protocol`).
+"""
 
 from __future__ import annotations
 
 import logging
 import os
+import sys
 from pathlib import Path
 
 from quadtune.api.settings import Settings
 
+EXIT_USAGE = 2
+HEADERS_MAX_BYTES = 64 * 1024  # h11's limit on an incomplete request head
+FD_RESERVE = 128  # descriptors kept for the database, worker pipes, logs and the viewer
+
 
 def settings_from_args(args) -> Settings:
+    extra = {"allowed_hosts": tuple(args.allowed_host)} if getattr(args, "allowed_host", None) else {}
     return Settings(
         data_dir=Path(args.data_dir),
         database_url=args.database_url,
@@ -18,7 +30,69 @@ def settings_from_args(args) -> Settings:
         port=args.port,
         viser_port=args.viser_port,
         viewer=not args.no_viewer,
+        **extra,
     )
+
+
+def data_dir_problem(data_dir: Path) -> str | None:
+    """Why the service cannot keep its data in ``data_dir`` (one line), or None when it can."""
+    try:
+        data_dir.mkdir(parents=True, exist_ok=True)
+        probe = data_dir / ".quadtune-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        return f"the data folder {data_dir} is not writable ({exc.strerror or exc})"
+    return None
+
+
+def header_timeout_protocol(timeout_s: float):
+    """uvicorn's h11 protocol, closing connections whose request head is not complete in time."""
+    from uvicorn.protocols.http.h11_impl import H11Protocol
+
+    class HeaderTimeoutH11Protocol(H11Protocol):
+        """Armed when the connection opens and after each response: if no new request (cycle) has
+        started when it fires, the head is still incomplete (or was never sent) and it closes."""
+
+        def connection_made(self, transport) -> None:  # type: ignore[override]
+            super().connection_made(transport)
+            self._arm_head_timer()
+
+        def on_response_complete(self) -> None:
+            super().on_response_complete()
+            self._arm_head_timer()
+
+        def _arm_head_timer(self) -> None:
+            armed_cycle = self.cycle
+
+            def fire() -> None:
+                if self.cycle is armed_cycle and not self.transport.is_closing():
+                    self.transport.close()
+
+            self.loop.call_later(timeout_s, fire)
+
+    return HeaderTimeoutH11Protocol
+
+
+def fit_fd_limit(connections: int) -> int:
+    """Raise the soft file-descriptor limit towards ``connections + FD_RESERVE``; the connection cap
+    that fits under the limit obtained."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not POSIX
+        return connections
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    want = connections + FD_RESERVE
+    if soft != resource.RLIM_INFINITY and soft < want:
+        new = want if hard == resource.RLIM_INFINITY else min(want, hard)
+        try:
+            resource.setrlimit(resource.RLIMIT_NOFILE, (new, hard))
+            soft = new
+        except (ValueError, OSError):
+            pass
+    if soft == resource.RLIM_INFINITY:
+        return connections
+    return max(16, min(connections, soft - FD_RESERVE))
 
 
 def serve_cli(args) -> int:
@@ -28,7 +102,16 @@ def serve_cli(args) -> int:
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     settings = settings_from_args(args)
+    if settings.database_url is None:
+        problem = data_dir_problem(Path(settings.data_dir))
+        if problem:
+            print(f"quadtune: error: {problem}", file=sys.stderr)
+            return EXIT_USAGE
     app = create_app(settings)
     # a short graceful window: open SSE streams must not hold a SIGTERM up for long
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level="info", timeout_graceful_shutdown=3)
+    uvicorn.run(app, host=settings.host, port=settings.port, log_level="info", timeout_graceful_shutdown=3,
+                http=header_timeout_protocol(settings.timeout_header_s),
+                timeout_keep_alive=int(max(1, settings.timeout_keep_alive_s)),
+                h11_max_incomplete_event_size=HEADERS_MAX_BYTES,
+                limit_concurrency=fit_fd_limit(settings.limit_concurrency))
     return 0

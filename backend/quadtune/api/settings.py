@@ -6,6 +6,8 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from quadtune.api.guards import MAX_BODY_BYTES
+from quadtune.jobs.config import FLIGHT_SECONDS_MAX
 from quadtune.store import sqlite_url
 
 
@@ -21,6 +23,16 @@ class Settings:
     api_token: str | None = field(default_factory=lambda: os.environ.get("QUADTUNE_API_TOKEN") or None)
     checkpoint_every_s: float = field(
         default_factory=lambda: float(os.environ.get("QUADTUNE_CHECKPOINT_S", "2.0")))
+    # front door and limits (docs/service.md, "Cross-site policy and limits")
+    allowed_hosts: tuple[str, ...] = field(default_factory=lambda: tuple(
+        h for h in os.environ.get("QUADTUNE_ALLOWED_HOSTS", "").split(",") if h.strip()))
+    max_body_bytes: int = MAX_BODY_BYTES
+    flight_seconds_max: float = field(default_factory=lambda: float(
+        os.environ.get("QUADTUNE_FLIGHT_SECONDS_MAX", FLIGHT_SECONDS_MAX)))
+    limit_concurrency: int = 1000  # open connections + tasks; more get a 503 (the fd limit is raised to fit)
+    timeout_keep_alive_s: float = 5.0  # idle keep-alive connections close after this
+    timeout_header_s: float = field(  # a connection must have sent its request head by then
+        default_factory=lambda: float(os.environ.get("QUADTUNE_HEADER_TIMEOUT_S", "10")))
     frontend_dir: Path | None = field(  # default: <repo>/frontend when present (an editable install)
         default_factory=lambda: Path(os.environ["QUADTUNE_FRONTEND_DIR"]) if os.environ.get("QUADTUNE_FRONTEND_DIR")
         else None)

@@ -16,6 +16,10 @@ from quadtune.tuning import DEFAULT_ALPHA
 POPULATION_MIN, POPULATION_MAX = 4, 1000
 ITERATIONS_MIN, ITERATIONS_MAX = 1, 2000
 BUDGET_MAX = 600_000  # population × iterations: ten paper-scale runs, about 4 minutes on 2 cores
+# What a job really costs: simulated flight-seconds, population × iterations × Σ scenario durations
+# × wind settings (the kernel's dt is fixed, so steps are this × 100). The default equals BUDGET_MAX
+# on the paper's 10 s step; a 120 s waypoint course or robust tuning over 10 winds gets less.
+FLIGHT_SECONDS_MAX = 6_000_000.0
 SEEDS_MAX = 100
 WIND_SEEDS_MAX = 10
 BATCH_JOBS_MAX = 500
@@ -83,3 +87,25 @@ def tune_kwargs(config: dict) -> dict:
         "upper": config["upper"],
         "hyper": config["hyper"],
     }
+
+
+def flight_seconds(config: dict) -> float:
+    """Simulated flight-seconds of a stored config's tuning run (the post-run evaluation's six
+    flights of one candidate are negligible beside it)."""
+    per_candidate = sum(config["duration"] if config["duration"] is not None else get_scenario(s).default_duration
+                        for s in config["scenarios"])
+    winds = max(1, len(config["wind_seeds"]))
+    return float(config["population"] * config["iterations"] * winds * per_candidate)
+
+
+class BudgetExceeded(ValueError):
+    """A job whose simulated flight-seconds exceed the service's cap (the API answers 422 on ``iterations``)."""
+
+
+def check_flight_budget(config: dict, cap: float = FLIGHT_SECONDS_MAX) -> None:
+    cost = flight_seconds(config)
+    if cost > cap:
+        raise BudgetExceeded(
+            f"the job would simulate {cost:,.0f} flight-seconds (population × iterations × scenario durations "
+            f"× wind settings); the limit is {cap:,.0f}")
+

@@ -14,12 +14,33 @@ state) must depend only on what it keeps, never on the exact cost of a discarded
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 
 from quadtune.errors import ConfigError
+
+HYPER_ABS_MAX = 1.0e3
+
+
+def validate_hyper(cls: type[Optimizer], hyper: dict[str, float]) -> None:
+    """``ConfigError`` naming the first unknown, non-numeric, non-finite or out-of-range hyper-parameter
+    (``hyper_ranges``), then the optimizer's own ``check_hyper`` hook on the full parameter set."""
+    unknown = set(hyper) - set(cls.defaults)
+    if unknown:
+        raise ConfigError(
+            f"{cls.name} has no hyper-parameter(s) {', '.join(sorted(unknown))}; "
+            f"known: {', '.join(cls.defaults) or 'none'}"
+        )
+    for key, value in hyper.items():
+        low, high = cls.hyper_ranges.get(key, (-HYPER_ABS_MAX, HYPER_ABS_MAX))
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+            raise ConfigError(f"{cls.name} hyper-parameter {key} must be a number")
+        if not (math.isfinite(value) and low <= value <= high):
+            raise ConfigError(f"{cls.name} hyper-parameter {key} must be a finite number in [{low:g}, {high:g}]")
+    cls.check_hyper({**cls.defaults, **{k: float(v) for k, v in hyper.items()}})
 
 
 class Optimizer:
@@ -28,6 +49,8 @@ class Optimizer:
 
     name: ClassVar[str] = "base"
     defaults: ClassVar[dict[str, float]] = {}
+    # closed [low, high] range of each hyper-parameter (one not listed: finite, within ±HYPER_ABS_MAX)
+    hyper_ranges: ClassVar[dict[str, tuple[float, float]]] = {}
     state_arrays: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper: float):
@@ -41,14 +64,8 @@ class Optimizer:
             raise ConfigError("population must be at least 4")
         if int(iterations) < 1:
             raise ConfigError("iterations must be at least 1")
-        unknown = set(hyper) - set(self.defaults)
-        if unknown:
-            raise ConfigError(
-                f"{self.name} has no hyper-parameter(s) {', '.join(sorted(unknown))}; "
-                f"known: {', '.join(self.defaults) or 'none'}"
-            )
+        validate_hyper(type(self), hyper)
         self.params: dict[str, float] = {**self.defaults, **{k: float(v) for k, v in hyper.items()}}
-        self.check_hyper(self.params)
         self.population = int(population)
         self.iterations = int(iterations)
         self.seed = int(seed)

@@ -7,8 +7,9 @@ and handed to the kernel.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
-from typing import ClassVar
+from typing import ClassVar, get_type_hints
 
 import numpy as np
 
@@ -194,20 +195,58 @@ def get_scenario(spec: str | dict | Scenario) -> Scenario:
     if kind not in SCENARIOS:
         raise ConfigError(f"unknown scenario {kind!r}; known: {', '.join(SCENARIOS)}")
     cls = SCENARIOS[kind]
-    known = {f.name for f in fields(cls)}
-    unknown = set(spec) - known
+    shapes = parameter_shapes(cls)
+    unknown = set(spec) - set(shapes)
     if unknown:
         raise ConfigError(f"scenario {kind!r} has no parameter(s) {', '.join(sorted(unknown))}")
-    try:
-        return cls(**{k: _freeze(v) for k, v in spec.items()})
-    except ConfigError:
-        raise
-    except (ValueError, TypeError) as exc:  # a parameter of the wrong type or shape
-        raise ConfigError(f"scenario {kind!r}: {exc}") from None
+    return cls(**{k: _checked(kind, k, shapes[k], v) for k, v in spec.items()})
 
 
-def _freeze(value):
-    """JSON lists back into the tuples the frozen dataclasses hold."""
-    return tuple(_freeze(v) for v in value) if isinstance(value, (list, tuple)) else value
+# What a scenario parameter may hold: every value a finite number of moderate size, lists of
+# bounded length — so a spec can never carry NaN, a string, or deep nesting into a stored job.
+PARAM_ABS_MAX = 1.0e4
+POINTS_MAX = 1000
+
+
+def parameter_shapes(cls: type[Scenario]) -> dict[str, str]:
+    """Each parameter's shape, from the dataclass annotation: ``number``, ``vector3`` (x, y, z),
+    ``numbers`` (a list) or ``vectors3`` (a list of x, y, z). The API's JSON schema is built from it."""
+    hints = get_type_hints(cls)
+    shapes = {
+        float: "number",
+        tuple[float, float, float]: "vector3",
+        tuple[float, ...]: "numbers",
+        tuple[tuple[float, float, float], ...]: "vectors3",
+    }
+    return {f.name: shapes[hints[f.name]] for f in fields(cls)}
+
+
+def _number(kind: str, name: str, v) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ConfigError(f"scenario {kind!r}: {name} must be a number, not {type(v).__name__}")
+    if not math.isfinite(v) or abs(v) > PARAM_ABS_MAX:
+        raise ConfigError(f"scenario {kind!r}: {name} must be a finite number within ±{PARAM_ABS_MAX:g}")
+    return float(v)
+
+
+def _list(kind: str, name: str, v, length: int | None = None) -> list:
+    if not isinstance(v, (list, tuple)):
+        raise ConfigError(f"scenario {kind!r}: {name} must be a list, not {type(v).__name__}")
+    if length is not None and len(v) != length:
+        raise ConfigError(f"scenario {kind!r}: {name} must hold {length} numbers (x, y, z), not {len(v)}")
+    if len(v) > POINTS_MAX:
+        raise ConfigError(f"scenario {kind!r}: {name} holds at most {POINTS_MAX} entries")
+    return list(v)
+
+
+def _checked(kind: str, name: str, shape: str, v):
+    """A JSON parameter value, checked against its shape and frozen into the dataclass's tuples."""
+    if shape == "number":
+        return _number(kind, name, v)
+    if shape == "vector3":
+        return tuple(_number(kind, f"{name}[{i}]", x) for i, x in enumerate(_list(kind, name, v, 3)))
+    if shape == "numbers":
+        return tuple(_number(kind, f"{name}[{i}]", x) for i, x in enumerate(_list(kind, name, v)))
+    return tuple(_checked(kind, f"{name}[{i}]", "vector3", p) for i, p in enumerate(_list(kind, name, v)))
 
 

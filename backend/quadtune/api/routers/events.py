@@ -4,16 +4,36 @@ from __future__ import annotations
 
 import asyncio
 import json
+import math
+from typing import Annotated
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Query, Request
 from fastapi.responses import StreamingResponse
+
+from quadtune.api.deps import ID_MAX
 
 router = APIRouter(prefix="/api", tags=["events"])
 KEEPALIVE_S = 15.0
 
 
+def _finite(value):
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
+
+
+def sse_json(data) -> str:
+    """Strict JSON for an event's data: a non-finite number (a diverged mean cost) becomes ``null``,
+    never the bare ``NaN`` that ``JSON.parse`` rejects."""
+    return json.dumps(_finite(data), allow_nan=False)
+
+
 @router.get("/events")
-async def events(request: Request, job_id: int | None = None) -> StreamingResponse:
+async def events(request: Request, job_id: Annotated[int | None, Query(ge=1, le=ID_MAX)] = None) -> StreamingResponse:
     bus = request.app.state.manager.events
     sub = bus.subscribe(job_id)
 
@@ -28,7 +48,7 @@ async def events(request: Request, job_id: int | None = None) -> StreamingRespon
                         return
                     yield ": keep-alive\n\n"
                     continue
-                yield f"event: {kind}\ndata: {json.dumps(data)}\n\n"
+                yield f"event: {kind}\ndata: {sse_json(data)}\n\n"
         finally:
             bus.unsubscribe(sub)
 

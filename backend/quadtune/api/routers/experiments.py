@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import ManagerDep, SessionDep, parse_ids
+from quadtune.api.deps import ExperimentId, ManagerDep, SessionDep, parse_ids
 from quadtune.api.schemas import ExperimentCreate
+from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
+from quadtune.jobs.config import BudgetExceeded, check_flight_budget
 from quadtune.scenarios import get_scenario
 from quadtune.store import repository as repo
 from quadtune.store.comparison import compare_jobs
@@ -25,7 +27,7 @@ def _exp_or_404(s: Session, exp_id: int) -> Experiment:
 
 
 @router.post("/experiments", status_code=201)
-def create(body: ExperimentCreate, m: ManagerDep) -> dict:
+def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
     jobs = []
     for scen in body.scenarios:  # queued in this order: scenario, algorithm, seed
         name = get_scenario(scen).name
@@ -34,6 +36,10 @@ def create(body: ExperimentCreate, m: ManagerDep) -> dict:
                 cfg = normalize_config(alg, [scen], body.population, body.iterations, seed, wind_seeds=body.wind_seeds,
                                        alpha=body.alpha, duration=body.duration, hyper=body.hyper.get(alg),
                                        lower=body.lower, upper=body.upper)
+                try:
+                    check_flight_budget(cfg, request.app.state.settings.flight_seconds_max)
+                except BudgetExceeded as exc:
+                    raise field_error(["body", "iterations"], f"{alg} on {name}: {exc}") from None
                 jobs.append((cfg, f"{alg} {name} seed {seed}"))
     return m.submit_batch(body.name, body.preset, body.model_dump(), jobs)
 
@@ -44,7 +50,7 @@ def list_experiments(s: SessionDep) -> list[dict]:
 
 
 @router.get("/experiments/{exp_id}")
-def get_experiment(exp_id: int, s: SessionDep) -> dict:
+def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
     exp = _exp_or_404(s, exp_id)
     out = repo.experiment_dict(s, exp)
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000, newest_first=False)
@@ -53,13 +59,13 @@ def get_experiment(exp_id: int, s: SessionDep) -> dict:
 
 
 @router.delete("/experiments/{exp_id}", status_code=204)
-def delete_experiment(exp_id: int, m: ManagerDep) -> Response:
+def delete_experiment(exp_id: ExperimentId, m: ManagerDep) -> Response:
     m.delete_experiment(exp_id)
     return Response(status_code=204)
 
 
 @router.get("/experiments/{exp_id}/comparison")
-def experiment_comparison(exp_id: int, s: SessionDep) -> dict:
+def experiment_comparison(exp_id: ExperimentId, s: SessionDep) -> dict:
     _exp_or_404(s, exp_id)
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000)
     return compare_jobs(s, [j.id for j in jobs])

@@ -10,7 +10,7 @@ from fastapi import APIRouter
 from fastapi.responses import JSONResponse, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import SessionDep, parse_ids
+from quadtune.api.deps import ExperimentFilter, SessionDep, parse_ids
 from quadtune.control import GAIN_NAMES
 from quadtune.store import repository as repo
 from quadtune.store.serialize import convergence_to_dict
@@ -51,7 +51,7 @@ def _render(rows: list[dict], fmt: str, name: str) -> Response:
 
 @router.get("/{kind}.{fmt}")
 def export(kind: Literal["jobs", "convergence", "metrics"], fmt: Literal["csv", "json"], s: SessionDep,
-           experiment_id: int | None = None, jobs: str | None = None) -> Response:
+           experiment_id: ExperimentFilter = None, jobs: str | None = None) -> Response:
     found = _jobs(s, experiment_id, jobs)
     if kind == "jobs":
         rows = _job_rows(s, found)

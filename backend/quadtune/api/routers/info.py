@@ -31,7 +31,7 @@ def info(request: Request) -> dict:
 
 
 @router.get("/meta")
-def meta() -> dict:
+def meta(request: Request) -> dict:
     return {
         "algorithms": {name: {"defaults": dict(cls.defaults)} for name, cls in OPTIMIZERS.items()},
         "scenarios": list(SCENARIOS),
@@ -47,6 +47,8 @@ def meta() -> dict:
             "iterations_min": jc.ITERATIONS_MIN, "iterations_max": jc.ITERATIONS_MAX,
             "budget_max": jc.BUDGET_MAX, "seeds_max": jc.SEEDS_MAX, "wind_seeds_max": jc.WIND_SEEDS_MAX,
             "batch_jobs_max": jc.BATCH_JOBS_MAX,
+            "flight_seconds_max": request.app.state.settings.flight_seconds_max,
+            "max_body_bytes": request.app.state.settings.max_body_bytes,
         },
         "defaults": dict(jc.DEFAULTS),
         "presets": {"paper": dict(jc.PAPER_PRESET)},

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import ManagerDep, SessionDep
-from quadtune.api.schemas import JobCreate
+from quadtune.api.deps import ExperimentFilter, JobId, ManagerDep, SessionDep
+from quadtune.api.schemas import AlgorithmName, JobCreate, ScenarioName
+from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
+from quadtune.jobs.config import BudgetExceeded, check_flight_budget
 from quadtune.sim.trajectory import Trajectory
 from quadtune.store import repository as repo
 from quadtune.store.models import Experiment
@@ -27,18 +29,23 @@ def _job_or_404(s: Session, job_id: int):
 
 
 @router.post("", status_code=201)
-def submit(body: JobCreate, m: ManagerDep, s: SessionDep) -> dict:
+def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> dict:
     if body.experiment_id is not None and s.get(Experiment, body.experiment_id) is None:
         raise NotFound(f"experiment {body.experiment_id} not found")
     cfg = normalize_config(body.algorithm, body.tuning_scenarios(), body.population, body.iterations, body.seed,
                            wind_seeds=body.wind_seeds, alpha=body.alpha, duration=body.duration, hyper=body.hyper,
                            lower=body.lower, upper=body.upper)
+    try:
+        check_flight_budget(cfg, request.app.state.settings.flight_seconds_max)
+    except BudgetExceeded as exc:
+        raise field_error(["body", "iterations"], str(exc)) from None
     return m.submit(cfg, experiment_id=body.experiment_id, label=body.label or "")
 
 
 @router.get("")
-def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: str | None = None, scenario: str | None = None,
-              experiment_id: int | None = None, limit: int = Query(100, ge=1, le=500),
+def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: AlgorithmName | None = None,
+              scenario: ScenarioName | None = None,
+              experiment_id: ExperimentFilter = None, limit: int = Query(100, ge=1, le=500),
               offset: int = Query(0, ge=0)) -> dict:
     jobs, total = repo.list_jobs(s, status=status, algorithm=algorithm, scenario=scenario,
                                  experiment_id=experiment_id, limit=limit, offset=offset)
@@ -46,40 +53,40 @@ def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: str | N
 
 
 @router.get("/{job_id}")
-def get_job(job_id: int, s: SessionDep) -> dict:
+def get_job(job_id: JobId, s: SessionDep) -> dict:
     return repo.job_dict(s, _job_or_404(s, job_id))
 
 
 @router.post("/{job_id}/cancel")
-def cancel(job_id: int, m: ManagerDep) -> dict:
+def cancel(job_id: JobId, m: ManagerDep) -> dict:
     return m.cancel(job_id)
 
 
 @router.post("/{job_id}/retry", status_code=201)
-def retry(job_id: int, m: ManagerDep) -> dict:
+def retry(job_id: JobId, m: ManagerDep) -> dict:
     return m.retry(job_id)
 
 
 @router.delete("/{job_id}", status_code=204)
-def delete(job_id: int, m: ManagerDep) -> Response:
+def delete(job_id: JobId, m: ManagerDep) -> Response:
     m.delete(job_id)
     return Response(status_code=204)
 
 
 @router.get("/{job_id}/convergence")
-def convergence(job_id: int, s: SessionDep) -> list[dict]:
+def convergence(job_id: JobId, s: SessionDep) -> list[dict]:
     _job_or_404(s, job_id)
     return [convergence_to_dict(r) for r in repo.convergence(s, [job_id])]
 
 
 @router.get("/{job_id}/evaluations")
-def evaluations(job_id: int, s: SessionDep) -> list[dict]:
+def evaluations(job_id: JobId, s: SessionDep) -> list[dict]:
     _job_or_404(s, job_id)
     return [r.to_dict() for r in repo.evaluations(s, [job_id])]
 
 
 @router.get("/{job_id}/trajectory")
-def trajectory(job_id: int, s: SessionDep, scenario: str = "step", wind: bool = False) -> dict:
+def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wind: bool = False) -> dict:
     _job_or_404(s, job_id)
     blob = repo.trajectory_blob(s, job_id, scenario, wind)
     if blob is None:

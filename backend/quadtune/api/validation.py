@@ -1,0 +1,53 @@
+"""422 bodies that always serialise and never echo a large input back.
+
+FastAPI's default handler returns pydantic's errors with the offending ``input`` inside: a NaN
+there makes the JSON response itself fail (a 500), and a 50 MB body would be sent back whole.
+Here each error keeps ``type``, ``loc`` and ``msg``; ``input`` only when it is a small JSON scalar.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from fastapi import HTTPException, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+
+ECHO_MAX_CHARS = 200
+ERRORS_MAX = 50
+
+
+def _small_scalar(value: Any) -> bool:
+    if value is None or isinstance(value, bool | int):
+        return not isinstance(value, int) or abs(value) < 2**64
+    if isinstance(value, float):
+        return math.isfinite(value)
+    return isinstance(value, str) and len(value) <= ECHO_MAX_CHARS
+
+
+def _loc_part(part: Any) -> str | int:
+    return part if isinstance(part, int) else str(part)[:ECHO_MAX_CHARS]
+
+
+def clean_error(err: dict) -> dict:
+    out = {"type": str(err.get("type", "value_error")), "loc": [_loc_part(p) for p in err.get("loc", ())],
+           "msg": str(err.get("msg", ""))[:1000]}
+    if "input" in err and _small_scalar(err["input"]):
+        out["input"] = err["input"]
+    ctx = err.get("ctx")
+    if isinstance(ctx, dict):
+        simple = {k: v for k, v in ctx.items() if _small_scalar(v)}
+        if simple:
+            out["ctx"] = simple
+    return out
+
+
+async def validation_error_handler(_request: Request, exc: RequestValidationError) -> JSONResponse:
+    errors = list(exc.errors())
+    return JSONResponse({"detail": [clean_error(e) for e in errors[:ERRORS_MAX]]}, status_code=422)
+
+
+def field_error(loc: list[str | int], msg: str, kind: str = "value_error") -> HTTPException:
+    """A 422 shaped like pydantic's, for checks that need the service's state (a configured cap)."""
+    return HTTPException(422, [{"type": kind, "loc": loc, "msg": msg}])

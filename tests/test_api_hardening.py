@@ -1,0 +1,249 @@
+"""Hostile-but-honest inputs against the real service (issue 9): every bad request is a 4xx whose
+body is valid JSON naming the field, and nothing broken is stored — the job list, the exports and
+the event stream keep working afterwards."""
+
+from __future__ import annotations
+
+import json
+import socket
+import time
+
+import httpx
+import pytest
+
+from quadtune.api.routers.events import sse_json
+from tests.support.live_server import live_server
+
+TINY = {"algorithm": "random", "scenario": "step", "population": 4, "iterations": 1, "seed": 0}
+JSON = {"content-type": "application/json"}
+N18 = 18
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with live_server(tmp_path_factory.mktemp("hardening"), workers=1, env={"QUADTUNE_HEADER_TIMEOUT_S": "2"}) as srv:
+        yield srv
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    with httpx.Client(base_url=server.url, timeout=30) as c:
+        yield c
+
+
+def _post_raw(client, path: str, text: str, headers=JSON) -> httpx.Response:
+    return client.post(path, content=text.encode(), headers=headers)
+
+
+def _assert_422(r: httpx.Response, field: str) -> None:
+    assert r.status_code == 422, r.text
+    detail = json.loads(r.text, parse_constant=lambda c: pytest.fail(f"bare {c} in a 422 body"))["detail"]
+    locs = [e["loc"] for e in detail]
+    assert any(field in loc for loc in locs), locs
+
+
+def _total(client) -> int:
+    return client.get("/api/jobs").json()["total"]
+
+
+STRICT_AND_FINITE = [
+    ('"population": "10"', "population"),
+    ('"population": 10.0', "population"),
+    ('"duration": true', "duration"),
+    ('"seed": "3"', "seed"),
+    ('"alpha": NaN', "alpha"),
+    ('"alpha": Infinity', "alpha"),
+    ('"alpha": 1e400', "alpha"),
+    ('"duration": NaN', "duration"),
+    ('"duration": -Infinity', "duration"),
+    ('"population": 1e400', "population"),
+    ('"population": NaN', "population"),
+    ('"hyper": {"w": NaN}', "hyper"),
+    ('"hyper": {"w": 1e400}', "hyper"),
+    ('"hyper": {"w": 1e300}', "hyper"),  # finite but far outside PSO's range
+    ('"hyper": {"w": "fast"}', "hyper"),
+    ('"wind_seeds": [-1]', "wind_seeds"),
+    ('"wind_seeds": [1.5]', "wind_seeds"),
+    (f'"lower": [NaN{", 0" * (N18 - 1)}]', "lower"),  # one side only: NaN is refused
+    (f'"lower": [100{", 0" * (N18 - 1)}]', "upper"),  # one side only: above the default upper bound
+    (f'"upper": [-1{", 10" * (N18 - 1)}]', "upper"),
+    (f'"upper": [Infinity{", 10" * (N18 - 1)}]', "upper"),
+    (f'"lower": [-1e400{", 0" * (N18 - 1)}]', "lower"),
+    ('"experiment_id": 9223372036854775808', "experiment_id"),
+    ('"algorithm": 3', "algorithm"),
+]
+
+
+@pytest.mark.parametrize("fragment,field", STRICT_AND_FINITE)
+def test_strict_types_and_finite_numbers(client, fragment, field):
+    body = json.dumps({**TINY, "algorithm": "pso"})[:-1] + ", " + fragment + "}"
+    before = _total(client)
+    _assert_422(_post_raw(client, "/api/jobs", body), field)
+    assert _total(client) == before
+
+
+SCENARIOS = [
+    {"type": "circle", "radius": None},
+    {"type": "circle", "radius": "big"},
+    {"type": "circle", "radius": {"a": {"b": {"c": [1]}}}},
+    {"type": "circle", "radius": 1e9},
+    {"type": "step", "target": [1, 2]},
+    {"type": "step", "target": [1, 2, 3, 4]},
+    {"type": "step", "target": "up"},
+    {"type": "waypoints", "times": [0, 1], "points": [[0, 0, 1], [1, 1]]},
+    {"type": "waypoints", "times": [0, 1], "points": [[0, 0, 1], [1, 1, 1]], "extra": 1},
+    {"type": "moon"},
+    {"radius": 1},
+]
+
+
+@pytest.mark.parametrize("spec", SCENARIOS, ids=[json.dumps(s)[:40] for s in SCENARIOS])
+def test_scenario_specs_checked_at_submission(client, spec):
+    before = _total(client)
+    _assert_422(client.post("/api/jobs", json={**TINY, "scenario": spec}), "scenario")
+    _assert_422(client.post("/api/jobs", json={**TINY, "scenarios": ["step", spec]}), "scenarios")
+    _assert_422(client.post("/api/experiments", json={"algorithms": ["random"], "population": 4, "iterations": 1,
+                                                      "scenarios": [spec]}), "scenarios")
+    assert _total(client) == before
+
+
+def test_non_finite_scenario_values_and_deep_nesting(client):
+    """NaN inside a spec (which json.dumps cannot even write) and nesting deep enough to break a
+    recursive encoder: both a 4xx, never stored."""
+    before = _total(client)
+    for text in ('{"scenario": {"type": "step", "target": [1, NaN, 1]}}',
+                 '{"scenario": {"type": "waypoints", "times": [0, 5], "points": [[0, 0, 1], [1, Infinity, 1]]}}'):
+        _assert_422(_post_raw(client, "/api/jobs", text), "scenario")
+    nested = '{"scenario": {"type": "circle", "radius": ' + "[" * 800 + "]" * 800 + "}}"
+    _assert_422(_post_raw(client, "/api/jobs", nested), "scenario")
+    very = '{"scenario": {"type": "circle", "radius": ' + "[" * 100_000 + "]" * 100_000 + "}}"
+    assert _post_raw(client, "/api/jobs", very).status_code in (400, 413, 422)
+    assert _total(client) == before
+    assert client.get("/api/jobs").status_code == 200
+
+
+def test_flight_second_budget(client):
+    """A long waypoint course and robust tuning multiply the cost: the cap is on flight-seconds."""
+    meta = client.get("/api/meta").json()
+    cap = meta["limits"]["flight_seconds_max"]
+    before = _total(client)
+    course = {"type": "waypoints", "times": [0, 1000], "points": [[0, 0, 1], [1, 1, 1]]}
+    _assert_422(client.post("/api/jobs", json={**TINY, "scenario": course, "population": 200, "iterations": 300}),
+                "iterations")
+    robust = {**TINY, "scenario": "circle", "population": 200, "iterations": 300, "wind_seeds": list(range(10))}
+    assert 200 * 300 * 30 * 10 > cap
+    _assert_422(client.post("/api/jobs", json=robust), "iterations")
+    _assert_422(client.post("/api/experiments", json={"algorithms": ["random"], "scenarios": [course],
+                                                      "population": 200, "iterations": 300}), "iterations")
+    assert _total(client) == before
+
+
+def test_ids_beyond_sqlite_integers(client):
+    big = 2**63
+    for path in (f"/api/jobs/{big}", f"/api/jobs/{big}/convergence", f"/api/jobs/{big}/evaluations",
+                 f"/api/jobs/{big}/trajectory", f"/api/experiments/{big}", f"/api/experiments/{big}/comparison",
+                 f"/api/jobs?experiment_id={big}", f"/api/compare?jobs={big}", f"/api/export/jobs.json?jobs={big}",
+                 f"/api/export/jobs.csv?experiment_id={big}", f"/api/jobs/{2**70}", "/api/jobs/-1"):
+        r = client.get(path)
+        assert r.status_code in (404, 422), (path, r.status_code, r.text)
+    for path in (f"/api/jobs/{big}/cancel", f"/api/jobs/{big}/retry"):
+        assert client.post(path).status_code in (404, 422), path
+    assert client.delete(f"/api/jobs/{big}").status_code in (404, 422)
+    assert client.delete(f"/api/experiments/{big}").status_code in (404, 422)
+
+
+def test_huge_inputs_are_refused_and_not_echoed(client):
+    r = client.post("/api/jobs", json={**TINY, "label": "x" * 100_000})
+    assert r.status_code == 422 and len(r.content) < 2_000, len(r.content)
+    r = client.post("/api/jobs", json={**TINY, "wind_seeds": list(range(5000))})
+    assert r.status_code == 422 and len(r.content) < 2_000, len(r.content)
+    limit = client.get("/api/meta").json()["limits"]["max_body_bytes"]
+    r = client.post("/api/jobs", content=b" " * (limit + 1), headers=JSON)
+    assert r.status_code == 413 and len(r.content) < 1_000
+
+    def chunks():  # no Content-Length: the limit still holds on the bytes actually read
+        for _ in range(limit // 65536 + 2):
+            yield b" " * 65536
+
+    r = client.post("/api/jobs", content=chunks(), headers=JSON)
+    assert r.status_code == 413
+
+
+def test_cross_site_writes_refused(server, client):
+    job = client.post("/api/jobs", json={**TINY, "iterations": 2000, "population": 4}).json()
+    foreign = [
+        ({"Origin": "http://evil.example"}, 403),
+        ({"Origin": "null"}, 403),
+        ({"Origin": f"http://127.0.0.1:{server.port + 1}"}, 403),  # another port is another origin
+        ({"Sec-Fetch-Site": "cross-site"}, 403),
+        ({"Content-Type": "application/x-www-form-urlencoded"}, 415),  # what an HTML form sends
+        ({"Content-Type": "text/plain"}, 415),
+        ({"Content-Type": "multipart/form-data; boundary=x"}, 415),
+    ]
+    for headers, status in foreign:
+        r = client.post(f"/api/jobs/{job['id']}/cancel", headers=headers)
+        assert r.status_code == status, (headers, r.status_code, r.text)
+        r = client.post("/api/jobs", content=b"population=4", headers={"Content-Type": "text/plain", **headers})
+        assert r.status_code in (403, 415), headers
+    assert client.get(f"/api/jobs/{job['id']}").json()["status"] in ("queued", "running")
+    # the dashboard's own requests (same origin, JSON) pass
+    same = {"Origin": server.url, "Sec-Fetch-Site": "same-origin"}
+    r = client.post(f"/api/jobs/{job['id']}/cancel", headers=same)
+    assert r.status_code == 200 and r.json()["status"] == "cancelled"
+    assert client.post("/api/jobs", json=TINY, headers=same).status_code == 201
+    # reads from anywhere are fine (no CORS headers are granted, so a foreign page cannot read them)
+    assert client.get("/api/info", headers={"Origin": "http://evil.example"}).status_code == 200
+
+
+def test_host_allow_list(server, client):
+    for host in ("evil.example", f"evil.example:{server.port}", "127.0.0.1.nip.io"):
+        r = client.get("/api/viewer/info", headers={"Host": host})
+        assert r.status_code == 421, (host, r.status_code)
+        assert "evil" not in r.headers.get("location", "")
+    for host in (f"127.0.0.1:{server.port}", f"localhost:{server.port}", "[::1]", "10.1.2.3:80"):
+        assert client.get("/api/info", headers={"Host": host}).status_code == 200, host
+
+
+def test_allowed_host_option(tmp_path):
+    with live_server(tmp_path, workers=1, extra_args=["--allowed-host", "quad.example"]) as srv, \
+            httpx.Client(base_url=srv.url, timeout=30) as c:
+        assert c.get("/api/info", headers={"Host": "quad.example:8000"}).status_code == 200
+        assert c.get("/api/info", headers={"Host": "other.example"}).status_code == 421
+
+
+def test_idle_connections_are_closed(server):
+    """A connection that never completes its request head is closed by the header-read timeout."""
+    with socket.create_connection(("127.0.0.1", server.port), timeout=30) as sock:
+        sock.sendall(b"GET /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # no blank line: head incomplete
+        start = time.monotonic()
+        assert sock.recv(1024) == b""  # closed by the server, without an answer
+        assert 1.5 < time.monotonic() - start < 20
+
+
+def test_sse_data_is_strict_json():
+    text = sse_json({"job_id": 1, "best_cost": float("nan"), "eta_s": float("inf"), "rows": [float("-inf"), 1.0]})
+    assert json.loads(text, parse_constant=lambda c: pytest.fail(c)) == {
+        "job_id": 1, "best_cost": None, "eta_s": None, "rows": [None, 1.0]}
+
+
+def test_nothing_broken_was_stored(client):
+    """After all of the above, every listing and export still answers with valid JSON."""
+    for path in ("/api/jobs", "/api/experiments", "/api/export/jobs.json", "/api/export/metrics.json",
+                 "/api/export/convergence.json", "/api/export/jobs.csv"):
+        r = client.get(path)
+        assert r.status_code == 200, (path, r.text)
+        if path.endswith("json") or path == "/api/jobs":
+            json.loads(r.text, parse_constant=lambda c, p=path: pytest.fail(f"bare {c} in {p}"))
+
+
+def test_unwritable_data_folder_is_one_line_and_exit_2(tmp_path):
+    import subprocess
+    import sys
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    proc = subprocess.run([sys.executable, "-m", "quadtune.cli", "serve", "--data-dir", str(blocker / "data"),
+                           "--no-viewer", "--port", "1"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert lines[-1].startswith("quadtune: error: the data folder") and "Traceback" not in proc.stderr
