@@ -15,7 +15,7 @@ from quadtune.scenarios import Step
 from quadtune.sim import prepare, run_batch
 from quadtune.sim.core import PARALLEL_MIN_BATCH, Pruning, threads_for
 from quadtune.sim.exits import ExitReason
-from quadtune.sim.kernel import N_OUT, OUT_COST, OUT_EXIT, OUT_STEPS, eq6_cost, objective_bound
+from quadtune.sim.kernel import N_OUT, OUT_COST, OUT_EXIT, OUT_STEPS, eq6_cost
 from quadtune.tuning import DIVERGENCE_PENALTY
 
 # Small and short, but robust (2 scenarios × 2 winds: pruning on the running sum over flights).
@@ -61,16 +61,34 @@ def test_resumed_pruned_run_equals_full_run(algorithm):
 
 
 def test_the_kernel_composes_eq6_in_plain_ieee_order():
-    """No fused multiply-add, no reciprocal: the kernel's sums equal Python's float arithmetic."""
+    """No fused multiply-add: the kernel's eq. 6 equals Python's float arithmetic."""
     rng = np.random.default_rng(1)
     for _ in range(200):
         acc = np.zeros(N_OUT)
         acc[:6] = rng.random(6) * 10.0 ** rng.integers(-3, 4, 6)
         alpha = float(rng.random() * 20)
-        want = (acc[0] + acc[1]) + acc[2] + alpha * ((acc[3] + acc[4]) + acc[5])
-        assert eq6_cost(acc, alpha) == want
-        prior, n = float(rng.random() * 100), int(rng.integers(1, 7))
-        assert objective_bound(want, prior, DIVERGENCE_PENALTY, float(n)) == (prior + min(want, DIVERGENCE_PENALTY)) / n
+        assert eq6_cost(acc, alpha) == (acc[0] + acc[1]) + acc[2] + alpha * ((acc[3] + acc[4]) + acc[5])
+
+
+def test_cost_limits_split_exactly_where_the_bound_passes_the_threshold():
+    """J > limit ⇔ (prior + min(J, floor)) / m > reject_above for every J ≥ 0, checked at the limit
+    and the float after it, for means over 1–6 flights (where /m rounds) and edge thresholds."""
+    rng = np.random.default_rng(2)
+    n = 400
+    for m in range(1, 7):
+        prior = np.where(rng.random(n) < 0.2, 0.0, rng.random(n) * 50 * (m - 1))
+        reject = (prior + rng.random(n) * 30) / m
+        prior[1] = 1.0
+        reject[:3] = [np.inf, 0.0, (prior[2] + DIVERGENCE_PENALTY) / m]  # never / at once / only the floor
+        pruning = Pruning(reject, prior, DIVERGENCE_PENALTY, m)
+        limit = pruning.cost_limits()
+        finite = np.isfinite(limit)
+        at = pruning.bound(np.where(finite, limit, 0.0))
+        after = pruning.bound(np.where(finite, np.nextafter(limit, np.inf), 0.0))
+        costs_can_be = finite & (limit >= 0.0)  # eq. 6 is never negative: below 0 it prunes at once
+        assert not (at > reject)[costs_can_be].any() and (after > reject)[finite].all()
+        assert not (pruning.bound(np.full(n, np.inf)) > reject)[~finite].any()
+        assert limit[0] == np.inf and limit[2] == np.inf and limit[1] < 0.0
 
 
 def test_threshold_edge_a_tie_is_not_pruned(stable_gains):

@@ -94,9 +94,10 @@ class Objective:
         ``reject_above`` (per candidate; None or +inf: fly everything).
 
         The objective is (((0 + J_1) + J_2) + … + J_m) / m over the m flights, summed in the order
-        of ``setups``. A candidate's running sum goes into the kernel as ``prior``, so a flight is
-        cut as soon as (prior + J_partial) / m > reject_above — the very operations that give its
-        final objective, which can only be larger (docs/engine.md, "Exact early abandoning"). A
+        of ``setups``. A candidate's running sum is the ``prior`` of its next flight, which is cut
+        as soon as (prior + J_partial) / m > reject_above — the very operations that give its final
+        objective, which can only be larger (``Pruning``; docs/engine.md, "Exact early
+        abandoning"). A
         pruned candidate skips its remaining flights and reports that bound as its cost. Needs
         α ≥ 0 (every term non-negative); with α < 0 nothing is pruned."""
         population = np.atleast_2d(np.asarray(population, dtype=float))
@@ -118,7 +119,7 @@ class Objective:
             kept = active[~cut]
             total[kept] += cost[~cut]
             gone = active[cut]
-            bound[gone] = (total[gone] + np.minimum(cost[cut], DIVERGENCE_PENALTY)) / m
+            bound[gone] = (total[gone] + np.minimum(cost[cut], DIVERGENCE_PENALTY)) / m  # Pruning.bound
             active = kept
         pruned = ~np.isnan(bound)
         return PopulationCost(np.where(pruned, bound, total / m), pruned, steps)

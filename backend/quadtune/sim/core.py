@@ -100,23 +100,43 @@ def threads_for(n: int) -> int:
     return 1 if n < PARALLEL_MIN_BATCH else numba.get_num_threads()
 
 
+_INF_BITS = np.array(np.inf).view(np.int64)
+
+
 @dataclass(frozen=True)
 class Pruning:
     """Per-candidate exact early abandoning for one batch (docs/engine.md, "Exact early
-    abandoning"): candidate i stops as pruned once (prior_i + min(J_partial, floor)) / n_flights
-    > reject_above_i, where J_partial is its flight's eq. 6 cost so far (needs ``alpha`` ≥ 0)."""
+    abandoning"). Candidate i is certainly rejected once
+
+        bound_i(J) = (prior_i + min(J, floor)) / n_flights > reject_above_i,
+
+    J being its eq. 6 cost on this flight so far (numpy's operations, in this order, give its
+    final objective from its final J; needs ``alpha`` ≥ 0)."""
 
     reject_above: np.ndarray  # (n,): +inf never prunes
     prior: np.ndarray  # (n,): the sum of the candidate's costs on earlier flights of the objective
     floor: float  # the smallest divergence penalty: a flight that diverges later costs at least this
     n_flights: int  # flights the objective averages over
 
-    def table(self) -> np.ndarray:
-        n = len(self.reject_above)
-        return np.ascontiguousarray(np.column_stack([
-            np.asarray(self.reject_above, dtype=np.float64), np.asarray(self.prior, dtype=np.float64),
-            np.full(n, float(self.floor)), np.full(n, float(self.n_flights)),
-        ]))
+    def bound(self, cost: np.ndarray) -> np.ndarray:
+        return (np.asarray(self.prior, dtype=np.float64) + np.minimum(cost, self.floor)) / self.n_flights
+
+    def cost_limits(self) -> np.ndarray:
+        """Per candidate, a limit L on this flight's J ≥ 0 with J > L ⇔ bound(J) > reject_above, so
+        the kernel's hot loop makes one comparison and no division. bound is non-decreasing in J
+        under IEEE rounding, so the J that prove rejection are [J*, ∞) for one float J*: found by
+        bisection over the bit patterns of the non-negative floats (ordered like the integers);
+        L is the float just below J*, or +∞ when no J proves it (e.g. reject_above = +∞)."""
+        limit = np.asarray(self.reject_above, dtype=np.float64)
+        lo = np.zeros(limit.shape, dtype=np.int64)
+        hi = np.full(limit.shape, _INF_BITS, dtype=np.int64)
+        while np.any(lo < hi):  # invariant: the smallest proving J lies in [lo, hi] (hi = ∞: maybe none)
+            mid = lo + (hi - lo) // 2
+            proves = self.bound(mid.view(np.float64)) > limit
+            hi = np.where(proves, mid, hi)
+            lo = np.where(proves, lo, mid + 1)
+        smallest = hi.view(np.float64)
+        return np.where(self.bound(smallest) > limit, np.nextafter(smallest, -np.inf), np.inf)
 
 
 def per_flight(rows: np.ndarray | None, shared: np.ndarray, n: int, name: str) -> np.ndarray:
@@ -159,16 +179,15 @@ def run_batch(
         states = np.zeros((1, 1, 12))
         controls = np.zeros((1, 1, 4))
     if pruning is None:
-        table = np.zeros((n, 4))
-        table[:, 0], table[:, 3] = math.inf, 1.0
+        limits = np.full(n, math.inf)
     else:
         if not (alpha >= 0.0 and len(pruning.reject_above) == n):
             raise ValueError("pruning needs alpha >= 0 and one threshold per candidate")
-        table = pruning.table()
+        limits = np.ascontiguousarray(pruning.cost_limits())
     args = (
         gains, setup.reference, setup.reference_rate, per_flight(forces, setup.force, n, "forces"),
         per_flight(params, setup.param_array, n, "params"), setup.param_array, setup.dt,
-        setup.os_dir, MAX_DISTANCE_M, float(alpha), table, int(record), states, controls, out,
+        setup.os_dir, MAX_DISTANCE_M, float(alpha), limits, int(record), states, controls, out,
     )
     nthreads = threads_for(n) if threads is None else int(threads)
     if nthreads <= 1:

@@ -79,10 +79,10 @@ def divergence(s, ref, k, max_distance):  # pragma: no cover - jitted
     return EXIT_COMPLETED
 
 
-# The two functions below are compiled WITHOUT fast-math and are not inlined at numba level:
-# fast-math flags are attached per instruction, so the kernel's ``contract``/``arcp`` cannot fuse
-# a·b + c or turn the division into a reciprocal multiplication here. Exactness of pruning rests
-# on these being plain IEEE operations (tests/test_prune.py checks them against Python floats).
+# Compiled WITHOUT fast-math and not inlined at numba level: fast-math flags are attached per
+# instruction, so the kernel's ``contract`` cannot fuse α·OS + ITAE here. The partial cost that
+# pruning compares and the final cost the optimizer receives both come from this one function
+# (tests/test_prune.py checks it against Python's float arithmetic).
 @jit(fastmath=False)
 def eq6_cost(out, alpha):  # pragma: no cover - jitted
     """eq. 6 of one flight from its accumulators: J = (ITAE_x + ITAE_y) + ITAE_z
@@ -94,29 +94,19 @@ def eq6_cost(out, alpha):  # pragma: no cover - jitted
     return itae + alpha * overshoot
 
 
-@jit(fastmath=False)
-def objective_bound(cost, prior, floor, n_flights):  # pragma: no cover - jitted
-    """A certain lower bound of the candidate's objective (the mean over its ``n_flights``
-    flights, ``quadtune.tuning.Objective``) from the partial eq. 6 ``cost`` of this flight:
-    (prior + min(cost, floor)) / n_flights, the same operations numpy does at the end. ``prior``
-    is the sum of its earlier flights' costs, ``floor`` the smallest divergence penalty (a flight
-    that still diverges gets the penalty instead of its cost); later flights add costs ≥ 0."""
-    return (prior + min(cost, floor)) / n_flights
-
-
 @jit
 def simulate_one(
-    ga, ref, refdot, force, pa, ca, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    ga, ref, refdot, force, pa, ca, dt, os_dir, max_distance, alpha, cost_limit, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Fly one gain vector from the zero state (paper section 3.3) over the grid of ``ref``.
 
     ``pa`` is the vehicle that flies (eq. 1), ``ca`` the vehicle the controller assumes (its
     m·g feed-forward and eq. 4's g): the same in tuning, different in a Monte Carlo study.
 
-    ``prune`` = (reject_above, prior, floor, n_flights): after each grid point's sample the flight
-    stops as pruned once ``objective_bound`` of its partial cost exceeds ``reject_above`` (+inf:
-    never). The final grid point is not checked: a flight that reaches it is complete and exact."""
-    reject_above, prior, floor, n_flights = prune
+    After each grid point's sample the flight stops as pruned once its partial eq. 6 cost exceeds
+    ``cost_limit`` (+inf: never; ``quadtune.sim.core.Pruning`` derives it exactly from the
+    optimizer's threshold). The final grid point is not checked: a flight that reaches it is
+    complete and its cost exact."""
     n_steps = ref.shape[0] - 1
     # Tuples, not arrays: loop-invariant values the compiler can keep in registers and hoist.
     p = (pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], pa[6], pa[7], pa[8], pa[9])
@@ -135,9 +125,9 @@ def simulate_one(
     steps = n_steps
     for k in range(n_steps):
         accumulate(out, s, ref, k, k * dt, 0.5 * dt if k == 0 else dt, os_dir)
-        # Checked even with reject_above = +inf: one code path, so a pruned run and a full run
+        # Checked even with cost_limit = +inf: one code path, so a pruned run and a full run
         # execute the same instructions up to the point where the pruned one stops.
-        if objective_bound(eq6_cost(out, alpha), prior, floor, n_flights) > reject_above:
+        if eq6_cost(out, alpha) > cost_limit:
             steps = k
             out[OUT_EXIT] = EXIT_PRUNED
             break
@@ -165,7 +155,7 @@ def simulate_one(
 
 @jit(inline="always")
 def _fly(
-    i, j, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    i, j, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Candidate ``i``, recording into row ``j`` of ``states``/``controls``. ``p`` (m, 10) and
     ``force`` (m, N+1, 3) hold one vehicle and one wind per flight (m = n) or one shared by all
@@ -173,35 +163,35 @@ def _fly(
     the controller assumes."""
     simulate_one(
         gains[i], ref, refdot, force[i % force.shape[0]], p[i % p.shape[0]], cp, dt, os_dir, max_distance, alpha,
-        (prune[i, 0], prune[i, 1], prune[i, 2], prune[i, 3]),
+        limits[i],
         record, states[j], controls[j], out[i],
     )
 
 
 @jit
 def simulate_batch_serial(
-    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) one after the other on the calling thread: a single flight, or a
     batch too small to pay for threads. Arguments as ``simulate_batch_parallel``."""
     for i in range(gains.shape[0]):
-        _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record,
+        _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record,
              states, controls, out)
 
 
 @jit(parallel=True)
 def simulate_batch_parallel(
-    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record, states, controls, out
+    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, out
 ):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) on the reference grid ``ref``/``refdot`` (N+1, 3) with per-step
     external forces ``force`` (1 or n, N+1, 3), vehicle parameters ``p`` (1 or n, 10: one row
     shared by every candidate, or one per candidate), the controller's model of the vehicle ``cp``
-    (10,) and eq. 6 weight ``alpha``. ``prune`` (n, 4) holds per
-    candidate (reject_above, prior, floor, n_flights) — see ``simulate_one``. Writes ``out``
+    (10,) and eq. 6 weight ``alpha``. ``limits`` (n,) holds each candidate's eq. 6 cost limit for
+    this flight (see ``simulate_one``). Writes ``out``
     (n, N_OUT) and, if ``record``, ``states`` (n, N+1, 12) and ``controls`` (n, N, 4).
 
     ``prange`` over candidates; the caller sets numba's thread count and chunk size."""
     for i in prange(gains.shape[0]):
         # without recording, every candidate shares the 1-row dummy arrays
-        _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, prune, record,
+        _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record,
              states, controls, out)
