@@ -1,4 +1,4 @@
-"""The ``quadtune`` command line: tune, evaluate, paper, serve.
+"""The ``quadtune`` command line: tune, evaluate, analyze, paper, serve.
 
 Bad arguments get a one-line message on stderr and exit status 2, as argparse's convention, but
 without the usage dump. Only the user-facing errors of ``quadtune.errors`` (``USER_ERRORS``) are
@@ -152,6 +152,79 @@ def _cmd_evaluate(args) -> int:
     return 0
 
 
+def _non_negative_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text} must be at least 0")
+    return v
+
+
+def _spread(text: str) -> float | dict[str, float]:
+    """``0.2`` (every parameter) or ``m=0.3,Ix=0.1`` (those parameters, the rest nominal)."""
+    try:
+        if "=" not in text:
+            return float(text)
+        return {k.strip(): float(v) for k, v in (item.split("=", 1) for item in text.split(",") if item.strip())}
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"spread is a number or NAME=NUMBER,..., not {text!r}") from None
+
+
+def _fmt(v, spec: str = ".2f", none: str = "inf") -> str:
+    return none if v is None else format(v, spec)
+
+
+def _cmd_analyze(args) -> int:
+    from quadtune.analysis import robustness, stability
+
+    gains = _load_gains(args.gains)
+    scenario = _scenario_arg(args.scenario)
+    st = stability(gains)
+    rob = None
+    if args.samples:
+        rob = robustness(gains, scenario, samples=args.samples, seed=args.seed, spread=args.spread,
+                         wind=True if args.wind else None)
+    if args.json:
+        print(json.dumps({"stability": st.to_dict(), "robustness": None if rob is None else rob.summary()},
+                         indent=2, allow_nan=False))
+        return 0
+    verdict = "STABLE" if st.stable else "UNSTABLE (" + ", ".join(st.unstable_axes) + ")"
+    print(f"stability at hover (discrete closed loop, dt = {st.dt} s, |z| < 1): {verdict}; "
+          f"spectral radius {st.spectral_radius:.9f}")
+    print("dominant modes:")
+    for m in st.dominant:
+        print(f"  {m.axis:<6} |z| = {abs(m.z):.9f}  s = {m.s.real:+.3e} {m.s.imag:+.3e}j  "
+              f"wn = {m.natural_frequency_rad_s:.3g} rad/s  zeta = {m.damping_ratio:.3f}")
+    print("margins (each loop broken at its PID output, the others closed):")
+    head = ("axis", "GM dB", "GM up dB", "GM low dB", "w_pc rad/s", "PM deg", "w_gc rad/s")
+    print("  " + "".join(f"{h:>11}" for h in head))
+    for axis, mg in st.margins.items():
+        cells = (axis, _fmt(mg["gain_margin_db"]), _fmt(mg["gain_margin_upper_db"]),
+                 _fmt(mg["gain_margin_lower_db"], none="-"), _fmt(mg["phase_crossover_rad_s"], none="-"),
+                 _fmt(mg["phase_margin_deg"]), _fmt(mg["gain_crossover_rad_s"], none="-"))
+        print("  " + "".join(f"{c:>11}" for c in cells))
+    if rob is not None:
+        summary = rob.summary()
+        spreads = sorted(set(rob.spread.values()))
+        spread_text = f"±{100 * spreads[0]:g} %" if len(spreads) == 1 else "per parameter " + ", ".join(
+            f"{k} ±{100 * v:g} %" for k, v in rob.spread.items() if v)
+        print(f"robustness: {rob.scenario}, {len(rob.samples)} vehicles {spread_text}, "
+              f"{'wind (one seed each)' if rob.wind else 'no wind'}, seed {rob.seed}: "
+              f"success {100 * rob.success_rate:.1f} %")
+        print("  " + "".join(f"{h:>12}" for h in ("metric", "q05", "median", "q95", "worst")))
+        worst = summary["worst"]
+        for name, q in summary["quantiles"].items():
+            cells = (name, _fmt(q["q05"], ".4f", "-"), _fmt(q["q50"], ".4f", "-"), _fmt(q["q95"], ".4f", "-"),
+                     _fmt(worst["metrics"][name], ".4f", "diverged"))
+            print("  " + "".join(f"{c:>12}" for c in cells))
+        params = ", ".join(f"{k}={v:.4g}" for k, v in worst["params"].items())
+        print(f"  worst case: sample {worst['index']}{' (diverged)' if worst['diverged'] else ''}: {params}"
+              + ("" if worst["wind_seed"] is None else f", wind seed {worst['wind_seed']}"))
+    return 0
+
+
 def _cmd_paper(args) -> int:
     from quadtune.paper import run_paper_cli
 
@@ -192,6 +265,18 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--both", action="store_true", help="evaluate without and with wind")
     e.add_argument("--json", action="store_true", help="print JSON rows instead of a table")
     e.set_defaults(func=_cmd_evaluate)
+
+    an = sub.add_parser("analyze", help="stability at hover, loop margins and Monte Carlo robustness of gains")
+    an.add_argument("gains", help="JSON: a list of 18 gains, {axis: {kp, ki, kd}} or a tune result")
+    an.add_argument("--samples", type=_non_negative_int, default=100,
+                    help="Monte Carlo vehicles (0: margins only; default 100)")
+    an.add_argument("--spread", type=_spread, default=0.2,
+                    help="parameter spread: 0.2 (±20 %% on all) or m=0.3,Ix=0.1")
+    an.add_argument("--wind", action="store_true", help="fly each vehicle under its own wind")
+    an.add_argument("--scenario", default="circle", help="Monte Carlo scenario (default circle)")
+    an.add_argument("--seed", type=int, default=0)
+    an.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    an.set_defaults(func=_cmd_analyze)
 
     pp = sub.add_parser("paper", help="reproduce the paper's protocol and write a report folder")
     pp.add_argument("--quick", action="store_true", help="small budget: about a minute")

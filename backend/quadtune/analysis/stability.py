@@ -23,6 +23,7 @@ import control
 import numpy as np
 
 from quadtune.control.pid import AXES, N_GAINS, cascaded_pid, gains_from_any
+from quadtune.errors import ConfigError
 from quadtune.jit import jit
 from quadtune.model.dynamics import attitude_trig, rk4_step
 from quadtune.model.params import STATE_NAMES, QuadParams
@@ -269,9 +270,9 @@ def stability(gains, params: QuadParams | dict | None = None, dt: float = 0.01) 
     controller's sample time, the simulator's step."""
     g = gains_from_any(gains)
     if g.shape != (N_GAINS,) or not np.all(np.isfinite(g)):
-        raise ValueError("gains must be 18 finite numbers")
+        raise ConfigError("gains must be 18 finite numbers")
     if not dt > 0:
-        raise ValueError("dt must be positive")
+        raise ConfigError("dt must be positive")
     quad = _params(params)
     keep = _kept_states(g)
     labels = tuple(STATE_LABELS[i] for i in keep)
