@@ -223,7 +223,9 @@ def test_experiment_batch_and_comparison(client):
                                                     "iterations": 1, "upper": upper}).json()
     assert bounded["jobs"][0]["upper"] == upper
     paper = client.post("/api/experiments", json={"preset": "paper", "seeds": [0], "iterations": 1}).json()
-    assert [(j["algorithm"], j["population"]) for j in paper["jobs"]] == [("fpa", 200), ("pso", 200)]
+    # the per-scenario protocol: every algorithm tuned on each paper scenario separately
+    assert [(j["algorithm"], j["scenario"], j["population"]) for j in paper["jobs"]] == [
+        (a, s, 200) for s in ("step", "circle", "lemniscate") for a in ("fpa", "pso", "cmaes")]
     for j in paper["jobs"]:
         client.post(f"/api/jobs/{j['id']}/cancel")
 

@@ -313,10 +313,12 @@ def test_invalid_form_shows_the_message_beside_the_field(page, browser, server, 
     assert page.url.endswith("#/new")  # still on the form
     browser.screenshot(page, "dashboard-new-invalid")
 
-    # the paper preset fills Table 2's protocol in (not submitted: it is 20 paper-scale jobs)
+    # the paper preset fills Table 2's per-scenario protocol in (not submitted: 90 paper-scale jobs)
     page.click("#preset-paper")
     assert page.is_checked("#mode-experiment")
     assert page.is_checked("#f-algorithms-fpa") and page.is_checked("#f-algorithms-pso")
+    assert page.is_checked("#f-algorithms-cmaes")
+    assert all(page.is_checked(f"#f-scenarios-{s}") for s in ("step", "circle", "lemniscate"))
     assert (page.input_value("#f-population"), page.input_value("#f-iterations")) == ("200", "300")
     assert page.input_value("#f-seeds") == "0-9" and page.input_value("#f-duration") == ""
     assert page.text_content("#err-duration") == ""

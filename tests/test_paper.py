@@ -16,7 +16,11 @@ from quadtune.paper import ProtocolConfig, run_protocol
 from quadtune.paper.tables import fmt
 from quadtune.reference import PAPER_TABLE3, PAPER_TABLE4
 
-TINY = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 12, "iterations": 4}
+# Two tuning set-ups (step, circle) and a one-algorithm robust row keep it small: 2 × 2 × 2 + 2 = 10 jobs.
+TINY = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 12, "iterations": 4,
+        "tuning_scenarios": ["step", "circle"],
+        "robust": {"scenario": "step", "wind_seeds": [1, 2], "algorithms": ["pso"]}}
+N_JOBS = 10
 
 
 @pytest.fixture(scope="module")
@@ -27,19 +31,27 @@ def report(tmp_path_factory):
 
 def test_report_folder_has_tables_with_the_papers_numbers(report):
     md = (report / "report.md").read_text()
-    for title in ("Table 3 analogue: step response (over 2 seeds)", "Table 3 analogue: step response under wind",
-                  "Table 4 analogue: tracking metrics (over 2 seeds)", "Table 4 analogue: tracking metrics under wind",
+    for title in ("Table 3 analogue: step response, gains tuned on step (over 2 seeds)",
+                  "Table 3 analogue: step response under wind", "## Which reading of the paper",
+                  "Table 4 analogue, reading A — each trajectory flown with gains tuned on it",
+                  "Table 4 analogue under wind, reading A", "Table 4 analogue, reading B — one controller for all",
+                  "Table 4 readings against the paper", "Robust tuning: step response under wind, step-tuned vs "
+                  "step+wind-tuned", "Tuned J: algorithms compared within each tuning set-up",
                   "Differences from the paper", "Convergence", "## Configuration"):
         assert title in md, title
     # The paper's own values printed beside ours.
     assert f"| {fmt(PAPER_TABLE4['fpa']['lemniscate']['itae'])} |" in md
     assert f"| {fmt(PAPER_TABLE4['pso']['circle']['rmse'])} |" in md
     assert f"| {fmt(PAPER_TABLE3['pso']['x']['overshoot_pct'])} |" in md
-    # Every Table 4 row ends in a p-value cell: a number (two seeds a side is enough for the exact test).
+    # Every Table 4 row ends in the pair's cell: p (two seeds a side is enough for the exact test) and A.
     rows = [line for line in md.splitlines() if line.startswith("| circle | RMSE")]
-    assert len(rows) == 2  # without and with wind
-    assert all(re.search(r"\| \d\.\d{3}( \((FPA|PSO) lower\))? \|$", r) for r in rows), rows
-    assert "p (FPA vs PSO)" in md
+    assert len(rows) == 4  # readings A and B, without and with wind
+    assert all(re.search(r"\| \d\.\d{3}( \((FPA|PSO) lower\))?, A=\d\.\d\d \|$", r) for r in rows), rows
+    assert "p, A (FPA vs PSO)" in md
+    # Two seeds a side: the exact test cannot reach 0.05, and the report says so beside the tables.
+    assert "smallest possible p is 2/C(4, 2) = 0.333: no cell of this table can reach 0.05" in md
+    readings = [line for line in md.splitlines() if line.startswith("| circle | FPA | RMSE")]
+    assert len(readings) == 1 and readings[0].count("×") == 2  # ratio to the paper in both readings
     html_page = (report / "report.html").read_text()
     assert "<table>" in html_page and "Table 4 analogue" in html_page
     assert "0.1.0" in md  # code version recorded
@@ -50,7 +62,8 @@ def test_figures_are_offline(report):
     names = {f.name for f in figs}
     for expected in ("fig3_step_3d.html", "fig3_step_xyz.html", "fig4_circle_3d.html", "fig5_lemniscate_xyz.html",
                      "fig6_wind_forces_circle.html", "fig7_circle_wind_3d.html", "fig8_wind_forces_lemniscate.html",
-                     "fig9_lemniscate_wind_xyz.html", "convergence.html", "box_cost.html"):
+                     "fig9_lemniscate_wind_xyz.html", "convergence_step.html", "convergence_circle.html",
+                     "convergence_step_wind.html", "box_cost_step.html", "box_itae_circle.html"):
         assert expected in names, expected
     assert (report / "figures" / "plotly.min.js").stat().st_size > 1_000_000
     for f in figs:
@@ -66,19 +79,29 @@ def test_figures_are_offline(report):
 def test_results_json_holds_every_number(report):
     res = json.loads((report / "results.json").read_text())
     assert res["config"]["population"] == 12 and res["config"]["seeds"] == [0, 1]
+    assert res["config"]["tuning_scenarios"] == ["step", "circle"] and res["config"]["robust"]["wind_seeds"] == [1, 2]
     assert res["code_version"].startswith("0.1.0")
-    assert len(res["runs"]) == 4
-    run = res["runs"][0]
+    assert len(res["runs"]) == N_JOBS
+    by_setup = {}
+    for run in res["runs"]:
+        by_setup.setdefault(run["tuning_setup"], []).append(run)
+    assert {k: len(v) for k, v in by_setup.items()} == {"step": 4, "circle": 4, "step+wind": 2}
+    run = by_setup["circle"][0]
     assert len(run["gains"]) == 18 and len(run["best_history"]) == 4
-    assert {(r["scenario"], r["wind"]) for r in run["evaluations"]} == {
+    assert [sc["type"] for sc in run["config"]["objective"]["scenarios"]] == ["circle"]  # tuned on the circle
+    assert {(r["scenario"], r["wind"]) for r in run["evaluations_rows"]} == {
         (s, w) for s in ("step", "circle", "lemniscate") for w in (False, True)}
+    robust = by_setup["step+wind"][0]
+    assert robust["algorithm"] == "pso" and robust["config"]["objective"]["wind_seeds"] == [1, 2]
+    assert {r["wind_seed"] for r in robust["evaluations_rows"] if r["wind"]} == {0}  # a wind it never saw
     cmp = res["comparison"]
-    g = group(cmp, "fpa", "circle", False)
+    g = group(cmp, "fpa@circle", "circle", False)
     cell = g["metrics"]["rmse"]
     vals = [v["value"] for v in cell["values"]]
     assert cell["n"] == 2 and len(vals) == 2 and cell["best"] == min(vals)
     assert g["paper"]["rmse"] == PAPER_TABLE4["fpa"]["circle"]["rmse"]
-    assert pvalue(cmp, "circle", True, "rmse", "fpa", "pso") is not None
+    assert pvalue(cmp, "circle", True, "rmse", "fpa@circle", "pso@circle") is not None
+    assert pvalue(cmp, "circle", False, "rmse", "fpa@step", "fpa@circle") is None  # other set-ups: not compared
     assert res["wall_s"] > 0
 
 
@@ -95,7 +118,7 @@ def test_report_is_rendered_from_its_store_and_a_rerun_resumes(report):
     with factory.begin() as s:
         (exp,) = repo.list_experiments(s)
         jobs, total = repo.list_jobs(s, experiment_id=exp.id, newest_first=False)
-        assert total == 4 and {j.status for j in jobs} == {"succeeded"}
+        assert total == N_JOBS and {j.status for j in jobs} == {"succeeded"}
         assert compare_jobs(s, [j.id for j in jobs]) == res["comparison"]
     engine.dispose()
     tables = [line for line in (report / "report.md").read_text().splitlines() if line.startswith("|")]
@@ -103,18 +126,19 @@ def test_report_is_rendered_from_its_store_and_a_rerun_resumes(report):
     assert [line for line in (again / "report.md").read_text().splitlines() if line.startswith("|")] == tables
     engine, factory = open_store(f"sqlite:///{report / STORE_NAME}")
     with factory.begin() as s:
-        assert repo.list_jobs(s)[1] == 4 and len(repo.list_experiments(s)) == 1
+        assert repo.list_jobs(s)[1] == N_JOBS and len(repo.list_experiments(s)) == 1
     engine.dispose()
 
 
 def test_same_config_and_seed_give_the_same_numbers_in_a_pool(report, tmp_path):
     """Determinism, and the process pool reproduces the in-process run exactly."""
     again = run_protocol(ProtocolConfig.from_dict({**TINY, "seeds": [1], "workers": 2, "out": str(tmp_path / "r")}))
-    first = {(r["algorithm"], r["seed"]): r for r in json.loads((report / "results.json").read_text())["runs"]}
+    first = {(r["algorithm"], r["tuning_setup"], r["seed"]): r
+             for r in json.loads((report / "results.json").read_text())["runs"]}
     for r in json.loads((again / "results.json").read_text())["runs"]:
-        ref = first[(r["algorithm"], r["seed"])]
+        ref = first[(r["algorithm"], r["tuning_setup"], r["seed"])]
         assert r["gains"] == ref["gains"] and r["best_history"] == ref["best_history"]
-        assert r["evaluations"] == ref["evaluations"]
+        assert r["evaluations_rows"] == ref["evaluations_rows"]
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -123,6 +147,8 @@ def test_same_config_and_seed_give_the_same_numbers_in_a_pool(report, tmp_path):
     (["paper", "--seeds=-1,2"], "non-negative"),
     (["paper", "--config", "/nonexistent/protocol.json"], "cannot read protocol file"),
     (["paper", "--population", "2"], "population must be at least 4"),
+    (["paper", "--tuning-scenarios", "step,moon"], "moon"),
+    (["paper", "--algorithms", "fpa", "--tuning-scenarios", ","], "--tuning-scenarios needs at least one name"),
 ])
 def test_cli_bad_values_exit_2_with_one_line(argv, needle, capsys):
     assert main(argv) == 2
@@ -138,6 +164,12 @@ def test_cli_bad_config_file_and_bad_type(tmp_path, capsys):
     bad.write_text('{"popsize": 3}')
     assert main(["paper", "--config", str(bad)]) == 2
     assert "unknown protocol setting(s): popsize" in capsys.readouterr().err
+    bad.write_text('{"robust": {"wind_seeds": [0, 1]}}')  # 0 is the evaluation wind: it must stay unseen
+    assert main(["paper", "--config", str(bad)]) == 2
+    assert "must not contain the evaluation wind_seed 0" in capsys.readouterr().err
+    bad.write_text('{"robust": {"wind_seeds": [1], "algorithms": ["de"]}}')
+    assert main(["paper", "--config", str(bad)]) == 2
+    assert "robust.algorithms 'de' is not one of the protocol's algorithms" in capsys.readouterr().err
 
 
 def test_cli_process_exits_2():
@@ -151,15 +183,38 @@ def test_cli_process_exits_2():
 
 
 def test_experiment_files_load():
-    from quadtune.paper import EXPERIMENTS_DIR
+    from quadtune.paper import EXPERIMENTS_DIR, protocol_jobs
 
     full = ProtocolConfig.load(EXPERIMENTS_DIR / "paper.json")
-    assert (full.population, full.iterations, len(full.seeds), full.algorithms) == (200, 300, 10, ("fpa", "pso"))
+    assert (full.population, full.iterations, len(full.seeds)) == (200, 300, 10)
+    assert full.algorithms == ("fpa", "pso", "cmaes")
+    assert full.tuning_scenarios == ("step", "circle", "lemniscate") and full.robust.wind_seeds == (1, 2, 3)
+    assert full.job_count() == 3 * 10 * 3 + 3 * 10 == len(protocol_jobs(full))
     quick = ProtocolConfig.load(EXPERIMENTS_DIR / "paper-quick.json")
     assert quick.population * quick.iterations * len(quick.seeds) < full.population * full.iterations * 10
+    assert quick.algorithms == full.algorithms and quick.tuning_scenarios == full.tuning_scenarios
+    # a protocol file written before per-scenario tuning still loads, as a one-set-up protocol
+    legacy = ProtocolConfig.from_dict({"tuning_scenario": "step", "robust": None})
+    assert legacy.tuning_scenarios == ("step",) and legacy.robust is None
 
 
-def _fake_outcomes(values: dict[str, list[float]]) -> list:
+def test_protocol_jobs_tune_each_scenario_and_the_robust_row():
+    from quadtune.paper import protocol_jobs
+
+    config = ProtocolConfig.from_dict(TINY)
+    jobs = protocol_jobs(config)
+    assert [label for _, label in jobs] == [
+        f"{a} {s} seed {seed}" for s in ("step", "circle") for a in ("fpa", "pso") for seed in (0, 1)
+    ] + ["pso step+wind seed 0", "pso step+wind seed 1"]
+    for cfg, label in jobs:
+        assert cfg["eval_wind_seed"] == 0 and [s["type"] for s in cfg["eval_scenarios"]] == [
+            "step", "circle", "lemniscate"]
+        assert cfg["wind_seeds"] == ([1, 2] if "wind" in label else [])
+    no_robust = config.with_overrides(robust=False)
+    assert no_robust.robust is None and len(protocol_jobs(no_robust)) == 8
+
+
+def _fake_outcomes(values: dict[str, list[float]], setup: str = "step", first_id: int = 1) -> list:
     """Job outcomes whose every metric of every flight equals the given per-seed value."""
     from quadtune.comparison import JobOutcome
     from quadtune.evaluation import METRIC_FIELDS
@@ -169,16 +224,15 @@ def _fake_outcomes(values: dict[str, list[float]]) -> list:
         for seed, v in enumerate(per_seed):
             rows = tuple({"scenario": s, "wind": w, "wind_seed": 0 if w else None, "diverged": False,
                           **{m: v for m in METRIC_FIELDS}} for s in ("step", "circle") for w in (False, True))
-            out.append(JobOutcome(job_id=len(out) + 1, algorithm=alg, tuning_scenario="step", seed=seed, cost=v,
-                                  gains=(float(seed),) * 18, evaluations=rows, best_history=(v + 1, v),
-                                  mean_history=(v + 2, v + 1)))
+            out.append(JobOutcome(job_id=first_id + len(out), algorithm=alg, tuning_scenario=setup, seed=seed,
+                                  cost=v if v is not None else 1e6, gains=(float(seed),) * 18, evaluations=rows))
     return out
 
 
 def test_comparison_and_tables_on_hand_made_outcomes():
-    """Summaries, p-values and the direction note on numbers one can check by hand."""
+    """Summaries, p-values, A, ratios and the direction note on numbers one can check by hand."""
     from quadtune.comparison import compare
-    from quadtune.paper.tables import View, cost_table, table3, table4
+    from quadtune.paper.tables import View, effect_table, table3, table4
     from quadtune.stats import ranksum_pvalue
 
     fpa, pso = [1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0]
@@ -186,16 +240,43 @@ def test_comparison_and_tables_on_hand_made_outcomes():
     cell = group(cmp, "pso", "circle", True)["metrics"]["itae"]
     assert (cell["mean"], cell["best"], cell["median"], cell["worst"]) == (6.5, 5.0, 6.5, 8.0)
     p = ranksum_pvalue(fpa, pso)
-    assert p is not None and p < 0.05
+    assert p == pytest.approx(2 / 70)  # complete separation, 4 a side: the smallest possible p
     assert pvalue(cmp, "circle", False, "rmse", "fpa", "pso") == p
     assert {t: c["best_job"]["seed"] for t, c in cmp["cost"].items()} == {"fpa": 0, "pso": 0}
     v = View.of(cmp, ["fpa", "pso"], 4)
-    row = next(r for r in table4(v, ["circle"], False).rows if r[1].startswith("RMSE"))
+    row = next(r for r in table4(v, ["circle"], False, "step").rows if r[1].startswith("RMSE"))
+    # lead (2), FPA: mean ± std, best, median, paper, ratio (median / paper), PSO: the same, then p and A
     assert row[2] == "2.5 ± 1.29" and row[3] == "1" and row[4] == "2.5" and row[5] == "0.14386"
-    assert row[-1] == f"{p:.3f} (FPA lower)"
+    assert row[6] == f"{2.5 / 0.143865:.2f}×"
+    assert row[-1] == f"{p:.3f} (FPA lower), A=1.00"
     t3 = table3(v, False)
-    assert t3.rows[1][1] == "overshoot [%]" and t3.rows[1][5] == "2.3" and t3.rows[1][9] == "43"
-    assert "(FPA lower)" in cost_table(v).note
-    # Reversed roles: the note names the other algorithm.
+    assert t3.rows[1][1] == "overshoot [%]" and t3.rows[1][5] == "2.3" and t3.rows[1][10] == "43"
+    assert "no cell of this table can reach" not in t3.note  # 4 seeds a side can reach 0.029
+    eff = effect_table(v).rows
+    assert eff[0][:2] == ["step", "FPA vs PSO"] and eff[0][4] == "1.00 (large)" and eff[0][5].startswith("-4 [")
+    # Reversed roles: the cell names the other algorithm, and A flips.
     v2 = View.of(compare(_fake_outcomes({"fpa": pso, "pso": fpa})), ["fpa", "pso"], 4)
-    assert "(PSO lower)" in cost_table(v2).note
+    row2 = next(r for r in table4(v2, ["circle"], False, "step").rows if r[1].startswith("RMSE"))
+    assert row2[-1] == f"{p:.3f} (PSO lower), A=0.00"
+
+
+def test_tuners_are_compared_within_their_tuning_setup_only():
+    """fpa@circle is compared with pso@circle, never with fpa@step; k/n and the 3-seed note."""
+    from quadtune.comparison import compare, pair_stats
+    from quadtune.paper.tables import View, table4
+
+    outcomes = (_fake_outcomes({"fpa": [1.0, 2.0, 3.0], "pso": [4.0, 5.0, 6.0]}, "step")
+                + _fake_outcomes({"fpa": [7.0, 8.0, 9.0], "pso": [1.0, 2.0, None]}, "circle", first_id=100))
+    cmp = compare(outcomes)
+    assert cmp["tuners"] == ["fpa@circle", "fpa@step", "pso@circle", "pso@step"]
+    assert cmp["tuning_setups"] == ["circle", "step"]
+    assert {frozenset((e["a"], e["b"])) for e in cmp["pvalues"]} == {
+        frozenset(("fpa@step", "pso@step")), frozenset(("fpa@circle", "pso@circle"))}
+    st = pair_stats(cmp, "circle", False, "itae", "pso@circle", "fpa@circle")
+    assert st["a"] == "pso@circle" and st["a_lower"] == 1.0 and st["n"] == [2, 3]  # None is no value
+    assert st["median_diff"]["diff"] == pytest.approx(1.5 - 8.0)
+    v = View.of(cmp, ["fpa", "pso"], 3)
+    t = table4(v, ["circle"], False, "own")
+    row = next(r for r in t.rows if r[1].startswith("ITAE"))
+    assert row[2].startswith("8 ± 1") and row[7] == "1.5 ± 0.707 (n=2/3)"  # the cell says it averages 2 of 3
+    assert "2/C(6, 3) = 0.100: no cell of this table can reach 0.05" in t.note

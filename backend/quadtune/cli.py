@@ -279,11 +279,15 @@ def build_parser() -> argparse.ArgumentParser:
     an.set_defaults(func=_cmd_analyze)
 
     pp = sub.add_parser("paper", help="reproduce the paper's protocol and write a report folder")
-    pp.add_argument("--quick", action="store_true", help="small budget: about a minute")
+    pp.add_argument("--quick", action="store_true", help="small budget: under two minutes")
     pp.add_argument("--seeds", type=_seeds, default=None, help="count (N → 0..N-1) or comma list")
     pp.add_argument("--population", type=_positive_int, default=None)
     pp.add_argument("--iterations", type=_positive_int, default=None)
-    pp.add_argument("--algorithms", default="fpa,pso", help="comma list, e.g. fpa,pso,cmaes,de,random")
+    pp.add_argument("--algorithms", default=None,
+                    help="comma list, e.g. fpa,pso,cmaes,de,random (default: the protocol's, fpa,pso,cmaes)")
+    pp.add_argument("--tuning-scenarios", default=None,
+                    help="comma list of scenarios to tune on, each separately (default: step,circle,lemniscate)")
+    pp.add_argument("--no-robust", action="store_true", help="leave out the robust-under-wind row")
     pp.add_argument("--config", help="an experiments/*.json protocol file")
     pp.add_argument("--out", default=None, help="report folder (default reports/paper-<time>)")
     pp.set_defaults(func=_cmd_paper)

@@ -25,8 +25,10 @@ WIND_SEEDS_MAX = 10
 BATCH_JOBS_MAX = 500
 DEFAULTS = {"algorithm": "fpa", "scenario": "step", "population": 200, "iterations": 300, "seed": 0,
             "alpha": DEFAULT_ALPHA, "wind_seeds": []}
-PAPER_PRESET = {"algorithms": ["fpa", "pso"], "scenarios": ["step"], "population": 200, "iterations": 300,
-                "seeds": list(range(10))}
+# The paper's per-scenario protocol (docs/paper.md): each algorithm × seed tuned on each scenario
+# separately. The robust row (step under wind seeds) needs other wind seeds: a second experiment.
+PAPER_PRESET = {"algorithms": ["fpa", "pso", "cmaes"], "scenarios": ["step", "circle", "lemniscate"],
+                "population": 200, "iterations": 300, "seeds": list(range(10))}
 
 
 def normalize_config(

@@ -1,6 +1,7 @@
-"""The paper's protocol as one experiment: tune with FPA and PSO over seeds (Table 2's settings),
-evaluate on step, circle and lemniscate without and with wind, and write a report folder with the
-analogues of Tables 3–4 and Figures 3–9 beside the paper's own numbers.
+"""The paper's protocol as one experiment: tune with FPA, PSO and CMA-ES over seeds (Table 2's
+settings) on each of step, circle and lemniscate (and the step under wind: the robust row), evaluate
+every tuned controller on step, circle and lemniscate without and with wind, and write a report
+folder with the analogues of Tables 3–4 and Figures 3–9 beside the paper's own numbers.
 
 It is the service's pipeline without the HTTP server: the experiment's jobs go into a store (an
 SQLite file in the report folder), run through an ``Executor`` on the worker's ``run_job``, and
@@ -31,20 +32,29 @@ STORE_NAME = "paper.sqlite3"  # the protocol's store, inside the report folder u
 
 
 def protocol_jobs(config: ProtocolConfig) -> list[tuple[dict, str]]:
-    """The experiment's jobs, in queue order (algorithm, then seed): normalised job configs and labels.
+    """The experiment's jobs, in queue order (tuning set-up, algorithm, seed): normalised job configs
+    and labels.
 
-    Each tunes on ``tuning_scenario`` (eq. 6) and is evaluated on ``scenarios`` without and with wind
-    ``wind_seed`` by the worker's ``run_job``, exactly like a job submitted to the service."""
+    Each algorithm × seed is tuned on every ``tuning_scenarios`` entry separately (eq. 6 over the
+    tested trajectory), then the robust row (``config.robust``: the step under several wind seeds).
+    Every job is evaluated on ``scenarios`` without and with wind ``wind_seed`` by the worker's
+    ``run_job``, exactly like a job submitted to the service."""
     from quadtune.jobs import normalize_config
     from quadtune.scenarios import get_scenario
 
-    scen = get_scenario(config.tuning_scenario).name
-    return [
-        (normalize_config(alg, [config.tuning_scenario], config.population, config.iterations, seed,
-                          alpha=config.alpha, hyper=config.hyper.get(alg), eval_scenarios=config.scenarios,
-                          eval_wind_seed=config.wind_seed), f"{alg} {scen} seed {seed}")
-        for alg in config.algorithms for seed in config.seeds
-    ]
+    def job(alg: str, scen: str, seed: int, wind_seeds=()) -> tuple[dict, str]:
+        cfg = normalize_config(alg, [scen], config.population, config.iterations, seed, wind_seeds=wind_seeds,
+                               alpha=config.alpha, hyper=config.hyper.get(alg), eval_scenarios=config.scenarios,
+                               eval_wind_seed=config.wind_seed)
+        setup = get_scenario(scen).name + ("+wind" if wind_seeds else "")
+        return cfg, f"{alg} {setup} seed {seed}"
+
+    out = [job(alg, scen, seed)
+           for scen in config.tuning_scenarios for alg in config.algorithms for seed in config.seeds]
+    if config.robust is not None:
+        out += [job(alg, config.robust.scenario, seed, config.robust.wind_seeds)
+                for alg in config.robust_algorithms() for seed in config.seeds]
+    return out
 
 
 def _experiment_key(config: ProtocolConfig) -> dict:
@@ -134,14 +144,18 @@ def config_from_args(args) -> ProtocolConfig:
         base = ProtocolConfig.load(EXPERIMENTS_DIR / "paper-quick.json")
     else:
         base = ProtocolConfig()
-    algorithms = None
-    # cli.py's default is "fpa,pso": it overrides a protocol file only when the user changed it.
-    if args.algorithms and (not (args.config or args.quick) or args.algorithms != "fpa,pso"):
-        algorithms = tuple(a.strip() for a in args.algorithms.split(",") if a.strip())
-        if not algorithms:
-            raise ConfigError("--algorithms needs at least one name")
+    def names(text: str | None, flag: str) -> tuple[str, ...] | None:
+        if text is None:
+            return None
+        out = tuple(a.strip() for a in text.split(",") if a.strip())
+        if not out:
+            raise ConfigError(f"{flag} needs at least one name")
+        return out
+
     return base.with_overrides(
-        algorithms=algorithms,
+        algorithms=names(args.algorithms, "--algorithms"),
+        tuning_scenarios=names(getattr(args, "tuning_scenarios", None), "--tuning-scenarios"),
+        robust=False if getattr(args, "no_robust", False) else None,
         seeds=tuple(args.seeds) if args.seeds is not None else None,
         population=args.population,
         iterations=args.iterations,

@@ -1,5 +1,10 @@
 """The protocol's configuration: what to tune, how often, and what to evaluate.
 
+The paper's eq. 6 integrates "over the fixed time interval T, corresponding to the duration of the
+tested trajectory": each scenario is tuned on itself. So every algorithm × seed is tuned once per
+``tuning_scenarios`` entry (docs/paper.md), plus the robust row (tuned on the step under several
+wind realisations, evaluated under one it never saw).
+
 One frozen dataclass, loadable from an ``experiments/*.json`` file and overridable from the command
 line, recorded in full in every report so that a report says exactly how it was made.
 """
@@ -20,17 +25,68 @@ EXPERIMENTS_DIR = Path(__file__).resolve().parents[3] / "experiments"
 
 
 @dataclass(frozen=True)
+class RobustRow:
+    """The robust-under-wind row: ``algorithms`` (empty: all of the protocol's) × seeds tuned on
+    ``scenario`` with the objective averaged over the wind realisations ``wind_seeds`` (eq. 6 per
+    flight, ``quadtune.tuning.Objective``); evaluated, like every job, under the protocol's
+    ``wind_seed``, which must not be one of them."""
+
+    scenario: str = "step"
+    wind_seeds: tuple[int, ...] = (1, 2, 3)
+    algorithms: tuple[str, ...] = ()
+
+    def problems(self, protocol_algorithms: tuple[str, ...], eval_wind_seed: int) -> list[str]:
+        out = []
+        if not self.wind_seeds:
+            out.append("robust.wind_seeds needs at least one wind seed")
+        if len(set(self.wind_seeds)) != len(self.wind_seeds):
+            out.append("robust.wind_seeds lists a seed twice")
+        if any(not isinstance(w, int) or isinstance(w, bool) or w < 0 for w in self.wind_seeds):
+            out.append("robust.wind_seeds must be non-negative integers")
+        if eval_wind_seed in self.wind_seeds:
+            out.append(f"robust.wind_seeds must not contain the evaluation wind_seed {eval_wind_seed}: "
+                       "the robust row is evaluated under wind it was not tuned on")
+        extra = [a for a in self.algorithms if a not in protocol_algorithms]
+        if extra:
+            out.append(f"robust.algorithms {extra[0]!r} is not one of the protocol's algorithms")
+        try:
+            get_scenario(self.scenario)
+        except (ValueError, TypeError) as exc:
+            out.append(f"robust.scenario: {exc}")
+        return out
+
+    def to_dict(self) -> dict:
+        return {"scenario": self.scenario, "wind_seeds": list(self.wind_seeds), "algorithms": list(self.algorithms)}
+
+    @classmethod
+    def from_dict(cls, data) -> RobustRow | None:
+        if data is None:
+            return None
+        if not isinstance(data, dict):
+            raise ConfigError("robust must be an object or null")
+        unknown = set(data) - {"scenario", "wind_seeds", "algorithms"}
+        if unknown:
+            raise ConfigError(f"unknown robust setting(s): {', '.join(sorted(unknown))}")
+        for key in ("wind_seeds", "algorithms"):
+            if key in data and not isinstance(data[key], list):
+                raise ConfigError(f"robust.{key} must be a list")
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
+
+
+@dataclass(frozen=True)
 class ProtocolConfig:
-    """Table 2's settings by default: FPA and PSO, population 200, 300 iterations, 10 seeds,
-    tuned on the step objective (eq. 6), evaluated on step, circle and lemniscate without and with
-    wind (seed ``wind_seed``)."""
+    """Table 2's settings by default: FPA, PSO and CMA-ES, population 200, 300 iterations, 10
+    seeds, each tuned on the step, the circle and the lemniscate separately (eq. 6 over the tested
+    trajectory), plus the robust row; every tuned controller is evaluated on step, circle and
+    lemniscate without and with wind (seed ``wind_seed``)."""
 
     name: str = "paper"
-    algorithms: tuple[str, ...] = ("fpa", "pso")
+    algorithms: tuple[str, ...] = ("fpa", "pso", "cmaes")
     seeds: tuple[int, ...] = tuple(range(10))
     population: int = 200
     iterations: int = 300
-    tuning_scenario: str = "step"
+    tuning_scenarios: tuple[str, ...] = PAPER_SCENARIOS
+    robust: RobustRow | None = field(default_factory=RobustRow)
     alpha: float = DEFAULT_ALPHA
     hyper: dict[str, dict[str, float]] = field(default_factory=dict)  # per algorithm overrides
     scenarios: tuple[str, ...] = PAPER_SCENARIOS
@@ -63,11 +119,17 @@ class ProtocolConfig:
             out.append("population must be at least 4")
         if self.iterations < 1:
             out.append("iterations must be at least 1")
-        for spec in (self.tuning_scenario, *self.scenarios):
+        if not self.tuning_scenarios:
+            out.append("at least one tuning scenario is needed")
+        if len(set(self.tuning_scenarios)) != len(self.tuning_scenarios):
+            out.append("a tuning scenario is listed twice")
+        for spec in (*self.tuning_scenarios, *self.scenarios):
             try:
                 get_scenario(spec)
             except (ValueError, TypeError) as exc:
                 out.append(str(exc))
+        if self.robust is not None:
+            out += self.robust.problems(self.algorithms, self.wind_seed)
         for alg, hyper in self.hyper.items():
             cls = OPTIMIZERS.get(alg)
             if cls is None:
@@ -88,21 +150,36 @@ class ProtocolConfig:
         if self.workers != "auto":
             return int(self.workers)
         cores = os.cpu_count() or 1
-        return max(1, min(cores, len(self.algorithms) * len(self.seeds)))
+        return max(1, min(cores, self.job_count()))
+
+    def robust_algorithms(self) -> tuple[str, ...]:
+        if self.robust is None:
+            return ()
+        return self.robust.algorithms or self.algorithms
+
+    def job_count(self) -> int:
+        return len(self.seeds) * (len(self.algorithms) * len(self.tuning_scenarios) + len(self.robust_algorithms()))
 
     def to_dict(self) -> dict:
         d = asdict(self)
-        d["algorithms"], d["seeds"], d["scenarios"] = list(self.algorithms), list(self.seeds), list(self.scenarios)
+        for key in ("algorithms", "seeds", "scenarios", "tuning_scenarios"):
+            d[key] = list(getattr(self, key))
+        d["robust"] = None if self.robust is None else self.robust.to_dict()
         return d
 
     @classmethod
     def from_dict(cls, data: dict) -> ProtocolConfig:
         known = {f.name for f in fields(cls)}
+        if "tuning_scenario" in data and "tuning_scenarios" not in data:  # files written before per-scenario tuning
+            data = {**data, "tuning_scenarios": [data["tuning_scenario"]]}
+        data = {k: v for k, v in data.items() if k != "tuning_scenario"}
         unknown = set(data) - known - {"comment"}
         if unknown:
             raise ConfigError(f"unknown protocol setting(s): {', '.join(sorted(unknown))}")
         data = {k: v for k, v in data.items() if k in known}
-        for key in ("algorithms", "seeds", "scenarios"):
+        if "robust" in data:
+            data["robust"] = RobustRow.from_dict(data["robust"])
+        for key in ("algorithms", "seeds", "scenarios", "tuning_scenarios"):
             if key in data:
                 if key == "seeds" and isinstance(data[key], int):
                     data[key] = list(range(data[key]))
@@ -122,4 +199,8 @@ class ProtocolConfig:
         return cls.from_dict(data)
 
     def with_overrides(self, **changes) -> ProtocolConfig:
-        return replace(self, **{k: v for k, v in changes.items() if v is not None})
+        """Command-line values on top of a protocol file; ``robust=False`` drops the robust row."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        if changes.get("robust") is False:
+            changes["robust"] = None
+        return replace(self, **changes)

@@ -12,7 +12,8 @@ from pathlib import Path
 from quadtune import figures
 from quadtune.comparison import JobOutcome, values
 from quadtune.evaluation import evaluate_gains
-from quadtune.paper.tables import Table, View, convergence_table, cost_table, gains_table, table3, table4
+from quadtune.paper import tables as T
+from quadtune.paper.tables import Table, View
 from quadtune.scenarios import get_scenario
 
 # The paper's figure numbers for its scenarios (without wind: 3, 4, 5; wind forces: 6, 8; with wind: 7, 9).
@@ -34,25 +35,51 @@ DIFFERENCES = """\
 - **PSO.** Inertia-weight, synchronous, velocity clamped to 0.2·(ub − lb), positions clipped (no periodic wrap).
 - **Durations** (not stated in the paper): step 10 s, circle and lemniscate 30 s.
 - **Settling time and overshoot** (not defined in the paper): initial value subtracted, 2 % band, from t = 0.
-- **Statistics.** The paper reports one run per algorithm; we report mean ± std, best and median over seeds and a
-  two-sided Wilcoxon rank-sum p-value. "Best" is the minimum over seeds of each figure separately.
-- **Wind.** One wind realisation (seed {wind_seed}) for every "with wind" flight, eq. 18–20 with DESIGN.md's
-  signed drag F = ½ρC_dA·V|V|.
+- **Tuning per scenario.** Eq. 6 is integrated "over the duration of the tested trajectory", so each scenario is
+  tuned on itself (reading A of Table 4); the step-tuned gains flown everywhere are kept as reading B ("one
+  controller for all scenarios").
+- **CMA-ES** (pycma, population = the protocol's, σ0 = 0.3 of each gain's range) is added as the strong baseline;
+  the paper has FPA and PSO only, so its columns have no paper number.
+- **Statistics.** The paper reports one run per algorithm; we report mean ± std, best and median over seeds, the
+  two-sided exact Wilcoxon rank-sum p-value with the Vargha–Delaney A beside it, and, for J, the median difference
+  with a seeded bootstrap interval. Algorithms are compared only within one tuning set-up. "Best" is the minimum
+  over seeds of each figure separately.
+- **Wind.** One wind realisation (seed {wind_seed}) for every "with wind" flight, eq. 18–20 with the signed drag
+  F = ½ρC_dA·V|V| (docs/engine.md). The robust row is tuned under other wind seeds only.
 """
 
 
-def _flights(v: View, scenario: str, wind: bool, wind_seed: int) -> dict:
-    """Best-seed flights of each tuner on one scenario (flown again from the stored gains), by label."""
+READING_TEXT = """\
+The paper says of eq. 6 that "the integration is performed over the fixed time interval T, corresponding to the
+duration of the tested trajectory": each trajectory's controller is tuned on that trajectory. **Reading A** (gains
+tuned on the trajectory they fly) is the one that matches the paper's text; **reading B** (the step-tuned gains
+flown on every trajectory, "one controller for all scenarios") is kept, clearly labelled, as the second reading.
+Table 3 comes from the step-tuned gains in both readings. The readings table below gives each row's ratio to the
+paper's number.
+"""
+
+
+def _flights(v: View, setup_of, scenario: str, wind: bool, wind_seed: int) -> dict:
+    """Best-seed flights of each algorithm on one scenario, with the gains its reading A flies
+    there (tuned on that scenario, else on the step), flown again from the stored gains, by label."""
     out = {}
-    for a in v.tuners:
-        best = v.cmp["cost"][a]["best_job"]
+    setup = setup_of(scenario)
+    for a in v.algorithms:
+        t = v.tuner(a, setup)
+        if t is None:
+            continue
+        best = v.cmp["cost"][t]["best_job"]
         ev = evaluate_gains(best["gains"], [scenario], [wind_seed if wind else None])[0]
-        out[f"{a.upper()} (seed {best['seed']})"] = ev.result
+        out[f"{a.upper()} tuned on {setup} (seed {best['seed']})"] = ev.result
     return out
 
 
 def scenario_names(config) -> list[str]:
     return [get_scenario(s).name for s in config.scenarios]
+
+
+def robust_setup(config) -> str | None:
+    return None if config.robust is None else get_scenario(config.robust.scenario).name + "+wind"
 
 
 def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
@@ -61,26 +88,44 @@ def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
     fig_dir.mkdir(parents=True, exist_ok=True)
     made: list[tuple[str, str]] = []
     wind_seed = config.wind_seed
+    setups = v.setups
+
+    def setup_of(scen: str) -> str:
+        own = T.reading_setup("own", scen)
+        return own if own in setups else "step"
 
     def save(fig, name: str, caption: str) -> None:
         figures.write_figure(fig, fig_dir / name)
         made.append((caption, f"figures/{name}"))
 
-    curves = {a.upper(): [c["best_cost"] for c in v.cmp["convergence"][a]] for a in v.tuners}
-    save(figures.convergence(curves, "Convergence of the best J (eq. 6) over seeds"), "convergence.html",
-         "Convergence: best J per iteration, median and mean over seeds with the min–max band")
-    save(figures.box_over_seeds({a.upper(): values(v.cmp["cost"][a]) for a in v.tuners},
-                                "Tuned J over seeds", "J (eq. 6)"), "box_cost.html", "Tuned J over seeds (box plot)")
+    for setup in setups:
+        tuners = {a: v.tuner(a, setup) for a in v.algorithms}
+        tuners = {a: t for a, t in tuners.items() if t is not None}
+        tag = setup.replace("+", "_")
+        curves = {a.upper(): [c["best_cost"] for c in v.cmp["convergence"][t]] for a, t in tuners.items()}
+        save(figures.convergence(curves, f"Convergence of the best J (eq. 6), tuned on {setup}"),
+             f"convergence_{tag}.html", f"Convergence on {setup}: best J per iteration, median and mean over seeds "
+             "with the min–max band")
+        save(figures.box_over_seeds({a.upper(): values(v.cmp["cost"][t]) for a, t in tuners.items()},
+                                    f"Tuned J over seeds, tuned on {setup}", "J (eq. 6)"), f"box_cost_{tag}.html",
+             f"Tuned J over seeds on {setup} (box plot)")
     scenarios = scenario_names(config)
     for scen in scenarios:
         if get_scenario(scen).kind == "step":
             continue
-        vals = {a.upper(): values(v.summary(a, scen, False, "itae") or {"values": []}) for a in v.tuners}
-        save(figures.box_over_seeds(vals, f"ITAE on {scen} over seeds", "ITAE [m s²]"), f"box_itae_{scen}.html",
-             f"ITAE on {scen} over seeds (box plot)")
+        vals = {}
+        for setup in dict.fromkeys((setup_of(scen), "step")):
+            for a in v.algorithms:
+                s = v.summary(a, setup, scen, False, "itae")
+                if s is not None:
+                    vals[f"{a.upper()} tuned on {setup}"] = values(s)
+        save(figures.box_over_seeds(vals, f"ITAE on {scen} over seeds, both readings", "ITAE [m s²]"),
+             f"box_itae_{scen}.html", f"ITAE on {scen} over seeds, reading A and reading B (box plot)")
     for wind in (False, True):
         for scen in scenarios:
-            flights = _flights(v, scen, wind, wind_seed)
+            flights = _flights(v, setup_of, scen, wind, wind_seed)
+            if not flights:
+                continue
             num = PAPER_FIGURES.get((scen, wind))
             label = f"Figure {num} analogue: " if num else ""
             w = " under wind" if wind else ""
@@ -92,9 +137,9 @@ def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
                      f"fig{n}_wind_forces_{scen}.html", f"Figure {n} analogue: wind forces on {scen} (eq. 18–20)")
             prefix = f"fig{num}_" if num else ""
             save(figures.trajectory_3d(flights, f"{scen}{w}: 3-D motion"), f"{prefix}{tag}_3d.html",
-                 f"{label}{scen}{w}, 3-D motion (best seeds)")
+                 f"{label}{scen}{w}, 3-D motion (best seeds, gains tuned on {setup_of(scen)})")
             save(figures.positions_vs_time(flights, f"{scen}{w}: x, y, z against time"), f"{prefix}{tag}_xyz.html",
-                 f"{label}{scen}{w}, x, y, z against time (best seeds)")
+                 f"{label}{scen}{w}, x, y, z against time (best seeds, gains tuned on {setup_of(scen)})")
     return made
 
 
@@ -102,12 +147,22 @@ def tables_for(v: View, config) -> list[Table]:
     scenarios = scenario_names(config)
     tracking = [s for s in scenarios if get_scenario(s).kind != "step"]
     steps = [s for s in scenarios if get_scenario(s).kind == "step"]
-    out = [cost_table(v)]
-    for s in steps:
-        out += [table3(v, False, s), table3(v, True, s)]
-    if tracking:
-        out += [table4(v, tracking, False), table4(v, tracking, True)]
-    out += [convergence_table(v), gains_table(v)]
+    setups = v.setups
+    out = [T.cost_table(v), T.effect_table(v)]
+    if "step" in setups:
+        for s in steps:
+            out += [T.table3(v, False, s), T.table3(v, True, s)]
+    own = [s for s in tracking if s in setups]
+    if own:
+        out += [T.table4(v, own, False, "own"), T.table4(v, own, True, "own")]
+    if tracking and "step" in setups:
+        out += [T.table4(v, tracking, False, "step"), T.table4(v, tracking, True, "step")]
+    if own and "step" in setups:
+        out.append(T.readings_table(v, own))
+    rs = robust_setup(config)
+    if rs is not None and rs in setups and "step" in setups:
+        out.append(T.robust_table(v, rs, list(config.robust.wind_seeds), config.wind_seed))
+    out += [T.convergence_table(v), T.gains_table(v)]
     return out
 
 
@@ -116,7 +171,11 @@ def _header_lines(meta: dict) -> list[str]:
     return [
         f"- code version: `{meta['code_version']}`",
         f"- algorithms: {', '.join(c['algorithms'])}; seeds: {c['seeds']}; population {c['population']} × "
-        f"{c['iterations']} iterations; tuned on `{c['tuning_scenario']}` (eq. 6, α = {c['alpha']})",
+        f"{c['iterations']} iterations; each tuned separately on {', '.join(c['tuning_scenarios'])} "
+        f"(eq. 6, α = {c['alpha']})",
+        "- robust row: " + ("none" if not c["robust"] else
+                            f"{', '.join(c['robust']['algorithms'] or c['algorithms'])} tuned on "
+                            f"{c['robust']['scenario']} under wind seeds {c['robust']['wind_seeds']}"),
         f"- evaluated on {', '.join(c['scenarios'])}, without wind and with wind seed {c['wind_seed']}",
         f"- wall time: {meta['wall_s']:.1f} s on {meta['machine']['cpus']} CPU(s), {meta['workers']} worker "
         f"process(es); sum of per-job tuning times {meta['run_wall_sum_s']:.1f} s",
@@ -134,7 +193,8 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
     config_json = json.dumps(meta["config"], indent=2)
 
     md = [f"# Paper protocol report: {config.name}", "", *_header_lines(meta), "",
-          "Our numbers beside the paper's (its Tables 3 and 4 report a single run per algorithm).", ""]
+          "Our numbers beside the paper's (its Tables 3 and 4 report a single run per algorithm).", "",
+          "## Which reading of the paper", "", READING_TEXT]
     md += [t.markdown() for t in tables]
     md += ["## Figures", ""] + [f"- [{cap}]({path})" for cap, path in made] + [""]
     md += ["## Differences from the paper", "", diffs, "## Configuration", "", "```json", config_json, "```", ""]
@@ -146,6 +206,7 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
              "iframe{width:100%;height:560px;border:1px solid #ddd}.note{font-size:12px;color:#555}")
     body = [f"<h1>Paper protocol report: {html.escape(config.name)}</h1><ul>"]
     body += [f"<li>{html.escape(line[2:])}</li>" for line in _header_lines(meta)] + ["</ul>"]
+    body += ["<h2>Which reading of the paper</h2><p>" + html.escape(READING_TEXT.replace("**", "")) + "</p>"]
     body += [t.html() for t in tables]
     body += ["<h2>Figures</h2>"]
     body += [f"<h4>{html.escape(cap)}</h4><iframe src='{path}' loading='lazy'></iframe>" for cap, path in made]
@@ -155,12 +216,26 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
             f"<style>{style}</style></head><body>{''.join(body)}</body></html>")
     (folder / "report.html").write_text(page)
 
-    runs = [{**asdict(o), "gains": list(o.gains), "evaluations": list(o.evaluations),
-             "best_history": list(o.best_history), "mean_history": list(o.mean_history)} for o in outcomes]
-    for r in runs:
-        r.pop("extra", None)
+    runs = [_run_record(o) for o in outcomes]
     results = {**meta, "runs": runs, "comparison": v.cmp, "figures": [{"caption": c, "path": p} for c, p in made]}
     (folder / "results.json").write_text(json.dumps(results, indent=1, allow_nan=False))
+
+
+def _run_record(o: JobOutcome) -> dict:
+    """One run in results.json: the outcome, its job config with the tuning objective under
+    ``config.objective`` (scenarios as specs, wind seeds, α) and each flight's metrics in
+    ``evaluations_rows``."""
+    run = {**asdict(o), "gains": list(o.gains), "best_history": list(o.best_history),
+           "mean_history": list(o.mean_history), "tuning_setup": o.tuning_scenario}
+    run.pop("extra", None)
+    run.pop("evaluations", None)
+    cfg = dict(o.extra.get("config") or {})
+    if cfg:
+        cfg["objective"] = {"scenarios": cfg.get("scenarios"), "wind_seeds": cfg.get("wind_seeds"),
+                            "alpha": cfg.get("alpha"), "duration": cfg.get("duration")}
+    run["config"] = cfg
+    run["evaluations_rows"] = list(o.evaluations)
+    return run
 
 
 def machine() -> dict:

@@ -1,6 +1,11 @@
 """The report's tables as (title, header, rows) data, rendered to Markdown or HTML.
 
 Building the cells once and rendering twice keeps report.md and report.html identical in content.
+
+Two readings of the paper's Table 4 (docs/paper.md): **reading A**, the paper's text (eq. 6 is
+integrated "over the duration of the tested trajectory"), flies each trajectory with gains tuned on
+that trajectory; **reading B**, "one controller for all scenarios", flies the step-tuned gains
+everywhere. Algorithms are compared only within one tuning set-up.
 """
 
 from __future__ import annotations
@@ -8,11 +13,14 @@ from __future__ import annotations
 import html
 import math
 from dataclasses import dataclass
+from itertools import combinations
 
 import numpy as np
 
-from quadtune.comparison import cost_pvalue, group, pvalue
-from quadtune.control import AXES, TERMS
+from quadtune.comparison import cost_pair_stats, group, pair_stats, tuner_for
+from quadtune.control import GAIN_NAMES
+from quadtune.reference import paper_values
+from quadtune.stats import min_ranksum_pvalue
 
 TRACKING_METRICS = ("rmse", "mae", "iae", "itae")
 METRIC_LABELS = {"rmse": "RMSE [m]", "mae": "MAE [m]", "iae": "IAE [m s]", "itae": "ITAE [m s²]",
@@ -57,139 +65,261 @@ def fmt_p(p: float | None) -> str:
     return f"{p:.2e}" if p < 1e-3 else f"{p:.3f}"
 
 
-def p_cell(p: float | None, a_stats: dict, b_stats: dict, pair: list[str]) -> str:
-    """The p-value, and below 0.05 which algorithm has the lower median (every metric: lower is better)."""
-    text = fmt_p(p)
-    if p is not None and p < 0.05 and a_stats["median"] is not None and b_stats["median"] is not None:
-        lower = pair[0] if a_stats["median"] < b_stats["median"] else pair[1]
-        text += f" ({lower.upper()} lower)"
+def fmt_ratio(ours: float | None, paper: float | None) -> str:
+    """Our value over the paper's, e.g. "1.02×" (— where either is missing)."""
+    if ours is None or paper is None or paper == 0:
+        return "—"
+    return f"{ours / paper:.2f}×"
+
+
+def stats_cell(st: dict | None, pair: tuple[str, str]) -> str:
+    """p-value and Vargha–Delaney A = P(first lower) of one pair; below 0.05 also who is lower."""
+    if st is None or st["p"] is None and st["a_lower"] is None:
+        return "—"
+    text = fmt_p(st["p"])
+    md = st["median_diff"]["diff"]
+    if st["p"] is not None and st["p"] < 0.05 and md is not None and md != 0:
+        text += f" ({(pair[0] if md < 0 else pair[1]).upper()} lower)"
+    if st["a_lower"] is not None:
+        text += f", A={st['a_lower']:.2f}"
     return text
+
+
+def stats_note(n_seeds: int) -> str:
+    """What the p-value and A columns can say with ``n_seeds`` per side (docs/paper.md "Statistics")."""
+    floor = min_ranksum_pvalue(n_seeds)
+    text = (f"p: two-sided exact rank-sum test; A = P(first algorithm's value is lower), 0.5 = no effect "
+            f"(Vargha–Delaney; |A − 0.5| ≥ 0.21 is large). With {n_seeds} seeds a side the smallest possible "
+            f"p is 2/C({2 * n_seeds}, {n_seeds}) = {fmt_p(floor)}")
+    if floor >= 0.05:
+        return text + ": no cell of this table can reach 0.05, whatever the difference — read A instead."
+    return text + "."
 
 
 def _summary_cells(s: dict | None, n_total: int, paper: float | None, with_paper: bool) -> list[str]:
     if s is None:  # no flight of this tuner on this scenario
         s = {"n": 0, "mean": None, "std": None, "best": None, "median": None}
     mean = "—" if s["mean"] is None else f"{fmt(s['mean'])} ± {fmt(s['std'], 3)}"
-    if 0 < s["n"] < n_total or s["n"] == 0:
+    if s["n"] < n_total:  # some seeds never settled (or diverged): the cell averages only k of n
         mean += f" (n={s['n']}/{n_total})"
     cells = [mean, fmt(s["best"]), fmt(s["median"])]
     if with_paper:
-        cells.append(fmt(paper))
+        cells += [fmt(paper), fmt_ratio(s["median"], paper)]
     return cells
-
-
-def _alg_header(tuners: list[str], with_paper: bool, pair: list[str] | None) -> list[str]:
-    cols = []
-    for a in tuners:
-        A = a.upper()
-        cols += [f"{A} mean ± std", f"{A} best", f"{A} median"] + ([f"{A} paper"] if with_paper else [])
-    if pair:
-        cols.append(f"p ({pair[0].upper()} vs {pair[1].upper()})")
-    return cols
 
 
 @dataclass(frozen=True)
 class View:
-    """What the tables render: one comparison (``quadtune.comparison.compare``), the tuners in report
-    order, the pair whose rank-sum p-value gets a column, and the number of seeds per tuner."""
+    """What the tables render: one comparison (``quadtune.comparison.compare``), the algorithms in
+    report order and the number of seeds per tuner. Tuners are looked up by (algorithm, tuning set-up)."""
 
     cmp: dict
-    tuners: list[str]
-    pair: list[str] | None
+    algorithms: list[str]
     n_seeds: int
 
     @classmethod
-    def of(cls, cmp: dict, tuners: list[str], n_seeds: int) -> View:
-        return cls(cmp, list(tuners), list(tuners[:2]) if len(tuners) >= 2 else None, n_seeds)
+    def of(cls, cmp: dict, algorithms: list[str], n_seeds: int) -> View:
+        return cls(cmp, list(algorithms), n_seeds)
 
-    def summary(self, tuner: str, scenario: str, wind: bool, metric: str) -> dict | None:
-        g = group(self.cmp, tuner, scenario, wind)
+    @property
+    def pairs(self) -> list[tuple[str, str]]:
+        return list(combinations(self.algorithms, 2))
+
+    @property
+    def setups(self) -> list[str]:
+        """Tuning set-ups in report order: the step, the trajectories, then robust (under-wind) ones."""
+        return sorted(self.cmp.get("tuning_setups", []), key=lambda s: (s != "step", s.endswith("+wind"), s))
+
+    def tuner(self, algorithm: str, setup: str) -> str | None:
+        return tuner_for(self.cmp, algorithm, setup)
+
+    def summary(self, algorithm: str, setup: str, scenario: str, wind: bool, metric: str) -> dict | None:
+        t = self.tuner(algorithm, setup)
+        g = None if t is None else group(self.cmp, t, scenario, wind)
         return None if g is None else g["metrics"][metric]
 
-    def paper(self, tuner: str, scenario: str, metric: str) -> float | None:
-        g = group(self.cmp, tuner, scenario, False)
-        return None if g is None else g["paper"].get(metric)
+    def pair(self, pair: tuple[str, str], setup: str, scenario: str, wind: bool, metric: str) -> dict | None:
+        ta, tb = (self.tuner(a, setup) for a in pair)
+        return None if ta is None or tb is None else pair_stats(self.cmp, scenario, wind, metric, ta, tb)
 
 
-def _metric_row(v: View, scenario: str, wind: bool, metric: str, lead: list[str]) -> list[str]:
-    """One table row: ``lead`` cells, each tuner's summary (with the paper's value when there is no
-    wind) and the rank-sum p-value cell of the compared pair."""
+def _alg_header(algorithms: list[str], with_paper: bool, pairs: list[tuple[str, str]]) -> list[str]:
+    cols = []
+    for a in algorithms:
+        A = a.upper()
+        cols += [f"{A} mean ± std", f"{A} best", f"{A} median"] + ([f"{A} paper", f"{A} ratio"] if with_paper else [])
+    cols += [f"p, A ({a.upper()} vs {b.upper()})" for a, b in pairs]
+    return cols
+
+
+def _metric_row(v: View, setup: str, scenario: str, wind: bool, metric: str, lead: list[str]) -> list[str]:
+    """One table row: ``lead`` cells, each algorithm's summary of the gains tuned on ``setup`` (with
+    the paper's value and our median's ratio to it when there is no wind), then each pair's p and A."""
     row = list(lead)
-    for a in v.tuners:
-        row += _summary_cells(v.summary(a, scenario, wind, metric), v.n_seeds, v.paper(a, scenario, metric), not wind)
-    if v.pair:
-        sa, sb = (v.summary(a, scenario, wind, metric) for a in v.pair)
-        p = pvalue(v.cmp, scenario, wind, metric, *v.pair)
-        row.append(p_cell(p, sa, sb, v.pair) if sa is not None and sb is not None else fmt_p(p))
+    for a in v.algorithms:
+        paper = paper_values(a, scenario).get(metric)
+        row += _summary_cells(v.summary(a, setup, scenario, wind, metric), v.n_seeds, paper, not wind)
+    row += [stats_cell(v.pair(pair, setup, scenario, wind, metric), pair) for pair in v.pairs]
     return row
 
 
-def table3(v: View, wind: bool, scenario: str = "step") -> Table:
-    """Analogue of Table 3: per axis settling time (2 %) and overshoot of the step response."""
+def table3(v: View, wind: bool, scenario: str = "step", setup: str = "step") -> Table:
+    """Analogue of Table 3: per axis settling time (2 %) and overshoot of the step response of the
+    gains tuned on ``setup``."""
     rows = [
-        _metric_row(v, scenario, wind, f"{q}_{axis}", [axis, METRIC_LABELS[q]])
+        _metric_row(v, setup, scenario, wind, f"{q}_{axis}", [axis, METRIC_LABELS[q]])
         for axis in ("x", "y", "z")
         for q in ("settling_time_s", "overshoot_pct")
     ]
-    title = f"Table 3 analogue: step response{' under wind' if wind else ''} (over {v.n_seeds} seeds)"
+    title = (f"Table 3 analogue: step response{' under wind' if wind else ''}, gains tuned on {setup} "
+             f"(over {v.n_seeds} seeds)")
     note = ("Settling time from t = 0 into a ±2 % band of the step, overshoot in % of the step (docs/engine.md). "
-            "n=k/N: only k of N seeds settled within the flight. Best = minimum over seeds.")
-    return Table(title, ["axis", "quantity"] + _alg_header(v.tuners, not wind, v.pair), rows, note)
+            "n=k/N: only k of N seeds settled within the flight, and the cell averages those k. Best = minimum "
+            "over seeds; ratio = our median / the paper's number. " + stats_note(v.n_seeds))
+    return Table(title, ["axis", "quantity"] + _alg_header(v.algorithms, not wind, v.pairs), rows, note)
 
 
-def table4(v: View, scenarios: list[str], wind: bool) -> Table:
-    """Analogue of Table 4: RMSE, MAE, IAE, ITAE of the 3-D Euclidean error on each trajectory."""
+READINGS = {
+    "own": ("reading A — each trajectory flown with gains tuned on it (eq. 6 over the tested trajectory: "
+            "the paper's text)"),
+    "step": "reading B — one controller for all scenarios: the step-tuned gains flown on every trajectory",
+}
+
+
+def reading_setup(reading: str, scenario: str) -> str:
+    """The tuning set-up whose gains a reading flies on ``scenario``."""
+    return scenario if reading == "own" else "step"
+
+
+def table4(v: View, scenarios: list[str], wind: bool, reading: str = "own") -> Table:
+    """Analogue of Table 4: RMSE, MAE, IAE, ITAE of the 3-D Euclidean error on each trajectory, in
+    one of the two readings (``READINGS``)."""
     rows = [
-        _metric_row(v, scen, wind, m, [scen, METRIC_LABELS[m]])
+        _metric_row(v, reading_setup(reading, scen), scen, wind, m, [scen, METRIC_LABELS[m]])
         for scen in scenarios
         for m in TRACKING_METRICS
     ]
-    title = f"Table 4 analogue: tracking metrics{' under wind' if wind else ''} (over {v.n_seeds} seeds)"
-    note = "" if not wind else "The paper reports no table under wind (Figures 6–9 only)."
-    return Table(title, ["scenario", "metric"] + _alg_header(v.tuners, not wind, v.pair), rows, note)
+    title = f"Table 4 analogue{' under wind' if wind else ''}, {READINGS[reading]} (over {v.n_seeds} seeds)"
+    note = "ratio = our median / the paper's number. " + stats_note(v.n_seeds)
+    if wind:
+        note = "The paper reports no table under wind (Figures 6–9 only). " + stats_note(v.n_seeds)
+    return Table(title, ["scenario", "metric"] + _alg_header(v.algorithms, not wind, v.pairs), rows, note)
+
+
+def readings_table(v: View, scenarios: list[str]) -> Table:
+    """Which reading of Table 4 comes closer to the paper: our median in each reading, as a ratio to
+    the paper's number, per trajectory × algorithm × metric (no wind)."""
+    rows = []
+    for scen in scenarios:
+        for a in v.algorithms:
+            paper = paper_values(a, scen)
+            if not paper:
+                continue
+            for m in TRACKING_METRICS:
+                own = v.summary(a, reading_setup("own", scen), scen, False, m)
+                step = v.summary(a, "step", scen, False, m)
+                mo, ms = (None if s is None else s["median"] for s in (own, step))
+                rows.append([scen, a.upper(), METRIC_LABELS[m], fmt(paper[m]), fmt(mo), fmt_ratio(mo, paper[m]),
+                             fmt(ms), fmt_ratio(ms, paper[m])])
+    note = ("Reading A (tuned on the trajectory itself) is what the paper's text describes for eq. 6; reading B "
+            "keeps one step-tuned controller for every scenario. Ratio = our median over seeds / the paper's "
+            "single run; 1.00× is the paper's number.")
+    return Table("Table 4 readings against the paper (no wind, medians over seeds)",
+                 ["scenario", "algorithm", "metric", "paper", "A: tuned on it", "A ratio", "B: step-tuned", "B ratio"],
+                 rows, note)
+
+
+def robust_table(v: View, robust_setup: str, wind_seeds: list[int], eval_wind_seed: int,
+                 base_setup: str = "step", scenario: str = "step") -> Table:
+    """The robust row against the plain step-tuned gains: the step response under wind (settling,
+    overshoot) and what robustness costs without wind."""
+    rows = []
+    for wind in (True, False):
+        label = f"under wind (seed {eval_wind_seed})" if wind else "no wind"
+        metrics = [(f"{q}_{axis}", f"{axis} {METRIC_LABELS[q]}") for axis in ("x", "y", "z")
+                   for q in ("settling_time_s", "overshoot_pct")] + [("itae", METRIC_LABELS["itae"] + " (3-D)")]
+        for m, name in metrics:
+            row = [label, name]
+            for a in v.algorithms:
+                for setup in (base_setup, robust_setup):
+                    s = v.summary(a, setup, scenario, wind, m)
+                    row.append("—" if s is None else _summary_cells(s, v.n_seeds, None, False)[0])
+            rows.append(row)
+    header = ["flight", "quantity"] + [f"{a.upper()} tuned on {setup}" for a in v.algorithms
+                                       for setup in (base_setup, robust_setup)]
+    note = (f"{robust_setup}: eq. 6 averaged over wind seeds {wind_seeds} during tuning; every flight here under "
+            f"wind uses seed {eval_wind_seed}, which no tuning saw. Mean ± std over seeds; n=k/N: only k of N "
+            "seeds settled into the 2 % band (x and y of gains with ki ≈ 0 never do under a mean wind). The "
+            "no-wind rows are the price of robustness.")
+    return Table(f"Robust tuning: step response under wind, {base_setup}-tuned vs {robust_setup}-tuned",
+                 header, rows, note)
 
 
 def cost_table(v: View) -> Table:
-    """The tuned objective J (eq. 6) over seeds."""
+    """The tuned objective J (eq. 6) over seeds, per tuning set-up (J of different set-ups are
+    different objectives: compare within a set-up only)."""
     rows = []
-    for a in v.tuners:
-        s = v.cmp["cost"][a]
-        rows.append([a.upper(), str(s["n"]), f"{fmt(s['mean'])} ± {fmt(s['std'], 3)}", fmt(s["best"]), fmt(s["median"]),
-                     fmt(s["worst"]), str(s["best_job"]["seed"])])
-    note = ""
-    if v.pair:
-        a, b = v.pair
-        p = p_cell(cost_pvalue(v.cmp, a, b), v.cmp["cost"][a], v.cmp["cost"][b], [a, b])
-        note = (f"Two-sided rank-sum p-value of J, {a.upper()} vs {b.upper()}: {p}. "
-                "Where p < 0.05 the cell names the algorithm with the lower median.")
-    return Table("Tuned objective J (eq. 6, step, α per metre of overshoot)",
-                 ["algorithm", "seeds", "mean ± std", "best", "median", "worst", "best seed"], rows, note)
+    for setup in v.setups:
+        for a in v.algorithms:
+            t = v.tuner(a, setup)
+            if t is None:
+                continue
+            s = v.cmp["cost"][t]
+            rows.append([setup, a.upper(), str(s["n"]), f"{fmt(s['mean'])} ± {fmt(s['std'], 3)}", fmt(s["best"]),
+                         fmt(s["median"]), fmt(s["worst"]), str(s["best_job"]["seed"])])
+    return Table("Tuned objective J (eq. 6 on the tuning set-up, α per metre of overshoot)",
+                 ["tuned on", "algorithm", "seeds", "mean ± std", "best", "median", "worst", "best seed"], rows,
+                 "J is the objective each run minimised, so it compares algorithms within one set-up only.")
+
+
+def effect_table(v: View) -> Table:
+    """Per tuning set-up and pair of algorithms: the J rank-sum p-value, A and the median difference
+    with its seeded bootstrap 95 % interval."""
+    rows = []
+    for setup in v.setups:
+        for a, b in v.pairs:
+            ta, tb = v.tuner(a, setup), v.tuner(b, setup)
+            st = None if ta is None or tb is None else cost_pair_stats(v.cmp, ta, tb)
+            if st is None:
+                continue
+            md = st["median_diff"]
+            ci = "—" if md["diff"] is None else f"{fmt(md['diff'])} [{fmt(md['low'])}, {fmt(md['high'])}]"
+            a12 = "—" if st["a_lower"] is None else f"{st['a_lower']:.2f} ({st['magnitude']})"
+            rows.append([setup, f"{a.upper()} vs {b.upper()}", fmt_p(st["p"]), fmt_p(st["min_p"]), a12, ci])
+    note = ("Median difference first − second with a percentile bootstrap 95 % interval (2,000 resamples, "
+            "seeded). " + stats_note(v.n_seeds))
+    return Table("Tuned J: algorithms compared within each tuning set-up",
+                 ["tuned on", "pair", "p", "smallest possible p", "A", "median difference [95 % CI]"], rows, note)
 
 
 def convergence_table(v: View) -> Table:
-    """Median best J at a few checkpoints of the run."""
+    """Median best J at a few checkpoints of the run, per tuning set-up."""
     rows = []
-    header = ["algorithm"]
+    header = ["tuned on", "algorithm"]
     checkpoints: list[int] = []
-    for a in v.tuners:
-        curves = [c["best_cost"] for c in v.cmp["convergence"][a]]
-        n = len(curves[0])
-        if not checkpoints:
-            checkpoints = sorted({1, max(1, n // 10), max(1, n // 4), max(1, n // 2), n})
-            header += [f"it {c}" for c in checkpoints]
-        med = np.median(np.asarray(curves, float), axis=0)
-        rows.append([a.upper()] + [fmt(float(med[c - 1])) for c in checkpoints])
+    for setup in v.setups:
+        for a in v.algorithms:
+            t = v.tuner(a, setup)
+            if t is None:
+                continue
+            curves = [c["best_cost"] for c in v.cmp["convergence"][t]]
+            n = len(curves[0])
+            if not checkpoints:
+                checkpoints = sorted({1, max(1, n // 10), max(1, n // 4), max(1, n // 2), n})
+                header += [f"it {c}" for c in checkpoints]
+            med = np.median(np.asarray(curves, float), axis=0)
+            rows.append([setup, a.upper()] + [fmt(float(med[min(c, n) - 1])) for c in checkpoints])
     return Table("Convergence: median over seeds of the best J so far", header, rows)
 
 
 def gains_table(v: View) -> Table:
-    """The best seed's gains of each algorithm, [kp, ki, kd] per axis."""
-    header = ["axis"] + [f"{a.upper()} {t}" for a in v.tuners for t in TERMS]
+    """The best seed's gains of each tuner, one row each (Table 2's order)."""
     rows = []
-    for i, axis in enumerate(AXES):
-        row = [axis]
-        for a in v.tuners:
-            gains = v.cmp["cost"][a]["best_job"]["gains"]
-            row += [f"{gains[3 * i + j]:.4f}" for j in range(3)]
-        rows.append(row)
-    return Table("Gains of each algorithm's best seed", header, rows)
+    for setup in v.setups:
+        for a in v.algorithms:
+            t = v.tuner(a, setup)
+            if t is None:
+                continue
+            best = v.cmp["cost"][t]["best_job"]
+            rows.append([setup, a.upper(), str(best["seed"])] + [f"{g:.4f}" for g in best["gains"]])
+    return Table("Gains of each tuner's best seed", ["tuned on", "algorithm", "seed", *GAIN_NAMES], rows)

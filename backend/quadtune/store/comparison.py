@@ -7,8 +7,9 @@ from collections import defaultdict
 
 from sqlalchemy.orm import Session
 
-from quadtune.comparison import JobOutcome, compare
+from quadtune.comparison import JobOutcome, compare, tuning_setup
 from quadtune.evaluation import METRIC_FIELDS
+from quadtune.scenarios import get_scenario
 from quadtune.store import repository as repo
 from quadtune.store.status import JobStatus
 
@@ -29,10 +30,12 @@ def load_outcomes(s: Session, job_ids: list[int]) -> list[JobOutcome]:
     out = []
     for j, d in zip(jobs, repo.jobs_dicts(s, jobs)):
         out.append(JobOutcome(
-            job_id=j.id, algorithm=j.algorithm, tuning_scenario=j.scenario, seed=j.seed, cost=float(d["best_cost"]),
+            job_id=j.id, algorithm=j.algorithm, seed=j.seed, cost=float(d["best_cost"]),
+            tuning_scenario=tuning_setup([get_scenario(sc).name for sc in d["config"]["scenarios"]],
+                                         d["config"].get("wind_seeds") or ()),
             gains=tuple(d["gains"] or ()), evaluations=tuple(flights.get(j.id, ())),
             best_history=tuple(best.get(j.id, ())), mean_history=tuple(mean.get(j.id, ())),
-            wall_s=float(j.elapsed_s or 0.0),
+            wall_s=float(j.elapsed_s or 0.0), extra={"config": d["config"]},
         ))
     return out
 

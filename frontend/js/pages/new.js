@@ -29,7 +29,7 @@ import { runPanel } from "./new/run.js";
 
 export const FORM_PANELS = [runPanel, budgetPanel, objectivePanel, hyperPanel, boundsPanel];
 
-const FALLBACK_PRESET = { algorithms: ["fpa", "pso"], scenarios: ["step"], population: 200, iterations: 300, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9] };
+const FALLBACK_PRESET = { algorithms: ["fpa", "pso", "cmaes"], scenarios: ["step", "circle", "lemniscate"], population: 200, iterations: 300, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9] };
 
 export async function mount(root, _params, query) {
   const m = await meta();
@@ -78,7 +78,7 @@ export async function mount(root, _params, query) {
     form.dataset.preset = "paper";
     sync();
     showErrors([]);
-    toast("Paper preset: FPA and PSO, Table 2 settings, 10 seeds. Submit to queue it.");
+    toast("Paper preset: FPA, PSO and CMA-ES, Table 2 settings, 10 seeds, each tuned on step, circle and lemniscate separately. Submit to queue it.");
     submit.focus();
   }
 
