@@ -1,16 +1,20 @@
-"""The store on a real SQLite file: schema version, WAL, claims, resume bookkeeping, viewer source."""
+"""The store on a real SQLite file: schema revision, WAL, claims, resume bookkeeping, viewer source."""
 
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
-from sqlalchemy import text
+from alembic import command
+from sqlalchemy import create_engine, inspect, text
 
 from quadtune.evaluation import METRIC_FIELDS
 from quadtune.jobs import normalize_config
 from quadtune.sim.trajectory import Trajectory
-from quadtune.store import SCHEMA_VERSION, open_store, sqlite_url
+from quadtune.store import head_revision, open_store, sqlite_url
 from quadtune.store import repository as repo
+from quadtune.store.migrations import alembic_config
 from quadtune.store.viewer_source import StoreViewerSource
 
 
@@ -22,7 +26,7 @@ def test_schema_wal_and_typed_columns(tmp_path):
     engine, _ = _store(tmp_path)
     with engine.connect() as c:
         assert c.execute(text("PRAGMA journal_mode")).scalar() == "wal"
-        assert c.execute(text("SELECT version FROM schema_version")).scalar() == SCHEMA_VERSION
+        assert c.execute(text("SELECT version_num FROM alembic_version")).scalar() == head_revision()
         cols = {r[1]: r[2] for r in c.execute(text("PRAGMA table_info(results)"))}
         assert cols["kp_x"] == "FLOAT" and cols["kd_psi"] == "FLOAT"
         ecols = {r[1]: r[2] for r in c.execute(text("PRAGMA table_info(evaluations)"))}
@@ -30,22 +34,35 @@ def test_schema_wal_and_typed_columns(tmp_path):
     engine.dispose()
     engine, _ = _store(tmp_path)  # reopening migrates nothing and keeps the version
     with engine.connect() as c:
-        assert c.execute(text("SELECT count(*) FROM schema_version")).scalar() == 1
+        assert c.execute(text("SELECT version_num FROM alembic_version")).all() == [(head_revision(),)]
 
 
 def test_v1_database_gains_steps_and_exit_reason_columns(tmp_path):
-    """Version 2 adds jobs.steps_simulated and evaluations.exit_reason to a version-1 file."""
+    """Revision 0002 adds jobs.steps_simulated and evaluations.exit_reason to a version-1 file (the
+    real v1 file made by the code before Alembic: tests/data/store-v1-a58a401.sqlite3)."""
+    path = tmp_path / "quadtune.sqlite3"
+    shutil.copy(Path(__file__).parent / "data" / "store-v1-a58a401.sqlite3", path)
     engine, _ = _store(tmp_path)
-    with engine.begin() as c:  # make it a v1 file: the columns as they were, the version 1
-        c.execute(text("ALTER TABLE jobs DROP COLUMN steps_simulated"))
-        c.execute(text("ALTER TABLE evaluations DROP COLUMN exit_reason"))
-        c.execute(text("UPDATE schema_version SET version = 1"))
+    with engine.connect() as c:
+        assert c.execute(text("SELECT version_num FROM alembic_version")).scalar() == head_revision()
+        assert "steps_simulated" in {r[1] for r in c.execute(text("PRAGMA table_info(jobs)"))}
+        assert "exit_reason" in {r[1] for r in c.execute(text("PRAGMA table_info(evaluations)"))}
+    engine.dispose()
+
+
+def test_pre_alembic_v2_database_is_stamped_then_upgraded(tmp_path):
+    """A file at the hand-written schema_version 2 (commit 59a355f) already has 0002's columns."""
+    engine = create_engine(sqlite_url(tmp_path))
+    with engine.begin() as c:
+        command.upgrade(alembic_config(c), "0002")
+        c.execute(text("DROP TABLE alembic_version"))
+        c.execute(text("UPDATE schema_version SET version = 2"))
     engine.dispose()
     engine, _ = _store(tmp_path)
     with engine.connect() as c:
-        assert c.execute(text("SELECT version FROM schema_version")).scalar() == SCHEMA_VERSION >= 2
+        assert c.execute(text("SELECT version_num FROM alembic_version")).scalar() == head_revision()
         assert "steps_simulated" in {r[1] for r in c.execute(text("PRAGMA table_info(jobs)"))}
-        assert "exit_reason" in {r[1] for r in c.execute(text("PRAGMA table_info(evaluations)"))}
+        assert not inspect(c).has_table("schema_version")
     engine.dispose()
 
 

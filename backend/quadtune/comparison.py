@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
 
-from quadtune.evaluation import METRIC_FIELDS
+from quadtune.names import METRIC_FIELDS
 from quadtune.reference import paper_values
 from quadtune.stats import compare_samples, summarize
 

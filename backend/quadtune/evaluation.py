@@ -9,17 +9,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quadtune.metrics import AXIS_NAMES, control_effort, step_metrics, tracking_metrics
+from quadtune.metrics import control_effort, step_metrics, tracking_metrics
 from quadtune.model.params import QuadParams
+from quadtune.names import METRIC_FIELDS
 from quadtune.scenarios import PAPER_SCENARIOS, Scenario, get_scenario
 from quadtune.sim.core import SimResult, simulate
 from quadtune.sim.trajectory import Trajectory
 
 DEFAULT_WIND_SEED = 0  # the wind realisation used for "with wind" evaluations unless told otherwise
-STEP_FIELDS = ("overshoot_pct", "settling_time_s", "settling_time_5pct_s", "rise_time_s", "steady_state_error")
-METRIC_FIELDS = ("rmse", "mae", "iae", "itae", "control_effort") + tuple(
-    f"{f}_{a}" for a in AXIS_NAMES for f in STEP_FIELDS
-)
 
 
 @dataclass

@@ -10,9 +10,8 @@ import math
 
 import numpy as np
 
+from quadtune.names import AXIS_NAMES
 from quadtune.sim.core import SimResult
-
-AXIS_NAMES = ("x", "y", "z")
 
 
 def _trapz(y: np.ndarray, t: np.ndarray) -> float:

@@ -26,11 +26,7 @@ from quadtune.model.params import (
     Y,
     Z,
 )
-
-AXES = ("x", "y", "z", "phi", "theta", "psi")
-TERMS = ("kp", "ki", "kd")
-N_GAINS = 18
-GAIN_NAMES = tuple(f"{term}_{axis}" for axis in AXES for term in TERMS)
+from quadtune.names import AXES, N_GAINS, TERMS
 
 # Table 2 search space: lower bound 0, upper bounds [kp, ki, kd] per axis.
 UPPER_BOUNDS = np.array(

@@ -8,7 +8,7 @@ from collections import defaultdict
 from sqlalchemy.orm import Session
 
 from quadtune.comparison import JobOutcome, compare, tuning_setup
-from quadtune.evaluation import METRIC_FIELDS
+from quadtune.names import METRIC_FIELDS
 from quadtune.scenarios import get_scenario
 from quadtune.store import repository as repo
 from quadtune.store.status import JobStatus

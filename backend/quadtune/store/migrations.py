@@ -1,55 +1,65 @@
-"""Explicit schema versioning: a ``schema_version`` table and an ordered list of migrations.
+"""The store's schema, versioned with Alembic: revisions ship with the package (``store/alembic``)
+and ``open_store`` runs ``upgrade head`` on start.
 
-A new database runs every migration in order; an existing one runs those above its version. To
-change the schema, append a function (never edit an old one) — e.g. ``ALTER TABLE jobs ADD ...`` —
-and bump nothing else: ``SCHEMA_VERSION`` is the length of the list.
+- A new database runs every revision from ``0001`` (the v1 schema, frozen as first released).
+- A database made before Alembic (a ``schema_version`` table at 1, or at 2 after the short-lived
+  hand-written v2 of commit 59a355f) is stamped at the matching revision first, then upgraded.
+- A schema change is a new file in ``alembic/versions`` whose ``down_revision`` is the current head
+  (there is always exactly one head; tests/test_migrations.py checks it, and that the revisions
+  build exactly what ``store.models`` declares).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from pathlib import Path
 
-from sqlalchemy import Connection, inspect, select, text
+from alembic import command
+from alembic.config import Config
+from alembic.runtime.migration import MigrationContext
+from alembic.script import ScriptDirectory
+from sqlalchemy import Connection, inspect, text
 
-from quadtune.store.models import Base, SchemaVersion
-
-
-def _v1_initial(conn: Connection) -> None:
-    """Version 1: every table of ``store.models`` as first released."""
-    Base.metadata.create_all(conn)
-
-
-def _add_column_if_missing(conn: Connection, table: str, column: str, ddl_type: str) -> None:
-    # v1 is ``create_all`` of today's models, so a database created by this code already has it.
-    if column not in {c["name"] for c in inspect(conn).get_columns(table)}:
-        conn.execute(text(f"ALTER TABLE {table} ADD COLUMN {column} {ddl_type}"))
+SCRIPT_LOCATION = Path(__file__).resolve().parent / "alembic"
+V1_REVISION = "0001"  # what a pre-Alembic database at schema_version 1 is
+PRE_ALEMBIC = {1: "0001", 2: "0002"}  # the hand-rolled schema_version → the revision with the same DDL
 
 
-def _v2_steps_and_exit_reasons(conn: Connection) -> None:
-    """Version 2 (exact early abandoning): ``jobs.steps_simulated`` (RK4 steps a run integrated)
-    and ``evaluations.exit_reason`` (why each evaluation flight ended), both nullable."""
-    _add_column_if_missing(conn, "jobs", "steps_simulated", "INTEGER")
-    _add_column_if_missing(conn, "evaluations", "exit_reason", "VARCHAR(16)")
+def alembic_config(conn: Connection | None = None) -> Config:
+    """An Alembic config for the packaged scripts, bound to ``conn`` (no alembic.ini needed)."""
+    cfg = Config()
+    cfg.set_main_option("script_location", str(SCRIPT_LOCATION))
+    cfg.attributes["connection"] = conn
+    return cfg
 
 
-MIGRATIONS: list[Callable[[Connection], None]] = [_v1_initial, _v2_steps_and_exit_reasons]
-SCHEMA_VERSION = len(MIGRATIONS)
+def head_revision() -> str:
+    """The one head of the revision graph (``RuntimeError`` if a merge left two)."""
+    heads = ScriptDirectory.from_config(alembic_config()).get_heads()
+    if len(heads) != 1:
+        raise RuntimeError(f"the store's migrations have {len(heads)} heads: {', '.join(heads)}")
+    return heads[0]
 
 
-def current_version(conn: Connection) -> int:
-    if not inspect(conn).has_table("schema_version"):
-        return 0
-    v = conn.execute(select(SchemaVersion.version)).scalar()
-    return int(v or 0)
+def current_revision(conn: Connection) -> str | None:
+    """The revision the database is at (for a pre-Alembic database: the revision its
+    ``schema_version`` corresponds to, ``PRE_ALEMBIC``); None if it is empty."""
+    rev = MigrationContext.configure(conn).get_current_revision()
+    if rev is None and inspect(conn).has_table("schema_version"):
+        version = conn.execute(text("SELECT version FROM schema_version")).scalar()
+        if version not in PRE_ALEMBIC:
+            raise RuntimeError(f"unknown pre-Alembic schema version {version!r}")
+        return PRE_ALEMBIC[version]
+    return rev
 
 
-def migrate(conn: Connection) -> int:
-    """Bring the schema up to ``SCHEMA_VERSION``; returns the version it was at before."""
-    before = current_version(conn)
-    if before > SCHEMA_VERSION:
-        raise RuntimeError(f"database schema {before} is newer than this code's {SCHEMA_VERSION}")
-    for version in range(before + 1, SCHEMA_VERSION + 1):
-        MIGRATIONS[version - 1](conn)
-        conn.execute(SchemaVersion.__table__.delete())
-        conn.execute(SchemaVersion.__table__.insert().values(version=version))
+def migrate(conn: Connection) -> str | None:
+    """Bring the schema to the head revision; returns the revision it was at before (None: empty)."""
+    before = current_revision(conn)
+    known = {s.revision for s in ScriptDirectory.from_config(alembic_config()).walk_revisions()}
+    if before is not None and before not in known:
+        raise RuntimeError(f"database schema {before} is newer than this code's (head {head_revision()})")
+    cfg = alembic_config(conn)
+    if before is not None and MigrationContext.configure(conn).get_current_revision() is None:
+        command.stamp(cfg, before)  # a pre-Alembic database: record where it is, then upgrade
+    command.upgrade(cfg, "head")
     return before

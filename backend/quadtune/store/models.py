@@ -4,6 +4,10 @@ trajectories and checkpoints.
 Gains and metrics are typed numeric columns named after ``GAIN_NAMES`` and ``METRIC_FIELDS`` so
 that SQL (and any SQL tool) can sort, filter and aggregate them; configuration that is only ever
 read back whole (scenario specs, bounds, hyper-parameters) is JSON.
+
+These classes are the *current* schema; the database gets there through the Alembic revisions in
+``store/alembic/versions`` (``store.migrations``). Change a table here only together with a new
+revision — tests/test_migrations.py fails when the two disagree.
 """
 
 from __future__ import annotations
@@ -26,8 +30,7 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 
-from quadtune.control import GAIN_NAMES
-from quadtune.evaluation import METRIC_FIELDS
+from quadtune.names import GAIN_NAMES, METRIC_FIELDS
 from quadtune.store.status import FINISHED, JobStatus
 
 __all__ = ["FINISHED", "JobStatus"]  # re-exported: the status column's vocabulary
@@ -39,13 +42,6 @@ def utcnow() -> datetime:
 
 class Base(DeclarativeBase):
     pass
-
-
-class SchemaVersion(Base):
-    """One row: the schema version this database is at (see ``store.migrations``)."""
-
-    __tablename__ = "schema_version"
-    version: Mapped[int] = mapped_column(Integer, primary_key=True)
 
 
 class Experiment(Base):
@@ -89,7 +85,7 @@ class Job(Base):
     error: Mapped[str | None] = mapped_column(Text, nullable=True)
     attempts: Mapped[int] = mapped_column(Integer, default=0)
     # RK4 steps the run integrated (``TuneResult.steps_simulated``; lower with exact pruning).
-    # Null for jobs finished before schema version 2.
+    # Null for jobs finished before Alembic revision 0002.
     steps_simulated: Mapped[int | None] = mapped_column(Integer, nullable=True)
 
 
@@ -133,7 +129,7 @@ evaluations_table = Table(
     Column("wind", Boolean, nullable=False),
     Column("wind_seed", Integer, nullable=True),
     Column("diverged", Boolean, nullable=False),
-    # ``ExitReason.label`` of the flight ("completed", "non_finite", "tilt", "too_far"); null before v2.
+    # ``ExitReason.label`` of the flight ("completed", "non_finite", "tilt", "too_far"); null before 0002.
     Column("exit_reason", String(16), nullable=True),
     *[Column(name, Float, nullable=True) for name in METRIC_FIELDS],
     UniqueConstraint("job_id", "scenario", "wind", name="uq_evaluation"),

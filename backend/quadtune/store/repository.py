@@ -14,8 +14,7 @@ from collections.abc import Iterable, Sequence
 from sqlalchemy import delete, func, select, update
 from sqlalchemy.orm import Session
 
-from quadtune.control import GAIN_NAMES
-from quadtune.evaluation import METRIC_FIELDS
+from quadtune.names import GAIN_NAMES, METRIC_FIELDS
 from quadtune.store.models import (
     Checkpoint,
     ConvergenceRow,
