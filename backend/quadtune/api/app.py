@@ -18,6 +18,7 @@ from quadtune.api.settings import Settings
 from quadtune.api.validation import validation_error_handler
 from quadtune.errors import ConfigError, Conflict, NotFound
 from quadtune.jobs import JobManager, LocalProcessExecutor
+from quadtune.jobs.studies import RobustnessStudies
 from quadtune.store import open_store
 from quadtune.store.viewer_source import StoreViewerSource
 from quadtune.version import __version__
@@ -70,15 +71,18 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
     engine, factory = open_store(settings.url())
     manager = JobManager(factory, executor or LocalProcessExecutor(settings.workers, settings.checkpoint_every_s))
+    studies = RobustnessStudies(factory, manager.events)
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI):
         manager.start()
+        studies.start()
         _start_viewer(app, settings)
         try:
             yield
         finally:
             manager.stop()  # running jobs checkpoint and return to the queue
+            studies.stop()  # unfinished robustness studies run again at the next start
             if app.state.viewer is not None:
                 with contextlib.suppress(Exception):
                     app.state.viewer.stop()
@@ -90,6 +94,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     app.state.engine = engine
     app.state.session_factory = factory
     app.state.manager = manager
+    app.state.studies = studies
     app.state.viewer = None
     app.state.viewer_source = StoreViewerSource(factory)
     add_error_handlers(app)

@@ -209,3 +209,31 @@ class ExperimentCreate(_Strict):
         for alg, params in v.items():
             _check_hyper(alg, params)
         return v
+
+
+STUDY_SAMPLES_MAX = 2000  # a 30-s study of 2,000 vehicles is about 10 s of CPU on 2 cores
+SPREAD_MAX = 0.9  # a factor U(1 − s, 1 + s) must stay clearly positive
+
+
+class RobustnessCreate(_Strict):
+    """A Monte Carlo robustness study of a job's best gains (``quadtune.robustness``)."""
+
+    scenario: ScenarioSpec = "circle"
+    samples: int = Field(500, ge=1, le=STUDY_SAMPLES_MAX)
+    seed: Seed = 0
+    spread: Annotated[float, Field(ge=0, le=SPREAD_MAX)] | dict[str, Annotated[float, Field(ge=0, le=SPREAD_MAX)]] = 0.2
+    wind: bool = True
+
+    _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))
+
+    @field_validator("spread")
+    @classmethod
+    def _spread(cls, v):
+        from quadtune.analysis.robustness import PERTURBED
+
+        if isinstance(v, dict):
+            unknown = sorted(set(v) - set(PERTURBED))
+            if unknown:
+                raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(PERTURBED)}")
+        return v
+

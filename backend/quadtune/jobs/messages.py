@@ -54,7 +54,7 @@ class Done:
     (``(scenario, wind, Trajectory.to_bytes())``)."""
 
     job_id: int
-    result: dict  # {gains, cost, evaluations, elapsed_s, steps_simulated}; evaluation rows carry exit_reason
+    result: dict  # {gains, cost, evaluations, elapsed_s, steps_simulated, stability}; evaluation rows carry exit_reason
     evaluations: list[dict] = field(default_factory=list)
     trajectories: list[tuple[str, bool, bytes]] = field(default_factory=list)
 

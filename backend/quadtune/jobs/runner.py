@@ -14,6 +14,7 @@ import time
 import traceback
 from collections.abc import Callable
 
+from quadtune.analysis import stability
 from quadtune.evaluation import DEFAULT_WIND_SEED, evaluate_gains
 from quadtune.jobs.config import tune_kwargs
 from quadtune.jobs.messages import Checkpoint, Done, Failed, Progress, RunnerMessage, Stopped, StopReason
@@ -58,6 +59,7 @@ def run_job(
             "gains": [float(g) for g in result.gains], "cost": float(result.cost),
             "evaluations": int(result.evaluations), "elapsed_s": float(result.elapsed_s),
             "steps_simulated": int(result.steps_simulated),
+            "stability": stability(result.gains, dt=config.get("dt", 0.01)).to_dict(),
         }, evals, trajs))
     except Exception as exc:  # noqa: BLE001 - a job's failure must never take the worker down
         emit(Failed(job_id, f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"))

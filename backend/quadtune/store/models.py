@@ -160,6 +160,25 @@ class TrajectoryRow(Base):
     data: Mapped[bytes] = mapped_column(LargeBinary)
 
 
+class Analysis(Base):
+    """An analysis of a job's best gains (docs/engine.md): ``kind`` "stability" (stored with every
+    succeeded job) or "robustness" (a Monte Carlo study asked for over the API, run in the
+    background). ``summary`` is what lists show; ``data`` the per-sample arrays of a study."""
+
+    __tablename__ = "analyses"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    job_id: Mapped[int] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"), index=True)
+    kind: Mapped[str] = mapped_column(String(16))  # an AnalysisKind
+    status: Mapped[str] = mapped_column(String(16), default=JobStatus.QUEUED)  # a JobStatus
+    config: Mapped[dict] = mapped_column(JSON)
+    summary: Mapped[dict | None] = mapped_column(JSON, nullable=True)
+    data: Mapped[dict | None] = mapped_column(JSON, nullable=True)
+    error: Mapped[str | None] = mapped_column(Text, nullable=True)
+    code_version: Mapped[str] = mapped_column(String(80))
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    finished_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+
+
 class Checkpoint(Base):
     """The latest optimizer ``state_dict()`` of a job (JSON text: floats round-trip exactly)."""
 

@@ -10,12 +10,14 @@ from __future__ import annotations
 import json
 from collections import Counter
 from collections.abc import Iterable, Sequence
+from enum import StrEnum
 
 from sqlalchemy import delete, func, select, update
 from sqlalchemy.orm import Session
 
 from quadtune.names import GAIN_NAMES, METRIC_FIELDS
 from quadtune.store.models import (
+    Analysis,
     Checkpoint,
     ConvergenceRow,
     EvaluationRow,
@@ -25,7 +27,7 @@ from quadtune.store.models import (
     TrajectoryRow,
     utcnow,
 )
-from quadtune.store.serialize import experiment_to_dict, job_to_dict
+from quadtune.store.serialize import experiment_to_dict, iso, job_to_dict
 from quadtune.store.status import ACTIVE, FINISHED, JobStatus
 
 # -- jobs -------------------------------------------------------------------------------------
@@ -177,6 +179,11 @@ def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[
                             **{k: e.get(k) for k in METRIC_FIELDS}))
     for scenario, wind, data in trajectories:
         s.add(TrajectoryRow(job_id=job_id, scenario=scenario, wind=wind, data=data))
+    if result.get("stability") is not None:
+        s.execute(delete(Analysis).where(Analysis.job_id == job_id, Analysis.kind == AnalysisKind.STABILITY))
+        s.add(Analysis(job_id=job_id, kind=AnalysisKind.STABILITY, status=JobStatus.SUCCEEDED,
+                       config={"dt": result["stability"].get("dt")}, summary=result["stability"],
+                       code_version=job.code_version, finished_at=utcnow()))
     job.status = JobStatus.SUCCEEDED
     job.finished_at = utcnow()
     job.best_cost = result["cost"]
@@ -207,10 +214,63 @@ def delete_job(s: Session, job_id: int) -> bool:
     job = s.get(Job, job_id)
     if job is None or job.status not in FINISHED:
         return False
-    for model in (ConvergenceRow, EvaluationRow, TrajectoryRow, Checkpoint, Result):
+    for model in (ConvergenceRow, EvaluationRow, TrajectoryRow, Checkpoint, Result, Analysis):
         s.execute(delete(model).where(model.job_id == job_id))
     s.delete(job)
     return True
+
+
+class AnalysisKind(StrEnum):
+    """``analyses.kind``."""
+
+    STABILITY = "stability"
+    ROBUSTNESS = "robustness"
+
+
+def analysis_dict(a: Analysis, *, data: bool = False) -> dict:
+    """An analysis row for the API (``data``: include the per-sample arrays)."""
+    out = {"id": a.id, "job_id": a.job_id, "kind": a.kind, "status": a.status, "config": a.config,
+           "summary": a.summary, "error": a.error, "code_version": a.code_version,
+           "created_at": iso(a.created_at), "finished_at": iso(a.finished_at)}
+    if data:
+        out["data"] = a.data
+    return out
+
+
+def job_analyses(s: Session, job_id: int) -> list[Analysis]:
+    return list(s.scalars(select(Analysis).where(Analysis.job_id == job_id).order_by(Analysis.id)))
+
+
+def get_analysis(s: Session, job_id: int, analysis_id: int) -> Analysis | None:
+    a = s.get(Analysis, analysis_id)
+    return a if a is not None and a.job_id == job_id else None
+
+
+def create_study(s: Session, job_id: int, config: dict, code_version: str) -> Analysis:
+    """A queued robustness study of a job's best gains."""
+    a = Analysis(job_id=job_id, kind=AnalysisKind.ROBUSTNESS, status=JobStatus.QUEUED, config=config,
+                 code_version=code_version)
+    s.add(a)
+    s.flush()
+    return a
+
+
+def pending_studies(s: Session) -> list[Analysis]:
+    """Studies that were queued or running (e.g. when the service stopped), oldest first."""
+    return list(s.scalars(select(Analysis).where(Analysis.kind == AnalysisKind.ROBUSTNESS,
+                                                 Analysis.status.in_([JobStatus.QUEUED, JobStatus.RUNNING]))
+                          .order_by(Analysis.id)))
+
+
+def finish_study(s: Session, analysis_id: int, *, summary: dict | None = None, data: dict | None = None,
+                 error: str | None = None) -> Analysis | None:
+    """A study's outcome: succeeded with ``summary``/``data``, or failed with ``error``."""
+    a = s.get(Analysis, analysis_id)
+    if a is None:
+        return None
+    a.status = JobStatus.FAILED if error is not None else JobStatus.SUCCEEDED
+    a.summary, a.data, a.error, a.finished_at = summary, data, error, utcnow()
+    return a
 
 
 def convergence(s: Session, job_ids: Sequence[int]) -> list[ConvergenceRow]:

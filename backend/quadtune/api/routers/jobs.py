@@ -1,12 +1,15 @@
-"""``/api/jobs``: submit, list, read, cancel, retry, delete; convergence, evaluations, trajectory."""
+"""``/api/jobs``: submit, list, read, cancel, retry, delete; convergence, evaluations, trajectory;
+stability and Monte Carlo robustness analyses of the best gains."""
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Query, Request, Response
+from typing import Annotated
+
+from fastapi import APIRouter, Path, Query, Request, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import ExperimentFilter, JobId, ManagerDep, SessionDep
-from quadtune.api.schemas import AlgorithmName, JobCreate, ScenarioName
+from quadtune.api.deps import ID_MAX, ExperimentFilter, JobId, ManagerDep, SessionDep
+from quadtune.api.schemas import AlgorithmName, JobCreate, RobustnessCreate, ScenarioName
 from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
@@ -92,3 +95,32 @@ def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wi
     if blob is None:
         raise NotFound(f"job {job_id} has no trajectory for scenario {scenario!r} with wind={wind}")
     return {"job_id": job_id, "scenario": scenario, "wind": wind, **Trajectory.from_bytes(blob).to_json()}
+
+
+@router.get("/{job_id}/analysis")
+def analysis(job_id: JobId, s: SessionDep) -> dict:
+    """The stability summary stored with the job's result (null before it succeeded, or for a job
+    from before the analyses existed) and its robustness studies (summaries, no per-sample data)."""
+    _job_or_404(s, job_id)
+    rows = repo.job_analyses(s, job_id)
+    stab = next((a.summary for a in rows if a.kind == repo.AnalysisKind.STABILITY), None)
+    return {"job_id": job_id, "stability": stab,
+            "robustness": [repo.analysis_dict(a) for a in rows if a.kind == repo.AnalysisKind.ROBUSTNESS]}
+
+
+@router.post("/{job_id}/robustness", status_code=202)
+def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, request: Request) -> dict:
+    """Queue a Monte Carlo study of the job's best gains; progress arrives as ``robustness`` events."""
+    _job_or_404(s, job_id)
+    s.close()
+    return request.app.state.studies.submit(job_id, body.model_dump())
+
+
+@router.get("/{job_id}/robustness/{analysis_id}")
+def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> dict:
+    """One study with its per-sample metrics, parameters and wind seeds."""
+    _job_or_404(s, job_id)
+    a = repo.get_analysis(s, job_id, analysis_id)
+    if a is None or a.kind != repo.AnalysisKind.ROBUSTNESS:
+        raise NotFound(f"job {job_id} has no robustness study {analysis_id}")
+    return repo.analysis_dict(a, data=True)

@@ -1,0 +1,117 @@
+"""Stability summaries and Monte Carlo robustness studies through the real service (and the job
+page's panels in Chromium)."""
+
+from __future__ import annotations
+
+import json
+import threading
+
+import httpx
+import pytest
+
+from tests.support.live_server import live_server, wait_job
+
+SMALL = {"algorithm": "pso", "scenario": "step", "population": 16, "iterations": 6, "seed": 1}
+STUDY = {"scenario": "circle", "samples": 24, "seed": 5, "spread": 0.2, "wind": True}
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with live_server(tmp_path_factory.mktemp("analysis"), workers=1) as srv:
+        yield srv
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    with httpx.Client(base_url=server.url, timeout=30) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def job(client):
+    created = client.post("/api/jobs", json=SMALL)
+    assert created.status_code == 201, created.text
+    done = wait_job(client, created.json()["id"], timeout=120)
+    assert done["status"] == "succeeded", done["error"]
+    return done
+
+
+def _read_events(url: str, job_id: int, sink: list, ready: threading.Event) -> None:
+    """Collect ``robustness`` events of one job until a study finishes."""
+    with httpx.Client(timeout=httpx.Timeout(120, read=120)) as c, c.stream(
+        "GET", f"{url}/api/events", params={"job_id": job_id}
+    ) as r:
+        kind = None
+        for line in r.iter_lines():
+            if line.startswith(": connected"):
+                ready.set()
+            elif line.startswith("event: "):
+                kind = line[7:]
+            elif line.startswith("data: ") and kind == "robustness":
+                sink.append(json.loads(line[6:]))
+                if sink[-1]["analysis"]["status"] in ("succeeded", "failed"):
+                    return
+
+
+def test_succeeded_job_has_its_stability_summary(client, job):
+    doc = client.get(f"/api/jobs/{job['id']}/analysis").json()
+    stab = doc["stability"]
+    assert stab is not None and stab["discrete"] is True and stab["dt"] == 0.01
+    assert isinstance(stab["stable"], bool) and stab["spectral_radius"] > 0
+    assert set(stab["margins"]) == {"x", "y", "z", "phi", "theta", "psi"}
+    assert len(stab["eigenvalues"]) == len(stab["states"])
+    assert doc["robustness"] == []
+
+
+def test_robustness_study_runs_in_the_background_and_is_pushed_live(server, client, job):
+    events: list = []
+    ready = threading.Event()
+    reader = threading.Thread(target=_read_events, args=(server.url, job["id"], events, ready), daemon=True)
+    reader.start()
+    assert ready.wait(30)
+    r = client.post(f"/api/jobs/{job['id']}/robustness", json=STUDY)
+    assert r.status_code == 202, r.text
+    study = r.json()
+    assert study["status"] in ("queued", "running") and study["config"]["samples"] == 24
+    reader.join(timeout=150)
+    assert events and events[-1]["analysis"]["status"] == "succeeded", events[-1:] or server.log()[-2000:]
+    assert events[-1]["analysis"]["id"] == study["id"]
+    summary = events[-1]["analysis"]["summary"]
+    assert summary["samples"] == 24 and 0.0 <= summary["success_rate"] <= 1.0 and summary["wind"] is True
+    full = client.get(f"/api/jobs/{job['id']}/robustness/{study['id']}").json()
+    assert len(full["data"]["metrics"]["rmse"]) == 24 and len(full["data"]["params"]) == 24
+    assert len(set(full["data"]["wind_seeds"])) == 24
+    listed = client.get(f"/api/jobs/{job['id']}/analysis").json()["robustness"]
+    assert [a["id"] for a in listed] == [study["id"]] and "data" not in listed[0]
+    # same seed, same numbers: the study is the library's quadtune.robustness
+    from quadtune import robustness
+
+    local = robustness(job["gains"], "circle", samples=24, seed=5, spread=0.2, wind=True)
+    assert full["data"]["metrics"]["rmse"] == [None if v != v else v for v in local.metrics["rmse"].tolist()]
+
+
+@pytest.mark.parametrize(
+    ("body", "field"),
+    [
+        ({"samples": 0}, "samples"),
+        ({"samples": 100_000}, "samples"),
+        ({"spread": 2.0}, "spread"),
+        ({"spread": {"mass": 0.1}}, "spread"),
+        ({"scenario": "square"}, "scenario"),
+        ({"wind": "maybe"}, "wind"),
+        ({"colour": "red"}, "colour"),
+    ],
+)
+def test_bad_study_requests_name_the_field(client, job, body, field):
+    r = client.post(f"/api/jobs/{job['id']}/robustness", json=body)
+    assert r.status_code == 422, r.text
+    assert field in json.dumps(r.json()["detail"])
+
+
+def test_studies_need_a_succeeded_job(client):
+    assert client.post("/api/jobs/999999/robustness", json={}).status_code == 404
+    assert client.get("/api/jobs/999999/analysis").status_code == 404
+    queued = client.post("/api/jobs", json={**SMALL, "iterations": 400}).json()
+    r = client.post(f"/api/jobs/{queued['id']}/robustness", json={})
+    assert r.status_code == 409 and "no result" in r.json()["detail"]
+    client.post(f"/api/jobs/{queued['id']}/cancel")
