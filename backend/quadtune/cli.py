@@ -290,6 +290,9 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--no-robust", action="store_true", help="leave out the robust-under-wind row")
     pp.add_argument("--config", help="an experiments/*.json protocol file")
     pp.add_argument("--out", default=None, help="report folder (default reports/paper-<time>)")
+    pp.add_argument("--dask-scheduler", default=None, metavar="ADDRESS",
+                    help="run the jobs on this Dask cluster (tcp://HOST:8786) instead of local worker processes")
+    pp.add_argument("--database-url", default=None, help="the experiment's store (default: paper.sqlite3 in --out)")
     pp.set_defaults(func=_cmd_paper)
 
     s = sub.add_parser("serve", help="run the tuning service with its dashboard and 3-D viewer")
@@ -303,6 +306,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--allowed-host", action="append", metavar="NAME",
                    help="also answer requests for this host name (repeatable; '*' for any; IP addresses and "
                         "localhost are always accepted)")
+    s.add_argument("--dask-scheduler", default=None, metavar="ADDRESS",
+                   help="run jobs on this Dask cluster, e.g. tcp://HOST:8786 (default: $QUADTUNE_DASK_SCHEDULER, "
+                        "else the local worker pool)")
     s.set_defaults(func=_cmd_serve)
     return p
 

@@ -17,7 +17,7 @@ from quadtune.api.routers import events, experiments, export, info, jobs
 from quadtune.api.settings import Settings
 from quadtune.api.validation import validation_error_handler
 from quadtune.errors import ConfigError, Conflict, NotFound
-from quadtune.jobs import JobManager, LocalProcessExecutor
+from quadtune.jobs import JobManager, make_executor
 from quadtune.jobs.studies import RobustnessStudies
 from quadtune.store import open_store
 from quadtune.store.viewer_source import StoreViewerSource
@@ -70,7 +70,8 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
     engine, factory = open_store(settings.url())
-    manager = JobManager(factory, executor or LocalProcessExecutor(settings.workers, settings.checkpoint_every_s))
+    manager = JobManager(factory, executor or make_executor(settings.workers, settings.checkpoint_every_s,
+                                                           settings.dask_scheduler))
     studies = RobustnessStudies(factory, manager.events)
 
     @contextlib.asynccontextmanager

@@ -21,7 +21,9 @@ FD_RESERVE = 128  # descriptors kept for the database, worker pipes, logs and th
 
 
 def settings_from_args(args) -> Settings:
-    extra = {"allowed_hosts": tuple(args.allowed_host)} if getattr(args, "allowed_host", None) else {}
+    extra: dict = {"allowed_hosts": tuple(args.allowed_host)} if getattr(args, "allowed_host", None) else {}
+    if getattr(args, "dask_scheduler", None):  # else Settings reads QUADTUNE_DASK_SCHEDULER
+        extra["dask_scheduler"] = args.dask_scheduler
     return Settings(
         data_dir=Path(args.data_dir),
         database_url=args.database_url,

@@ -37,5 +37,8 @@ class Settings:
         default_factory=lambda: Path(os.environ["QUADTUNE_FRONTEND_DIR"]) if os.environ.get("QUADTUNE_FRONTEND_DIR")
         else None)
 
+    # a Dask scheduler (tcp://HOST:8786): jobs run on that cluster instead of the local pool
+    dask_scheduler: str | None = field(default_factory=lambda: os.environ.get("QUADTUNE_DASK_SCHEDULER") or None)
+
     def url(self) -> str:
         return self.database_url or sqlite_url(self.data_dir)

@@ -2,11 +2,10 @@
 
 The manager (service process) hands an executor ``Task``s and reads back the messages of
 ``quadtune.jobs.messages`` (the runner's, and the pool's own ``Ready``/``Idle``/``Died``); it
-never cares where a task runs. A Dask-distributed executor
-implements the same five methods: ``submit`` becomes ``client.submit(run_job, ...)`` with a
-``distributed.Queue`` as ``emit``, ``stop_job`` sets a ``distributed.Variable`` that
-``stop_requested`` reads, and ``messages`` drains the queue. Nothing else changes: workers
-still never touch the database.
+never cares where a task runs. ``DaskExecutor``
+(``quadtune.jobs.dask_executor``) implements the same methods on a Dask cluster: ``submit`` is
+``client.submit`` of the same ``run_job``, a ``distributed.Queue`` carries the messages back and a
+``distributed.Variable`` the stop requests. Workers never touch the database.
 """
 
 from __future__ import annotations
@@ -41,6 +40,17 @@ class Executor(Protocol):
     def messages(self, timeout: float) -> list[Message]: ...
 
     def shutdown(self) -> None: ...
+
+    def info(self) -> dict: ...
+
+
+def make_executor(workers: int, checkpoint_every_s: float = 2.0, dask_scheduler: str | None = None) -> Executor:
+    """The local pool of ``workers`` processes, or the Dask cluster at ``dask_scheduler``."""
+    if dask_scheduler:
+        from quadtune.jobs.dask_executor import DaskExecutor
+
+        return DaskExecutor(dask_scheduler, checkpoint_every_s)
+    return LocalProcessExecutor(workers, checkpoint_every_s)
 
 
 def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads: int, ckpt_s: float) -> None:
@@ -90,6 +100,8 @@ class _Slot:
 
 class LocalProcessExecutor:
     """``workers`` long-lived processes (spawned: no inherited threads or sockets), one job each."""
+
+    kind = "local"
 
     def __init__(self, workers: int, checkpoint_every_s: float = 2.0):
         self.workers = max(1, int(workers))
@@ -158,6 +170,11 @@ class LocalProcessExecutor:
                     died.append(Died(slot.job_id, slot.process.exitcode))
                 self._slots[i] = self._spawn(i)
         return died
+
+    def info(self) -> dict:
+        """For ``/api/info``: which executor, and how many workers and kernel threads it has."""
+        return {"executor": self.kind, "scheduler": None, "connected": True, "workers": self.workers,
+                "threads": self.workers * self._threads}
 
     def shutdown(self) -> None:
         self._closing = True

@@ -81,15 +81,15 @@ def submit_protocol(manager, config: ProtocolConfig) -> list[int]:
 
 
 def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None, *, database_url: str | None = None,
-                 executor=None) -> Path:
+                 executor=None, dask_scheduler: str | None = None) -> Path:
     """Create the protocol's experiment in a store, run its jobs, render the report; returns its folder.
 
     ``config`` is a ``ProtocolConfig``, its dict form, or the path of a JSON protocol file. The store
     is ``database_url`` (default: ``paper.sqlite3`` in the report folder, so that running the same
     command again resumes an interrupted run). Jobs run on ``executor`` (default: the local worker
-    pool with ``config.worker_count()`` spawned processes), so a script calling this must do so under
-    ``if __name__ == "__main__":``."""
-    from quadtune.jobs import LocalProcessExecutor
+    pool with ``config.worker_count()`` spawned processes, or the Dask cluster at ``dask_scheduler``),
+    so a script calling this must do so under ``if __name__ == "__main__":``."""
+    from quadtune.jobs import make_executor
     from quadtune.jobs.driver import make_manager, run_jobs
     from quadtune.paper.report import machine, write_documents, write_figures
     from quadtune.paper.tables import View
@@ -107,11 +107,17 @@ def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None, *, d
     engine, factory = open_store(database_url or f"sqlite:///{(out / STORE_NAME).resolve()}")
     try:
         workers = config.worker_count()
-        manager = make_manager(factory, executor or LocalProcessExecutor(workers))
+        executor = executor or make_executor(workers, dask_scheduler=dask_scheduler)
+        manager = make_manager(factory, executor)
         t0 = time.perf_counter()
         job_ids = submit_protocol(manager, config)
-        run_jobs(manager, job_ids, lambda job: say(
-            f"{job['label']}: J = {job['best_cost']:.6g} ({job['elapsed_s']:.1f} s)"))
+        ran_on: dict = {}
+
+        def finished(job: dict) -> None:
+            ran_on.update(executor.info())  # while the cluster is up (a stopped one reports no workers)
+            say(f"{job['label']}: J = {job['best_cost']:.6g} ({job['elapsed_s']:.1f} s)")
+
+        run_jobs(manager, job_ids, finished)
         tuned_s = time.perf_counter() - t0
         with factory.begin() as s:
             outcomes = load_outcomes(s, job_ids)
@@ -121,7 +127,9 @@ def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None, *, d
     meta = {
         "config": config.to_dict(),
         "code_version": code_version(),
-        "workers": getattr(executor, "workers", None) or workers,
+        "executor": ran_on.get("executor", executor.kind),
+        "workers": ran_on.get("workers", workers),
+        "threads": ran_on.get("threads"),
         "machine": machine(),
         "store": database_url or STORE_NAME,
         "tuning_and_evaluation_wall_s": tuned_s,
@@ -172,7 +180,9 @@ def run_paper_cli(args) -> int:
     from quadtune.jobs.driver import JobsFailed
 
     try:
-        out = run_protocol(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+        out = run_protocol(config, progress=lambda msg: print(msg, file=sys.stderr, flush=True),
+                           database_url=getattr(args, "database_url", None),
+                           dask_scheduler=getattr(args, "dask_scheduler", None))
     except JobsFailed as exc:  # a run that went wrong is not a usage error: exit status 1
         print(f"quadtune: error: {exc}", file=sys.stderr)
         return 1

@@ -177,8 +177,9 @@ def _header_lines(meta: dict) -> list[str]:
                             f"{', '.join(c['robust']['algorithms'] or c['algorithms'])} tuned on "
                             f"{c['robust']['scenario']} under wind seeds {c['robust']['wind_seeds']}"),
         f"- evaluated on {', '.join(c['scenarios'])}, without wind and with wind seed {c['wind_seed']}",
-        f"- wall time: {meta['wall_s']:.1f} s on {meta['machine']['cpus']} CPU(s), {meta['workers']} worker "
-        f"process(es); sum of per-job tuning times {meta['run_wall_sum_s']:.1f} s",
+        f"- wall time: {meta['wall_s']:.1f} s on {meta['machine']['cpus']} CPU(s), {meta['workers']} "
+        f"{'Dask worker(s)' if meta.get('executor') == 'dask' else 'worker process(es)'}; "
+        f"sum of per-job tuning times {meta['run_wall_sum_s']:.1f} s",
     ]
 
 

@@ -19,11 +19,17 @@ router = APIRouter(prefix="/api", tags=["info"])
 def info(request: Request) -> dict:
     st = request.app.state
     viewer = getattr(st, "viewer", None)
+    ex = st.manager.executor
+    cluster = ex.info() if hasattr(ex, "info") else {"executor": "local", "workers": st.settings.workers}
     return {
         "name": "quadtune",
         "version": __version__,
         "code_version": code_version(),
-        "workers": st.settings.workers,
+        "executor": cluster["executor"],  # "local" (the worker pool) or "dask"
+        "workers": cluster["workers"],  # worker processes (Dask: the cluster's workers now)
+        "threads": cluster.get("threads"),
+        "dask_scheduler": cluster.get("scheduler"),
+        "executor_connected": cluster.get("connected", True),  # false while the Dask scheduler is away
         "viser_url": getattr(viewer, "url", None) if viewer is not None else None,
         "database": st.engine.dialect.name,
         "token_required": bool(st.settings.api_token),

@@ -1,0 +1,286 @@
+"""Run jobs as tasks on a Dask distributed cluster (``quadtune serve --dask-scheduler tcp://HOST:8786``).
+
+The same ``Executor`` contract as the local pool, and the same worker-side ``run_job``:
+
+- ``submit`` → ``client.submit(run_dask_task, ...)``; a task runs one job on a plain
+  ``dask worker`` process (started with Dask's own CLI where quadtune is installed).
+- The worker never touches the database. Its messages (progress rows, checkpoints, the result) go
+  into one ``distributed.Queue`` per executor; ``messages`` drains it in the service, whose manager
+  stays the only writer.
+- Cancel and graceful shutdown reach the worker through a ``distributed.Variable`` per job that the
+  task polls (at most every ``STOP_POLL_S``).
+- **A worker that dies** (SIGKILL of the worker and its nanny): the scheduler reschedules the task on
+  another worker (up to Dask's ``allowed-failures``). The task resumes from the job's newest
+  checkpoint, which the worker also keeps in a per-job ``Variable`` on the scheduler; iterations
+  after it are replayed and give the very same rows (the store keeps one row per iteration), so the
+  job ends with exactly the gains and cost of an uninterrupted run.
+- **The scheduler goes away**: Dask cancels the client's futures; every job that was running is
+  reported ``stopped``/``shutdown`` (the manager puts it back in the queue with its stored
+  checkpoint), ``free_slots`` is 0, ``info()`` says ``connected: false``, and the executor tries to
+  reconnect every ``RECONNECT_S``; queued jobs start again once the scheduler is back.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import threading
+import time
+import uuid
+from dataclasses import dataclass
+
+from quadtune.jobs.executor import Task
+from quadtune.jobs.messages import Checkpoint, Done, Failed, Message, Progress, RunnerMessage, Stopped, StopReason
+
+log = logging.getLogger("quadtune.jobs.dask")
+ENV_SCHEDULER = "QUADTUNE_DASK_SCHEDULER"
+STOP_POLL_S = 0.25  # how often a task asks the scheduler whether it should stop
+FLUSH_S = 0.2  # progress rows are sent in batches at most this old (checkpoints and results at once)
+CONNECT_TIMEOUT_S = 5.0
+RECONNECT_S = 2.0
+TERMINAL = (Done, Stopped, Failed)
+
+
+def _names(prefix: str, job_id: int) -> tuple[str, str]:
+    return f"{prefix}-stop-{job_id}", f"{prefix}-ckpt-{job_id}"
+
+
+def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: float) -> int:
+    """The task body on a Dask worker: ``run_job`` with a Queue as ``emit`` and a Variable as the
+    stop flag; resumes from the newest checkpoint this job left on the cluster (a rescheduled task)."""
+    import json
+
+    from distributed import Queue, Variable, get_worker
+
+    from quadtune.jobs.runner import run_job
+
+    _limit_numba_threads(get_worker())
+    stop_name, ckpt_name = _names(prefix, task.job_id)
+    queue, stop_var, ckpt_var = Queue(queue_name), Variable(stop_name), Variable(ckpt_name)
+    state = task.state
+    with contextlib.suppress(Exception):  # nothing stored yet: the dispatch's own checkpoint
+        saved = ckpt_var.get(timeout=1)
+        if saved:
+            state = json.loads(saved)
+            log.warning("quadtune job %d resumed on %s from its checkpoint at iteration %d", task.job_id,
+                        get_worker().address, int(state.get("iteration", 0)))
+    pending: list[RunnerMessage] = []
+    last_flush = time.monotonic()
+
+    def flush() -> None:
+        nonlocal last_flush
+        for msg in pending:
+            queue.put(msg)
+        pending.clear()
+        last_flush = time.monotonic()
+
+    def emit(msg: RunnerMessage) -> None:
+        if isinstance(msg, Checkpoint):  # kept on the scheduler first: a task rescheduled after this resumes here
+            ckpt_var.set(msg.state_json)
+        pending.append(msg)
+        if not isinstance(msg, Progress) or time.monotonic() - last_flush >= FLUSH_S:
+            flush()
+
+    last_poll, reason = 0.0, StopReason.NONE
+
+    def stop_requested() -> int:
+        nonlocal last_poll, reason
+        now = time.monotonic()
+        if not reason and now - last_poll >= STOP_POLL_S:
+            last_poll = now
+            with contextlib.suppress(Exception):
+                reason = StopReason(int(stop_var.get(timeout=5) or StopReason.NONE))
+        return reason
+
+    run_job(task.job_id, task.config, state, emit, stop_requested, checkpoint_every_s)
+    flush()
+    return task.job_id
+
+
+def _limit_numba_threads(worker) -> None:
+    """Each of a host's Dask worker threads gets an equal share of its cores for numba's kernels."""
+    import numba
+
+    cores = os.cpu_count() or 1
+    threads_here = max(1, int(getattr(worker.state, "nthreads", 1) if hasattr(worker, "state") else 1))
+    with contextlib.suppress(Exception):
+        host = worker.address.rsplit(":", 1)[0]
+        info = worker.client.scheduler_info(n_workers=-1)
+        threads_here = sum(w["nthreads"] for a, w in info["workers"].items() if a.rsplit(":", 1)[0] == host) or 1
+    with contextlib.suppress(ValueError):
+        numba.set_num_threads(max(1, min(cores // threads_here, numba.config.NUMBA_NUM_THREADS)))
+
+
+@dataclass
+class _Running:
+    future: object
+    stop_name: str
+    ckpt_name: str
+    finished: bool = False  # its terminal message has arrived
+
+
+class DaskExecutor:
+    """Jobs as tasks on the Dask cluster at ``address``; one job per worker thread."""
+
+    kind = "dask"
+
+    def __init__(self, address: str, checkpoint_every_s: float = 2.0):
+        self.address = address
+        self.checkpoint_every_s = checkpoint_every_s
+        self._prefix = f"quadtune-{uuid.uuid4().hex[:12]}"
+        self._queue_name = f"{self._prefix}-messages"
+        self._client = None
+        self._queue = None
+        self._running: dict[int, _Running] = {}
+        self._lock = threading.Lock()
+        self._last_try = 0.0
+        self._closing = False
+
+    # -- connection -------------------------------------------------------------------------
+    def _connect(self) -> bool:
+        from distributed import Client, Queue
+
+        self._last_try = time.monotonic()
+        try:
+            client = Client(self.address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            log.warning("Dask scheduler %s unreachable: %s", self.address, exc)
+            return False
+        self._client = client
+        self._queue = Queue(self._queue_name, client=client)
+        log.info("connected to the Dask scheduler %s", self.address)
+        return True
+
+    def connected(self) -> bool:
+        return self._client is not None and self._client.status == "running"
+
+    def _drop_client(self) -> None:
+        client, self._client, self._queue = self._client, None, None
+        if client is not None:
+            with contextlib.suppress(Exception):
+                client.close(timeout=2)
+
+    def start(self) -> None:
+        if not self._connect():
+            log.warning("starting without the Dask cluster: jobs wait in the queue until it answers")
+
+    # -- the Executor contract --------------------------------------------------------------
+    def _threads(self) -> tuple[int, int]:
+        if not self.connected():
+            return 0, 0
+        try:
+            workers = self._client.scheduler_info(n_workers=-1)["workers"]
+        except Exception:  # noqa: BLE001 - a dropping connection reads as no workers
+            return 0, 0
+        return len(workers), sum(int(w.get("nthreads", 1)) for w in workers.values())
+
+    def free_slots(self) -> int:
+        if self._closing or not self.connected():
+            return 0
+        return max(0, self._threads()[1] - len(self._running))
+
+    def submit(self, task: Task) -> None:
+        from distributed import Variable
+
+        stop_name, ckpt_name = _names(self._prefix, task.job_id)
+        Variable(stop_name, client=self._client).set(int(StopReason.NONE))
+        with contextlib.suppress(Exception):  # a resubmitted job starts from the store's checkpoint
+            Variable(ckpt_name, client=self._client).delete()
+        future = self._client.submit(
+            run_dask_task, task, self._queue_name, self._prefix, self.checkpoint_every_s,
+            key=f"{self._prefix}-job-{task.job_id}-{uuid.uuid4().hex[:8]}", pure=False,
+        )
+        self._running[task.job_id] = _Running(future, stop_name, ckpt_name)
+
+    def stop_job(self, job_id: int, reason: int) -> bool:
+        from distributed import Variable
+
+        run = self._running.get(job_id)
+        if run is None or not self.connected():
+            return False
+        with contextlib.suppress(Exception):
+            Variable(run.stop_name, client=self._client).set(int(reason))
+        return True
+
+    def messages(self, timeout: float) -> list[Message]:
+        if self._client is None or self._client.status in ("closed", "closing", "connecting"):
+            return self._disconnected(timeout)
+        statuses = {job_id: run.future.status for job_id, run in self._running.items()}
+        out: list[Message] = []
+        try:
+            out.append(self._queue.get(timeout=timeout))
+            out.extend(self._queue.get(batch=True))
+        except TimeoutError:
+            pass
+        except Exception:  # noqa: BLE001 - the scheduler went away mid-call
+            if not self.connected():
+                return out + self._disconnected(0)
+            raise
+        for msg in out:
+            if isinstance(msg, TERMINAL) and msg.job_id in self._running:
+                self._running[msg.job_id].finished = True
+        for job_id, status in statuses.items():
+            run = self._running.get(job_id)
+            if run is None:
+                continue
+            if run.finished and status in ("finished", "error", "cancelled", "lost"):
+                self._release(job_id)
+            elif status == "error":  # e.g. KilledWorker: its workers kept dying
+                out.append(Failed(job_id, f"Dask task failed: {self._error_text(run.future)}"))
+                self._release(job_id)
+            elif status in ("cancelled", "lost"):  # the scheduler forgot it: back to the queue
+                out.append(Stopped(job_id, StopReason.SHUTDOWN))
+                self._release(job_id)
+            elif status == "finished":  # finished without a terminal message: should not happen
+                out.append(Failed(job_id, "Dask task ended without a result"))
+                self._release(job_id)
+        return out
+
+    def _disconnected(self, timeout: float) -> list[Message]:
+        """Every running job back to the queue; try to reconnect now and then."""
+        out: list[Message] = [Stopped(job_id, StopReason.SHUTDOWN) for job_id in list(self._running)]
+        self._running.clear()
+        if self._closing:
+            return out
+        if time.monotonic() - self._last_try >= RECONNECT_S:
+            self._drop_client()
+            if self._connect():
+                return out
+        time.sleep(min(timeout, 0.5))
+        return out
+
+    @staticmethod
+    def _error_text(future) -> str:
+        try:
+            exc = future.exception(timeout=1)
+        except Exception as e:  # noqa: BLE001
+            exc = e
+        return f"{type(exc).__name__}: {exc}"
+
+    def _release(self, job_id: int) -> None:
+        from distributed import Variable
+
+        run = self._running.pop(job_id, None)
+        if run is None or not self.connected():
+            return
+        with contextlib.suppress(Exception):
+            run.future.release()
+        for name in (run.stop_name, run.ckpt_name):
+            with contextlib.suppress(Exception):
+                Variable(name, client=self._client).delete()
+
+    def shutdown(self) -> None:
+        self._closing = True
+        for job_id in list(self._running):
+            self.stop_job(job_id, StopReason.SHUTDOWN)
+        for job_id in list(self._running):
+            with contextlib.suppress(Exception):
+                self._running[job_id].future.cancel()
+        self._running.clear()
+        self._drop_client()
+
+    def info(self) -> dict:
+        workers, threads = self._threads()
+        return {"executor": self.kind, "scheduler": self.address, "connected": self.connected(),
+                "workers": workers, "threads": threads}

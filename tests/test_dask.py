@@ -1,0 +1,149 @@
+"""Jobs on a real Dask cluster (``dask scheduler`` + two ``dask worker --nthreads 1`` on 127.0.0.1)
+through the real service: same results as ``quadtune.tune``, cancel reaches the worker, a worker
+SIGKILLed with its nanny loses nothing, the scheduler going away puts jobs back in the queue, and
+the paper protocol on the cluster equals the local run."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+
+import httpx
+import numpy as np
+import pytest
+
+from quadtune import tune
+from quadtune.jobs import tune_kwargs
+from tests.support.dask_cluster import dask_cluster
+from tests.support.live_server import live_server, wait_job
+
+pytestmark = pytest.mark.slow
+BODY = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 150, "seed": 11}
+
+
+def wait_until(cond, timeout: float, what: str):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        got = cond()
+        if got:
+            return got
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def checkpoint_iteration(db, job_id: int) -> int | None:
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
+    try:
+        row = con.execute("SELECT iteration FROM checkpoints WHERE job_id = ?", (job_id,)).fetchone()
+    finally:
+        con.close()
+    return None if row is None else row[0]
+
+
+def assert_exact(c: httpx.Client, job: dict) -> None:
+    """Gains, cost and one convergence row per iteration exactly as an uninterrupted ``tune``."""
+    reference = tune(**tune_kwargs(job["config"]))
+    assert job["best_cost"] == reference.cost
+    assert np.array_equal(np.array(job["gains"]), reference.gains)
+    conv = c.get(f"/api/jobs/{job['id']}/convergence").json()
+    assert [r["iteration"] for r in conv] == list(range(job["iterations"]))
+    assert [r["best_cost"] for r in conv] == reference.best_history
+    assert [r["mean_cost"] for r in conv] == reference.mean_history
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    with dask_cluster(tmp_path_factory.mktemp("dask"), n_workers=2) as cl:
+        yield cl
+
+
+@pytest.fixture(scope="module")
+def service(cluster, tmp_path_factory):
+    env = {"QUADTUNE_DASK_SCHEDULER": cluster.address, "QUADTUNE_CHECKPOINT_S": "0.2"}
+    with live_server(tmp_path_factory.mktemp("dask-service"), env=env) as srv, \
+            httpx.Client(base_url=srv.url, timeout=30) as c:
+        yield srv, c
+
+
+def test_info_and_jobs_on_the_cluster_match_tune(service, cluster):
+    srv, c = service
+    info = c.get("/api/info").json()
+    assert (info["executor"], info["workers"], info["threads"]) == ("dask", 2, 2)
+    assert info["dask_scheduler"] == cluster.address and info["executor_connected"] is True
+    jobs = [c.post("/api/jobs", json={**BODY, "iterations": 6, "seed": s}).json() for s in (1, 2, 3)]
+    done = [wait_job(c, j["id"], timeout=90) for j in jobs]
+    assert [d["status"] for d in done] == ["succeeded"] * 3, [d["error"] for d in done]
+    for d in done:
+        assert_exact(c, d)
+    assert len(c.get(f"/api/jobs/{done[0]['id']}/evaluations").json()) == 6
+
+
+def test_cancel_reaches_the_worker(service, cluster):
+    srv, c = service
+    job = c.post("/api/jobs", json={**BODY, "iterations": 2000, "population": 20}).json()
+    wait_until(lambda: c.get(f"/api/jobs/{job['id']}").json()["iteration"] > 2, 60, "the job to make progress")
+    assert c.post(f"/api/jobs/{job['id']}/cancel").json()["status"] == "cancelled"
+    # the task itself ends on the worker (it polls its stop Variable), long before its 2000 iterations
+    wait_until(lambda: cluster.worker_running(f"-job-{job['id']}-") is None, 30, "the task to stop on its worker")
+    final = c.get(f"/api/jobs/{job['id']}").json()
+    assert final["status"] == "cancelled" and final["iteration"] < 2000
+
+
+def test_sigkill_worker_and_nanny_mid_job_resumes_exactly(service, cluster):
+    srv, c = service
+    job = c.post("/api/jobs", json=BODY).json()
+    db = srv.data_dir / "quadtune.sqlite3"
+    wait_until(lambda: (checkpoint_iteration(db, job["id"]) or 0) >= 10, 90, "a checkpoint")
+    victim = wait_until(lambda: cluster.worker_running(f"-job-{job['id']}-"), 10, "the job's worker")
+    before = c.get(f"/api/jobs/{job['id']}").json()
+    assert before["status"] == "running" and before["iteration"] < BODY["iterations"]
+    cluster.kill_worker(victim)
+    done = wait_job(c, job["id"], timeout=120)
+    assert done["status"] == "succeeded", done["error"]
+    assert_exact(c, done)
+    survivor = next(iter(cluster.workers))
+    log = (cluster.folder / f"worker-{survivor}.log").read_text()
+    assert f"quadtune job {job['id']} resumed on" in log  # from the checkpoint, not from iteration 0
+    cluster.start_worker(f"{victim}-again")
+    cluster.wait_workers(2)
+
+
+def test_scheduler_gone_requeues_and_reconnects(service, cluster):
+    srv, c = service
+    job = c.post("/api/jobs", json=BODY).json()
+    db = srv.data_dir / "quadtune.sqlite3"
+    wait_until(lambda: (checkpoint_iteration(db, job["id"]) or 0) >= 10, 90, "a checkpoint")
+    cluster.stop_scheduler()
+    wait_until(lambda: c.get(f"/api/jobs/{job['id']}").json()["status"] == "queued", 60, "the job back in the queue")
+    info = wait_until(lambda: (i := c.get("/api/info").json())["executor_connected"] is False and i, 30,
+                      "/api/info to report the lost scheduler")
+    assert info["executor"] == "dask" and info["workers"] == 0
+    # Dask workers do not reconnect to a new scheduler: they exit, and whatever supervises them
+    # (compose's restart policy, a batch system) starts them again
+    for name in list(cluster.workers):
+        cluster.kill_worker(name)
+    cluster.start_scheduler()  # the same address
+    for name in ("w5", "w6"):
+        cluster.start_worker(name)
+    cluster.wait_workers(2, timeout=90)
+    done = wait_job(c, job["id"], timeout=120)
+    assert done["status"] == "succeeded", done["error"]
+    assert_exact(c, done)
+    assert c.get("/api/info").json()["executor_connected"] is True
+
+
+def test_paper_protocol_on_the_cluster_equals_the_local_run(cluster, tmp_path):
+    from quadtune.paper import ProtocolConfig, run_protocol
+
+    tiny = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 10, "iterations": 3}
+    local = run_protocol(ProtocolConfig.from_dict({**tiny, "workers": 2, "out": str(tmp_path / "local")}))
+    remote = run_protocol(ProtocolConfig.from_dict({**tiny, "out": str(tmp_path / "dask")}),
+                          dask_scheduler=cluster.address)
+    a, b = (json.loads((p / "results.json").read_text()) for p in (local, remote))
+    assert b["executor"] == "dask" and b["workers"] == 2 and a["executor"] == "local"
+    strip = [{k: v for k, v in r.items() if k not in ("job_id", "wall_s")} for r in a["runs"]]
+    assert strip == [{k: v for k, v in r.items() if k not in ("job_id", "wall_s")} for r in b["runs"]]
+    assert a["comparison"] == b["comparison"]
+    tables = [(p / "report.md").read_text().split("### ")[1:-2] for p in (local, remote)]
+    assert tables[0] == tables[1]
