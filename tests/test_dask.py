@@ -147,3 +147,28 @@ def test_paper_protocol_on_the_cluster_equals_the_local_run(cluster, tmp_path):
     assert a["comparison"] == b["comparison"]
     tables = [(p / "report.md").read_text().split("### ")[1:-2] for p in (local, remote)]
     assert tables[0] == tables[1]
+
+
+def test_split_population_over_workers_is_identical(cluster):
+    from quadtune.jobs import normalize_config
+    from quadtune.jobs.dask_split import tune_split
+
+    config = normalize_config("fpa", ["step", "circle"], 24, 3, 5, wind_seeds=[0, 1], duration=4.0)
+    with cluster.client() as c:
+        split = c.submit(tune_split, config, 3, pure=False).result(timeout=120)
+    ref = tune(**tune_kwargs(config))
+    assert split["gains"] == ref.gains.tolist() and split["cost"] == ref.cost
+    assert (split["best_history"], split["mean_history"]) == (ref.best_history, ref.mean_history)
+    assert split["steps_simulated"] == ref.steps_simulated
+
+
+def test_split_rule():
+    """Split only robust jobs heavy enough that the saving beats the round trips (docs/service.md)."""
+    from quadtune.jobs import normalize_config
+    from quadtune.jobs.dask_split import split_chunks
+
+    paper = normalize_config("fpa", ["step"], 200, 300, 0)
+    assert split_chunks(paper, 4) == 1
+    robust = normalize_config("fpa", ["step", "circle", "lemniscate"], 200, 300, 0, wind_seeds=list(range(10)))
+    assert split_chunks(robust, 4) == 4 and split_chunks(robust, 1) == 1
+    assert split_chunks({**robust, "population": 12}, 4) == 1  # chunks of fewer than 8 candidates do not pay

@@ -197,6 +197,7 @@ def tune(
     callback: Callable[[IterationInfo], bool | None] | None = None,
     state: dict | None = None,
     prune: bool = True,
+    evaluate: Callable[[np.ndarray, np.ndarray | None], PopulationCost] | None = None,
 ) -> TuneResult:
     """Tune the 18 gains with ``algorithm`` (``fpa``, ``pso``, ``cmaes``, ``de``, ``random``) on eq. 6.
 
@@ -209,6 +210,11 @@ def tune(
     reject the candidate (``Optimizer.reject_above``; docs/engine.md, "Exact early abandoning"):
     the same ``gains``, ``cost``, ``best_history``, ``mean_history`` and checkpoints as
     ``prune=False``, which flies everything, at a fraction of ``steps_simulated``.
+
+    ``evaluate(population, reject_above)`` replaces ``Objective.evaluate`` for each iteration's
+    population, e.g. to split it over a cluster (``quadtune.jobs.dask_split``); it must return what
+    the objective would (each candidate's cost depends on that candidate alone, so splitting the rows
+    changes nothing).
     """
     scenarios = list(scenario) if isinstance(scenario, (list, tuple)) else [scenario]
     winds = list(wind) if isinstance(wind, (list, tuple)) else [wind]
@@ -233,7 +239,7 @@ def tune(
     t0 = time.perf_counter()
     while not opt.done():
         x = opt.ask()
-        evaluated = objective.evaluate(x, opt.reject_above() if prune else None)
+        evaluated = (evaluate or objective.evaluate)(x, opt.reject_above() if prune else None)
         opt.tell(x, evaluated.cost)
         opt.steps_simulated += evaluated.steps
         opt.elapsed_s = elapsed0 + time.perf_counter() - t0

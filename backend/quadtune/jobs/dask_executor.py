@@ -10,7 +10,8 @@ The same ``Executor`` contract as the local pool, and the same worker-side ``run
 - Cancel and graceful shutdown reach the worker through a ``distributed.Variable`` per job that the
   task polls (at most every ``STOP_POLL_S``).
 - **A worker that dies** (SIGKILL of the worker and its nanny): the scheduler reschedules the task on
-  another worker (up to Dask's ``allowed-failures``). The task resumes from the job's newest
+  another worker (up to Dask's ``allowed-failures``; past that ``KilledWorker`` is reported as
+  ``Died``, like a dead local worker). The task resumes from the job's newest
   checkpoint, which the worker also keeps in a per-job ``Variable`` on the scheduler; iterations
   after it are replayed and give the very same rows (the store keeps one row per iteration), so the
   job ends with exactly the gains and cost of an uninterrupted run.
@@ -31,10 +32,11 @@ import uuid
 from dataclasses import dataclass
 
 from quadtune.jobs.executor import Task
-from quadtune.jobs.messages import Checkpoint, Done, Failed, Message, Progress, RunnerMessage, Stopped, StopReason
+from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Message, Progress, RunnerMessage, Stopped, StopReason
 
 log = logging.getLogger("quadtune.jobs.dask")
 ENV_SCHEDULER = "QUADTUNE_DASK_SCHEDULER"
+ENV_SPLIT = "QUADTUNE_DASK_SPLIT"  # force the population split of every job (1: never); unset: the rule
 STOP_POLL_S = 0.25  # how often a task asks the scheduler whether it should stop
 FLUSH_S = 0.2  # progress rows are sent in batches at most this old (checkpoints and results at once)
 CONNECT_TIMEOUT_S = 5.0
@@ -46,9 +48,13 @@ def _names(prefix: str, job_id: int) -> tuple[str, str]:
     return f"{prefix}-stop-{job_id}", f"{prefix}-ckpt-{job_id}"
 
 
-def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: float) -> int:
+def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: float,
+                  split: int | None = None) -> int:
     """The task body on a Dask worker: ``run_job`` with a Queue as ``emit`` and a Variable as the
-    stop flag; resumes from the newest checkpoint this job left on the cluster (a rescheduled task)."""
+    stop flag; resumes from the newest checkpoint this job left on the cluster (a rescheduled task).
+
+    ``split``: cut each iteration's population into this many chunk tasks (None: by the rule of
+    ``dask_split.split_chunks`` on the cluster's threads; 1: never)."""
     import json
 
     from distributed import Queue, Variable, get_worker
@@ -93,7 +99,16 @@ def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: 
                 reason = StopReason(int(stop_var.get(timeout=5) or StopReason.NONE))
         return reason
 
-    run_job(task.job_id, task.config, state, emit, stop_requested, checkpoint_every_s)
+    from quadtune.jobs import dask_split
+
+    chunks = split
+    if chunks is None:
+        threads = sum(w["nthreads"] for w in get_worker().client.scheduler_info(n_workers=-1)["workers"].values())
+        chunks = dask_split.split_chunks(task.config, threads)
+    evaluate = dask_split.split_evaluator(task.config, chunks) if chunks > 1 else None
+    if evaluate is not None:
+        log.warning("quadtune job %d: populations split into %d chunk tasks", task.job_id, chunks)
+    run_job(task.job_id, task.config, state, emit, stop_requested, checkpoint_every_s, evaluate=evaluate)
     flush()
     return task.job_id
 
@@ -125,9 +140,11 @@ class DaskExecutor:
 
     kind = "dask"
 
-    def __init__(self, address: str, checkpoint_every_s: float = 2.0):
+    def __init__(self, address: str, checkpoint_every_s: float = 2.0, split: int | None = None):
         self.address = address
         self.checkpoint_every_s = checkpoint_every_s
+        env_split = os.environ.get(ENV_SPLIT)
+        self.split = split if split is not None else (int(env_split) if env_split else None)
         self._prefix = f"quadtune-{uuid.uuid4().hex[:12]}"
         self._queue_name = f"{self._prefix}-messages"
         self._client = None
@@ -188,7 +205,7 @@ class DaskExecutor:
         with contextlib.suppress(Exception):  # a resubmitted job starts from the store's checkpoint
             Variable(ckpt_name, client=self._client).delete()
         future = self._client.submit(
-            run_dask_task, task, self._queue_name, self._prefix, self.checkpoint_every_s,
+            run_dask_task, task, self._queue_name, self._prefix, self.checkpoint_every_s, self.split,
             key=f"{self._prefix}-job-{task.job_id}-{uuid.uuid4().hex[:8]}", pure=False,
         )
         self._running[task.job_id] = _Running(future, stop_name, ckpt_name)
@@ -226,8 +243,8 @@ class DaskExecutor:
                 continue
             if run.finished and status in ("finished", "error", "cancelled", "lost"):
                 self._release(job_id)
-            elif status == "error":  # e.g. KilledWorker: its workers kept dying
-                out.append(Failed(job_id, f"Dask task failed: {self._error_text(run.future)}"))
+            elif status == "error":
+                out.append(self._error_message(job_id, run.future))
                 self._release(job_id)
             elif status in ("cancelled", "lost"):  # the scheduler forgot it: back to the queue
                 out.append(Stopped(job_id, StopReason.SHUTDOWN))
@@ -251,12 +268,19 @@ class DaskExecutor:
         return out
 
     @staticmethod
-    def _error_text(future) -> str:
+    def _error_message(job_id: int, future) -> Message:
+        """``KilledWorker`` (the workers running it kept dying, past Dask's ``allowed-failures``) is a
+        ``Died`` like a local worker's death, so the manager's one rule for dead workers applies;
+        anything else (the task could not even start) is ``Failed``."""
+        from distributed import KilledWorker
+
         try:
             exc = future.exception(timeout=1)
         except Exception as e:  # noqa: BLE001
             exc = e
-        return f"{type(exc).__name__}: {exc}"
+        if isinstance(exc, KilledWorker):
+            return Died(job_id, None)
+        return Failed(job_id, f"Dask task failed: {type(exc).__name__}: {exc}")
 
     def _release(self, job_id: int) -> None:
         from distributed import Variable

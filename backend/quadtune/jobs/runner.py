@@ -29,8 +29,11 @@ def run_job(
     emit: Callable[[RunnerMessage], None],
     stop_requested: Callable[[], int],  # a StopReason value; NONE (0) to go on
     checkpoint_every_s: float = 2.0,
+    evaluate=None,
 ) -> None:
-    """Run (or resume from ``state``) one job to its end, a stop request, or an error."""
+    """Run (or resume from ``state``) one job to its end, a stop request, or an error.
+
+    ``evaluate``: see ``quadtune.tune`` (the Dask executor splits heavy populations with it)."""
     last_ckpt = time.monotonic()
 
     def checkpoint(info: IterationInfo) -> None:
@@ -48,7 +51,7 @@ def run_job(
         return bool(reason)
 
     try:
-        result = tune(**tune_kwargs(config), callback=callback, state=state)
+        result = tune(**tune_kwargs(config), callback=callback, state=state, evaluate=evaluate)
         done_iterations = len(result.best_history)
         if done_iterations < config["iterations"]:
             shutdown = stop_requested() == StopReason.SHUTDOWN
