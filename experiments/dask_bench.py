@@ -28,8 +28,8 @@ sys.path.insert(0, str(ROOT))
 from tests.support.dask_cluster import dask_cluster  # noqa: E402 - the same cluster the tests use
 
 TINY = {"population": 4, "iterations": 1}
-PAPER_SMALL = {"name": "bench", "algorithms": ["fpa", "pso"], "seeds": [0, 1, 2, 3], "population": 100,
-               "iterations": 30}
+PAPER_SMALL = {"name": "bench", "algorithms": ["fpa", "pso"], "seeds": [0, 1, 2, 3], "population": 200,
+               "iterations": 60, "tuning_scenarios": ["step"], "robust": None}  # 8 jobs
 
 
 def _batch_wall(executor, n_jobs: int, folder: Path) -> float:

@@ -136,7 +136,8 @@ def test_scheduler_gone_requeues_and_reconnects(service, cluster):
 def test_paper_protocol_on_the_cluster_equals_the_local_run(cluster, tmp_path):
     from quadtune.paper import ProtocolConfig, run_protocol
 
-    tiny = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 10, "iterations": 3}
+    tiny = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 10, "iterations": 3,
+            "tuning_scenarios": ["step"], "robust": {"scenario": "step", "wind_seeds": [1], "algorithms": ["pso"]}}
     local = run_protocol(ProtocolConfig.from_dict({**tiny, "workers": 2, "out": str(tmp_path / "local")}))
     remote = run_protocol(ProtocolConfig.from_dict({**tiny, "out": str(tmp_path / "dask")}),
                           dask_scheduler=cluster.address)
@@ -145,8 +146,9 @@ def test_paper_protocol_on_the_cluster_equals_the_local_run(cluster, tmp_path):
     strip = [{k: v for k, v in r.items() if k not in ("job_id", "wall_s")} for r in a["runs"]]
     assert strip == [{k: v for k, v in r.items() if k not in ("job_id", "wall_s")} for r in b["runs"]]
     assert a["comparison"] == b["comparison"]
-    tables = [(p / "report.md").read_text().split("### ")[1:-2] for p in (local, remote)]
-    assert tables[0] == tables[1]
+    tables = [[line for line in (p / "report.md").read_text().splitlines() if line.startswith("|")]
+              for p in (local, remote)]
+    assert len(tables[0]) > 40 and tables[0] == tables[1]
 
 
 def test_split_population_over_workers_is_identical(cluster):
