@@ -12,6 +12,7 @@ import json
 import sys
 from pathlib import Path
 
+from quadtune import defaults
 from quadtune.errors import USER_ERRORS, ConfigError, UsageError
 from quadtune.jsonfile import read_json_file
 
@@ -244,14 +245,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     t = sub.add_parser("tune", help="tune the 18 gains and print or write JSON")
-    t.add_argument("--algorithm", "-a", default="fpa", choices=sorted(OPTIMIZERS))
+    t.add_argument("--algorithm", "-a", default=defaults.ALGORITHM, choices=sorted(OPTIMIZERS))
     t.add_argument("--scenario", "-s", action="append", default=None,
                    help="tuning scenario (repeat to average several); name, inline JSON or .json file")
-    t.add_argument("--population", "-n", type=_positive_int, default=200)
-    t.add_argument("--iterations", "-i", type=_positive_int, default=300)
-    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--population", "-n", type=_positive_int, default=defaults.POPULATION)
+    t.add_argument("--iterations", "-i", type=_positive_int, default=defaults.ITERATIONS)
+    t.add_argument("--seed", type=int, default=defaults.SEED)
     t.add_argument("--wind", type=int, action="append", help="tune under wind with this seed (repeatable)")
-    t.add_argument("--alpha", type=float, default=10.0, help="eq. 6 overshoot weight per metre")
+    t.add_argument("--alpha", type=float, default=defaults.ALPHA, help="eq. 6 overshoot weight per metre")
     t.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
     t.add_argument("--hyper", action="append", metavar="NAME=VALUE", help="optimizer hyper-parameter")
     t.add_argument("--out", "-o", help="write the result JSON here")

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quadtune.defaults import DT, WIND_SEED
 from quadtune.metrics import control_effort, step_metrics, tracking_metrics
 from quadtune.model.params import QuadParams
 from quadtune.names import METRIC_FIELDS
@@ -16,7 +17,7 @@ from quadtune.scenarios import PAPER_SCENARIOS, Scenario, get_scenario
 from quadtune.sim.core import SimResult, simulate
 from quadtune.sim.trajectory import Trajectory
 
-DEFAULT_WIND_SEED = 0  # the wind realisation used for "with wind" evaluations unless told otherwise
+DEFAULT_WIND_SEED = WIND_SEED  # the name callers know; the value lives in quadtune.defaults
 
 
 @dataclass
@@ -54,7 +55,7 @@ def evaluate_gains(
     scenarios: Sequence[str | dict | Scenario] = PAPER_SCENARIOS,
     wind_seeds: Sequence[int | None] = (None, DEFAULT_WIND_SEED),
     params: QuadParams | dict | None = None,
-    dt: float = 0.01,
+    dt: float = DT,
 ) -> list[Evaluation]:
     """Fly ``gains`` on every scenario with each wind setting (None = no wind)."""
     out = []

@@ -15,15 +15,17 @@ import numpy as np
 import plotly
 import plotly.graph_objects as go
 
+from quadtune.defaults import algorithm_colour
+
 AXIS_LABELS = ("x", "y", "z")
 PLOTLY_JS = "plotly.min.js"
-# One colour per series name, stable across figures (FPA always blue, PSO always orange, ...).
-PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
 REFERENCE_STYLE = {"color": "black", "dash": "dash", "width": 2}
 
 
-def colour(i: int) -> str:
-    return PALETTE[i % len(PALETTE)]
+def colour(i: int, name: str = "") -> str:
+    """The series' colour: its algorithm's (``quadtune.defaults.ALGORITHM_COLOURS``, the same in the
+    viewer and the dashboard), else the shared palette's entry ``i``."""
+    return algorithm_colour(name, i)
 
 
 def _rgba(hex_colour: str, alpha: float) -> str:
@@ -44,7 +46,7 @@ def trajectory_3d(flights: Mapping[str, object], title: str) -> go.Figure:
                                        line=REFERENCE_STYLE))
             ref_drawn = True
         fig.add_trace(go.Scatter3d(x=pos[:, 0], y=pos[:, 1], z=pos[:, 2], mode="lines", name=name,
-                                   line={"color": colour(i), "width": 4}))
+                                   line={"color": colour(i, name), "width": 4}))
     fig.update_layout(title=title, scene={"xaxis_title": "x [m]", "yaxis_title": "y [m]", "zaxis_title": "z [m]",
                                           "aspectmode": "data"}, margin={"l": 0, "r": 0, "t": 40, "b": 0})
     return fig
@@ -61,7 +63,7 @@ def positions_vs_time(flights: Mapping[str, object], title: str) -> go.Figure:
             if i == 0:
                 fig.add_trace(go.Scatter(x=t, y=np.asarray(fl.reference)[:, a], name="reference", line=REFERENCE_STYLE,
                                          legendgroup="reference", showlegend=a == 0), row=a + 1, col=1)
-            fig.add_trace(go.Scatter(x=t, y=pos[:, a], name=name, line={"color": colour(i)}, legendgroup=name,
+            fig.add_trace(go.Scatter(x=t, y=pos[:, a], name=name, line={"color": colour(i, name)}, legendgroup=name,
                                      showlegend=a == 0), row=a + 1, col=1)
     fig.update_xaxes(title_text="t [s]", row=3, col=1)
     fig.update_layout(title=title, height=700)
@@ -86,7 +88,7 @@ def convergence(curves: Mapping[str, Sequence[Sequence[float]]], title: str, log
     for i, (name, per_seed) in enumerate(curves.items()):
         c = np.asarray(per_seed, dtype=float)
         it = np.arange(1, c.shape[1] + 1)
-        col = colour(i)
+        col = colour(i, name)
         fig.add_trace(go.Scatter(x=it, y=c.max(axis=0), line={"width": 0}, showlegend=False, hoverinfo="skip",
                                  legendgroup=name))
         fig.add_trace(go.Scatter(x=it, y=c.min(axis=0), fill="tonexty", fillcolor=_rgba(col, 0.2), line={"width": 0},
@@ -105,7 +107,7 @@ def box_over_seeds(values: Mapping[str, Sequence[float | None]], title: str, y_t
     fig = go.Figure()
     for i, (name, vals) in enumerate(values.items()):
         v = [x for x in vals if x is not None]
-        fig.add_trace(go.Box(y=v, name=name, boxpoints="all", jitter=0.3, marker_color=colour(i)))
+        fig.add_trace(go.Box(y=v, name=name, boxpoints="all", jitter=0.3, marker_color=colour(i, name)))
     fig.update_layout(title=title, yaxis_title=y_title, showlegend=False)
     return fig
 

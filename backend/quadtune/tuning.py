@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadtune.control.pid import LOWER_BOUNDS, UPPER_BOUNDS
+from quadtune.defaults import ALPHA, DT, ITERATIONS, POPULATION
 from quadtune.errors import ConfigError
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig
@@ -19,7 +20,7 @@ from quadtune.sim.core import Pruning, SimSetup, prepare, run_batch
 from quadtune.sim.exits import ExitReason
 from quadtune.sim.kernel import OUT_COST, OUT_EXIT, OUT_STEPS
 
-DEFAULT_ALPHA = 10.0  # eq. 6's overshoot weight, per metre of overshoot (docs/engine.md)
+DEFAULT_ALPHA = ALPHA  # eq. 6's overshoot weight (the name callers know; the value lives in quadtune.defaults)
 # Far above any finite-flight cost; see ``flight_costs``. It is also the floor exact pruning uses:
 # ``divergence_cost`` never goes below it.
 DIVERGENCE_PENALTY = 1.0e6
@@ -69,7 +70,7 @@ class Objective:
     winds: Sequence[None | int | dict | WindConfig] = (None,)
     alpha: float = DEFAULT_ALPHA
     duration: float | None = None
-    dt: float = 0.01
+    dt: float = DT
     params: QuadParams | dict | None = None
     setups: list[SimSetup] = field(init=False, repr=False)
 
@@ -182,14 +183,14 @@ class IterationInfo:
 def tune(
     algorithm: str = "fpa",
     scenario: str | dict | Scenario | Sequence = "step",
-    population: int = 200,
-    iterations: int = 300,
+    population: int = POPULATION,
+    iterations: int = ITERATIONS,
     seed: int = 0,
     *,
     wind: None | int | dict | WindConfig | Sequence = None,
     alpha: float = DEFAULT_ALPHA,
     duration: float | None = None,
-    dt: float = 0.01,
+    dt: float = DT,
     params: QuadParams | dict | None = None,
     lower: Sequence[float] | None = None,
     upper: Sequence[float] | None = None,

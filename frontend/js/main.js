@@ -3,13 +3,14 @@
  * API-token dialog. Pages export `mount(root, params, query)` returning an optional cleanup.
  */
 
-import { getToken, info, setToken } from "./api.js";
+import { getToken, info, meta, setToken } from "./api.js";
 import { fill, h } from "./dom.js";
 import { onEvent, startEvents } from "./events.js";
 import * as comparePage from "./pages/compare.js";
 import * as jobPage from "./pages/job.js";
 import * as jobsPage from "./pages/jobs.js";
 import * as newPage from "./pages/new.js";
+import { usePalette } from "./plots.js";
 import { setupThemeToggle } from "./theme.js";
 
 const ROUTES = [
@@ -128,4 +129,5 @@ setupThemeToggle(document.getElementById("theme-button"));
 setupLiveStatus();
 setupToken();
 startEvents();
+meta().then((m) => usePalette(m.palette)).catch(() => {}); // the fallback palette is the same one
 route();

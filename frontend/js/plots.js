@@ -3,7 +3,14 @@
  * by dash and marker as well as colour so every plot reads in greyscale.
  */
 
-export const COLORS = ["#0b5cad", "#c2410c", "#15803d", "#7e22ce", "#a16207", "#0e7490", "#be123c", "#4d7c0f"];
+/** The service's one palette (quadtune.defaults.PALETTE via /api/meta `palette`; `usePalette` fills it
+ * in at start-up). The literal is only the fallback while /api/meta has not answered. */
+export const COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"];
+
+/** Replace the palette's entries in place (importers hold the same array). */
+export function usePalette(colours) {
+  if (Array.isArray(colours) && colours.length) COLORS.splice(0, COLORS.length, ...colours);
+}
 export const DASHES = ["solid", "dash", "dot", "dashdot", "longdash", "longdashdot"];
 export const SYMBOLS = ["circle", "square", "diamond", "triangle-up", "x", "cross", "star", "triangle-down"];
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from quadtune.control.pid import gains_from_any
+from quadtune.defaults import DT
 from quadtune.errors import ConfigError
 from quadtune.evaluation import METRIC_FIELDS, flat_metrics
 from quadtune.model.params import QuadParams
@@ -155,7 +156,7 @@ def robustness(
     wind: bool | None | dict | WindConfig = True,
     params: QuadParams | dict | None = None,
     duration: float | None = None,
-    dt: float = 0.01,
+    dt: float = DT,
 ) -> RobustnessResult:
     """Fly ``samples`` perturbed vehicles (module docstring) with ``gains`` on ``scenario``.
 

@@ -23,6 +23,7 @@ import control
 import numpy as np
 
 from quadtune.control.pid import AXES, N_GAINS, cascaded_pid, gains_from_any
+from quadtune.defaults import DT
 from quadtune.errors import ConfigError
 from quadtune.jit import jit
 from quadtune.model.dynamics import attitude_trig, rk4_step
@@ -57,7 +58,7 @@ def _closed_loop_map(xs, gains, p, dt, out):  # pragma: no cover - jitted
             out[r, N_STATE + i] = integ2[i]
 
 
-def closed_loop_jacobian(gains, params: QuadParams | dict | None = None, dt: float = 0.01) -> np.ndarray:
+def closed_loop_jacobian(gains, params: QuadParams | dict | None = None, dt: float = DT) -> np.ndarray:
     """∂F/∂X (18 × 18) of the simulator's closed-loop step at hover.
 
     Central differences at h and h/2 combined by Richardson extrapolation (error O(h⁴)): the map
@@ -230,7 +231,7 @@ def axis_loop(full: np.ndarray, opened: np.ndarray, dt: float) -> control.StateS
     return control.ss(opened, b, -c, np.zeros((1, 1)), dt)
 
 
-def axis_loops(gains, params: QuadParams | dict | None = None, dt: float = 0.01) -> dict[str, control.StateSpace]:
+def axis_loops(gains, params: QuadParams | dict | None = None, dt: float = DT) -> dict[str, control.StateSpace]:
     """``axis_loop`` of each axis, on the minimal realisation's states."""
     g = gains_from_any(gains)
     keep = _kept_states(g)
@@ -262,7 +263,7 @@ def _kept_states(gains: np.ndarray) -> np.ndarray:
     return np.array(keep)
 
 
-def stability(gains, params: QuadParams | dict | None = None, dt: float = 0.01) -> StabilityResult:
+def stability(gains, params: QuadParams | dict | None = None, dt: float = DT) -> StabilityResult:
     """Linearise the simulated closed loop at hover and judge its stability (module docstring).
 
     ``gains``: 18 values (``[kp, ki, kd]`` for x, y, z, phi, theta, psi), or the dict forms

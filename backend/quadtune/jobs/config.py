@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from quadtune import defaults
 from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.errors import ConfigError
 from quadtune.evaluation import DEFAULT_WIND_SEED
@@ -23,12 +24,13 @@ FLIGHT_SECONDS_MAX = 6_000_000.0
 SEEDS_MAX = 100
 WIND_SEEDS_MAX = 10
 BATCH_JOBS_MAX = 500
-DEFAULTS = {"algorithm": "fpa", "scenario": "step", "population": 200, "iterations": 300, "seed": 0,
-            "alpha": DEFAULT_ALPHA, "wind_seeds": []}
+DEFAULTS = {"algorithm": defaults.ALGORITHM, "scenario": defaults.SCENARIO, "population": defaults.POPULATION,
+            "iterations": defaults.ITERATIONS, "seed": defaults.SEED, "alpha": defaults.ALPHA, "wind_seeds": []}
 # The paper's per-scenario protocol (docs/paper.md): each algorithm × seed tuned on each scenario
 # separately. The robust row (step under wind seeds) needs other wind seeds: a second experiment.
 PAPER_PRESET = {"algorithms": ["fpa", "pso", "cmaes"], "scenarios": ["step", "circle", "lemniscate"],
-                "population": 200, "iterations": 300, "seeds": list(range(10))}
+                "population": defaults.POPULATION, "iterations": defaults.ITERATIONS,
+                "seeds": list(range(defaults.PAPER_SEEDS))}
 
 
 def normalize_config(
@@ -53,8 +55,8 @@ def normalize_config(
     (``eval_wind_seed``; default: the first tuning wind seed, else the library's default realisation)."""
     if algorithm not in OPTIMIZERS:
         raise ConfigError(f"unknown algorithm {algorithm!r}")
-    defaults = OPTIMIZERS[algorithm].defaults
-    full_hyper = {**defaults, **{k: float(v) for k, v in (hyper or {}).items()}}
+    hyper_defaults = OPTIMIZERS[algorithm].defaults
+    full_hyper = {**hyper_defaults, **{k: float(v) for k, v in (hyper or {}).items()}}
     wind = [int(w) for w in wind_seeds]
     return {
         "algorithm": algorithm,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from quadtune.defaults import ITERATIONS, POPULATION, SEED
 from quadtune.errors import ConfigError
 from quadtune.optim.base import Optimizer, OptimizeResult, run_optimizer
 from quadtune.optim.baselines import DifferentialEvolution, RandomSearch
@@ -13,7 +14,8 @@ OPTIMIZERS: dict[str, type[Optimizer]] = {c.name: c for c in (FPA, PSO, CMAES, D
 
 
 def get_optimizer(
-    name: str, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper
+    name: str, lower, upper, population: int = POPULATION, iterations: int = ITERATIONS,
+    seed: int = SEED, **hyper
 ) -> Optimizer:
     """An optimizer by name: ``fpa``, ``pso``, ``cmaes``, ``de`` or ``random``."""
     try:
@@ -25,7 +27,8 @@ def get_optimizer(
 
 def _functional(name: str):
     def run(
-        objective, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, callback=None, **hyper
+        objective, lower, upper, population: int = POPULATION, iterations: int = ITERATIONS,
+        seed: int = SEED, callback=None, **hyper
     ) -> OptimizeResult:
         opt = get_optimizer(name, lower, upper, population, iterations, seed, **hyper)
         return run_optimizer(opt, objective, callback)

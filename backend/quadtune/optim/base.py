@@ -20,6 +20,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from quadtune.defaults import ITERATIONS, POPULATION, SEED
 from quadtune.errors import ConfigError
 
 HYPER_ABS_MAX = 1.0e3
@@ -53,7 +54,8 @@ class Optimizer:
     hyper_ranges: ClassVar[dict[str, tuple[float, float]]] = {}
     state_arrays: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(self, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper: float):
+    def __init__(self, lower, upper, population: int = POPULATION, iterations: int = ITERATIONS,
+                 seed: int = SEED, **hyper: float):
         self.lower = np.asarray(lower, dtype=float).copy()
         self.upper = np.asarray(upper, dtype=float).copy()
         if self.lower.shape != self.upper.shape or self.lower.ndim != 1:

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from quadtune.defaults import ITERATIONS, POPULATION, SEED
 from quadtune.errors import ConfigError
 from quadtune.optim.base import Optimizer
 
@@ -62,7 +63,8 @@ class CMAES(Optimizer):
     name = "cmaes"
     defaults = {"sigma0": 0.3}
 
-    def __init__(self, lower, upper, population: int = 200, iterations: int = 300, seed: int = 0, **hyper: float):
+    def __init__(self, lower, upper, population: int = POPULATION, iterations: int = ITERATIONS,
+                 seed: int = SEED, **hyper: float):
         super().__init__(lower, upper, population=population, iterations=iterations, seed=seed, **hyper)
         x0 = self.rng.random(self.dim)
         opts = {

@@ -15,6 +15,7 @@ import os
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
+from quadtune.defaults import ITERATIONS, POPULATION
 from quadtune.errors import ConfigError
 from quadtune.jsonfile import read_json_file
 from quadtune.optim import OPTIMIZERS
@@ -83,8 +84,8 @@ class ProtocolConfig:
     name: str = "paper"
     algorithms: tuple[str, ...] = ("fpa", "pso", "cmaes")
     seeds: tuple[int, ...] = tuple(range(10))
-    population: int = 200
-    iterations: int = 300
+    population: int = POPULATION
+    iterations: int = ITERATIONS
     tuning_scenarios: tuple[str, ...] = PAPER_SCENARIOS
     robust: RobustRow | None = field(default_factory=RobustRow)
     alpha: float = DEFAULT_ALPHA

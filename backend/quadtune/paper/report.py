@@ -21,6 +21,13 @@ PAPER_FIGURES = {("step", False): 3, ("circle", False): 4, ("lemniscate", False)
                  ("circle", True): 7, ("lemniscate", True): 9}
 PAPER_WIND_FIGURES = {"circle": 6, "lemniscate": 8}
 
+def scenario_durations_text() -> str:
+    """"step 10 s, circle 30 s, lemniscate 30 s": each paper scenario's own ``default_duration``."""
+    from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
+
+    return ", ".join(f"{name} {get_scenario(name).default_duration:g} s" for name in PAPER_SCENARIOS)
+
+
 DIFFERENCES = """\
 - **Roll reference (eq. 4).** The paper prints φ_d = (U_y cos ψ − U_x sin ψ)/g, which makes y unstable under
   eq. 1; we use the standard inversion φ_d = (U_x sin ψ − U_y cos ψ)/g, θ_d = (U_x cos ψ + U_y sin ψ)/g.
@@ -33,7 +40,7 @@ DIFFERENCES = """\
 - **PID details.** Zero-order hold of the controller over each RK4 step, derivative on measurement with
   reference-rate feed-forward, integral accumulated per step.
 - **PSO.** Inertia-weight, synchronous, velocity clamped to 0.2·(ub − lb), positions clipped (no periodic wrap).
-- **Durations** (not stated in the paper): step 10 s, circle and lemniscate 30 s.
+- **Durations** (not stated in the paper): {durations}.
 - **Settling time and overshoot** (not defined in the paper): initial value subtracted, 2 % band, from t = 0.
 - **Tuning per scenario.** Eq. 6 is integrated "over the duration of the tested trajectory", so each scenario is
   tuned on itself (reading A of Table 4); the step-tuned gains flown everywhere are kept as reading B ("one
@@ -190,7 +197,7 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
     results.json holds every job's outcome (``runs``) and the comparison the tables were drawn from."""
     folder.mkdir(parents=True, exist_ok=True)
     tables = tables_for(v, config)
-    diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed)
+    diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed, durations=scenario_durations_text())
     config_json = json.dumps(meta["config"], indent=2)
 
     md = [f"# Paper protocol report: {config.name}", "", *_header_lines(meta), "",

@@ -10,6 +10,7 @@ import numba
 import numpy as np
 
 from quadtune.control.pid import gains_from_any
+from quadtune.defaults import DT
 from quadtune.errors import ConfigError
 from quadtune.model.params import PHI, PSI, THETA, QuadParams, X, Y, Z
 from quadtune.model.wind import WindConfig, wind_forces
@@ -59,7 +60,7 @@ class SimSetup:
 def prepare(
     scenario: str | dict | Scenario = "step",
     duration: float | None = None,
-    dt: float = 0.01,
+    dt: float = DT,
     wind: None | int | dict | WindConfig = None,
     params: QuadParams | dict | None = None,
 ) -> SimSetup:
@@ -246,7 +247,7 @@ def simulate(
     gains,
     scenario: str | dict | Scenario = "step",
     duration: float | None = None,
-    dt: float = 0.01,
+    dt: float = DT,
     wind: None | int | dict | WindConfig = None,
     params: QuadParams | dict | None = None,
 ) -> SimResult:

@@ -24,15 +24,14 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from quadtune import defaults
+from quadtune.defaults import rgb
 from quadtune.sim.trajectory import Trajectory
 from quadtune.viewer.pose import BodyPose, pose_at, time_range
 
 ROOT = "/qt"
 MAX_PATH_POINTS = 1500  # segments sent per path; 3,001 samples would be needlessly heavy on the wire
-PALETTE: tuple[tuple[int, int, int], ...] = (
-    (31, 119, 180), (214, 39, 40), (44, 160, 44), (255, 127, 14), (148, 103, 189),
-    (23, 190, 207), (227, 119, 194), (140, 86, 75),
-)
+PALETTE: tuple[tuple[int, int, int], ...] = tuple(rgb(c) for c in defaults.PALETTE)  # the one palette, as RGB
 REFERENCE_COLOR = (60, 60, 60)
 HEADING_COLOR = (230, 30, 30)
 WIND_COLOR = (0, 150, 255)

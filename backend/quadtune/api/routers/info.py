@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Request
 
+from quadtune import defaults
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.evaluation import METRIC_FIELDS
 from quadtune.jobs import config as jc
@@ -57,5 +58,10 @@ def meta(request: Request) -> dict:
             "max_body_bytes": request.app.state.settings.max_body_bytes,
         },
         "defaults": dict(jc.DEFAULTS),
+        "dt": defaults.DT,
+        "scenario_durations": {name: cls.default_duration for name, cls in SCENARIOS.items()
+                               if isinstance(cls.default_duration, float)},
+        "palette": list(defaults.PALETTE),
+        "algorithm_colours": dict(defaults.ALGORITHM_COLOURS),
         "presets": {"paper": dict(jc.PAPER_PRESET)},
     }

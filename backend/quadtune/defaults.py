@@ -1,0 +1,39 @@
+"""Every default a user can see, in one place (numba-free): Table 2's budget, the integrator step,
+eq. 6's overshoot weight, the evaluation wind, and the one colour palette.
+
+Signatures (``tune``, the optimizers, ``simulate``, ``evaluate_gains``, ``stability``...), the CLI's
+argparse defaults, the API's schemas and ``/api/meta``, the paper protocol, the report's prose,
+the viewer and the dashboard (through ``/api/meta``) all read these names; none repeats a literal.
+The scenarios' durations are each scenario class's ``default_duration`` (``/api/meta`` lists them
+as ``scenario_durations``).
+"""
+
+from __future__ import annotations
+
+POPULATION = 200  # Table 2: candidates per iteration
+ITERATIONS = 300  # Table 2: iterations per run (200 × 300 = 60,000 simulated flights)
+SEED = 0
+DT = 0.01  # s: the paper's fixed RK4 step (eq. 1); the kernel, the metrics and the linearisation use it
+ALPHA = 10.0  # eq. 6's overshoot weight, per metre of overshoot (docs/engine.md)
+WIND_SEED = 0  # the wind realisation of every "with wind" evaluation unless told otherwise
+ALGORITHM = "fpa"
+SCENARIO = "step"
+PAPER_SEEDS = 10  # seeds per algorithm in the paper protocol (seeds 0..9)
+
+# One palette for every series, everywhere (report figures, the 3-D viewer, the dashboard):
+# matplotlib's "tab10" order. Each algorithm keeps its colour in every view.
+PALETTE: tuple[str, ...] = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+                            "#7f7f7f")
+ALGORITHM_COLOURS: dict[str, str] = {"fpa": PALETTE[0], "pso": PALETTE[1], "cmaes": PALETTE[2], "de": PALETTE[3],
+                                     "random": PALETTE[4]}
+
+
+def algorithm_colour(name: str, index: int = 0) -> str:
+    """The colour of a series named after an algorithm (``"pso"``, ``"pso@circle"``); any other name
+    gets the palette entry at ``index``."""
+    return ALGORITHM_COLOURS.get(name.split("@", 1)[0].lower(), PALETTE[index % len(PALETTE)])
+
+
+def rgb(hex_colour: str) -> tuple[int, int, int]:
+    h = hex_colour.lstrip("#")
+    return int(h[0:2], 16), int(h[2:4], 16), int(h[4:6], 16)
