@@ -259,7 +259,7 @@ def thread_figures() -> None:
 
     from quadtune import simulate
     from quadtune.sim import prepare, run_batch
-    from quadtune.sim.core import Pruning, threads_for
+    from quadtune.sim.core import PARALLEL_MIN_BATCH, Pruning, cores_saturated
     from quadtune.sim.kernel import OUT_COST
 
     setup = prepare(SCENARIO)
@@ -288,8 +288,8 @@ def thread_figures() -> None:
     gains = STABLE_GAINS * rng.uniform(0.7, 1.3, (256, 18))
     full, _, _ = run_batch(step, gains, alpha=10.0)
     limit = np.full(256, np.quantile(full[:, OUT_COST], 0.3))  # ~70 % pruned, at very different times
-    print(f"batches on the 10-s step (numba threads {numba.get_num_threads()}, rule: 1 thread below "
-          f"{threads_for.__globals__['PARALLEL_MIN_BATCH']}), best of 5, ms:")
+    print(f"batches on the 10-s step (numba threads {numba.get_num_threads()}; the rule: 1 thread below "
+          f"{PARALLEL_MIN_BATCH} or while the cores are saturated — now: {cores_saturated()}), best of 5, ms:")
     print("  n    mode     1 thread  2 static  2 dynamic(4)")
     for mode in ("full", "pruned"):
         for n in (16, 32, 64, 128, 200, 256):

@@ -172,6 +172,17 @@ def test_threading_rule_and_identical_results_on_any_thread_count(stable_gains):
     assert (one[:, OUT_EXIT] == ExitReason.PRUNED).any()
 
 
+def test_large_batches_share_the_cores_only_while_they_have_room(monkeypatch):
+    import numba
+
+    from quadtune.sim import core
+
+    monkeypatch.setattr(core.os, "getloadavg", lambda: (99.0, 99.0, 99.0))
+    assert threads_for(4 * PARALLEL_MIN_BATCH) == 1
+    monkeypatch.setattr(core.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    assert threads_for(4 * PARALLEL_MIN_BATCH) == numba.get_num_threads()
+
+
 def test_pruning_needs_a_non_negative_alpha(stable_gains):
     objective = Objective("step", alpha=-1.0, duration=1.0)
     evaluated = objective.evaluate(stable_gains[None], np.array([-math.inf]))

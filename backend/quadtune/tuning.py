@@ -98,9 +98,8 @@ class Objective:
         of ``setups``. A candidate's running sum is the ``prior`` of its next flight, which is cut
         as soon as (prior + J_partial) / m > reject_above — the very operations that give its final
         objective, which can only be larger (``Pruning``; docs/engine.md, "Exact early
-        abandoning"). A
-        pruned candidate skips its remaining flights and reports that bound as its cost. Needs
-        α ≥ 0 (every term non-negative); with α < 0 nothing is pruned."""
+        abandoning"). A pruned candidate skips its remaining flights and reports that bound as its
+        cost. Needs α ≥ 0 (every term non-negative); with α < 0 nothing is pruned."""
         population = np.atleast_2d(np.asarray(population, dtype=float))
         n, m = len(population), len(self.setups)
         prune = reject_above is not None and self.alpha >= 0.0

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 
 import numba
@@ -23,6 +24,7 @@ from quadtune.sim.kernel import (
     simulate_batch_parallel,
     simulate_batch_serial,
 )
+from quadtune.sim.kernel import cost_limits as kernel_cost_limits
 
 # A candidate farther than this from its reference is taken as diverged (docs/engine.md).
 MAX_DISTANCE_M = 20.0
@@ -31,9 +33,13 @@ MAX_DISTANCE_M = 20.0
 # batch runs on the calling thread: waking numba's pool costs more than it saves, and one flight
 # under load was ~20× slower through the parallel path. Larger batches use every numba thread
 # with a dynamic schedule of PARALLEL_CHUNK candidates per grab, because diverging and pruned
-# flights make flight lengths very unequal and a static split leaves a core idle.
+# flights make flight lengths very unequal and a static split leaves a core idle — but only
+# while the cores have room: when the 1-minute load average already exceeds the cores (+ half a
+# core of slack for this process's own threads), threads only wait for each other and the batch
+# runs on the calling thread too. Results never depend on the choice.
 PARALLEL_MIN_BATCH = 128
 PARALLEL_CHUNK = 4
+LOAD_SLACK = 0.5
 
 
 @dataclass(frozen=True)
@@ -94,14 +100,26 @@ def prepare(
     )
 
 
+def cores_saturated() -> bool:
+    """The 1-minute load average is above the cores this process may use (+ LOAD_SLACK)."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cores = os.cpu_count() or 1
+    try:
+        return os.getloadavg()[0] > cores + LOAD_SLACK
+    except OSError:  # no load average on this platform
+        return False
+
+
 def threads_for(n: int) -> int:
     """How many threads a batch of ``n`` flights runs on: 1 below ``PARALLEL_MIN_BATCH`` (and for
-    a single flight, always), else numba's current thread count (which a worker process may have
-    lowered with ``numba.set_num_threads``)."""
-    return 1 if n < PARALLEL_MIN_BATCH else numba.get_num_threads()
-
-
-_INF_BITS = np.array(np.inf).view(np.int64)
+    a single flight, always) or while the cores are saturated, else numba's current thread count
+    (which a worker process may have lowered with ``numba.set_num_threads``)."""
+    if n < PARALLEL_MIN_BATCH:
+        return 1
+    threads = numba.get_num_threads()
+    return 1 if threads > 1 and cores_saturated() else threads
 
 
 @dataclass(frozen=True)
@@ -124,20 +142,13 @@ class Pruning:
 
     def cost_limits(self) -> np.ndarray:
         """Per candidate, a limit L on this flight's J ≥ 0 with J > L ⇔ bound(J) > reject_above, so
-        the kernel's hot loop makes one comparison and no division. bound is non-decreasing in J
-        under IEEE rounding, so the J that prove rejection are [J*, ∞) for one float J*: found by
-        bisection over the bit patterns of the non-negative floats (ordered like the integers);
-        L is the float just below J*, or +∞ when no J proves it (e.g. reject_above = +∞)."""
-        limit = np.asarray(self.reject_above, dtype=np.float64)
-        lo = np.zeros(limit.shape, dtype=np.int64)
-        hi = np.full(limit.shape, _INF_BITS, dtype=np.int64)
-        while np.any(lo < hi):  # invariant: the smallest proving J lies in [lo, hi] (hi = ∞: maybe none)
-            mid = lo + (hi - lo) // 2
-            proves = self.bound(mid.view(np.float64)) > limit
-            hi = np.where(proves, mid, hi)
-            lo = np.where(proves, lo, mid + 1)
-        smallest = hi.view(np.float64)
-        return np.where(self.bound(smallest) > limit, np.nextafter(smallest, -np.inf), np.inf)
+        the kernel's hot loop makes one comparison and no division (``kernel.cost_limits``: an exact
+        bisection over float bit patterns, compiled, about a microsecond per candidate)."""
+        reject = np.ascontiguousarray(self.reject_above, dtype=np.float64)
+        limits = np.empty_like(reject)
+        kernel_cost_limits(reject, np.ascontiguousarray(self.prior, dtype=np.float64), float(self.floor),
+                           float(self.n_flights), limits)
+        return limits
 
 
 def per_flight(rows: np.ndarray | None, shared: np.ndarray, n: int, name: str) -> np.ndarray:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import prange
 
 from quadtune.control.pid import cascaded_pid
@@ -92,6 +93,55 @@ def eq6_cost(out, alpha):  # pragma: no cover - jitted
     itae = (out[OUT_ITAE] + out[OUT_ITAE + 1]) + out[OUT_ITAE + 2]
     overshoot = (out[OUT_OS] + out[OUT_OS + 1]) + out[OUT_OS + 2]
     return itae + alpha * overshoot
+
+
+INF_BITS = 0x7FF0000000000000  # the bit pattern of +inf; non-negative floats order like their bits
+
+
+@jit(fastmath=False)
+def objective_bound(cost, prior, floor, n_flights):  # pragma: no cover - jitted
+    """(prior + min(cost, floor)) / n_flights in plain IEEE operations: the same as numpy's
+    ``quadtune.sim.core.Pruning.bound``."""
+    return (prior + min(cost, floor)) / n_flights
+
+
+@jit(fastmath=False)
+def cost_limits(reject_above, prior, floor, n_flights, limits):  # pragma: no cover - jitted
+    """Per candidate, the largest eq. 6 cost J of this flight that does not yet prove rejection:
+    J > limit ⇔ objective_bound(J, …) > reject_above for every J ≥ 0. The bound is non-decreasing
+    in J, so the proving J form [J*, ∞): bisection over the bit patterns finds J*, the limit is the
+    float below it (a negative one when J* = 0: prune at once), +inf when no J proves it."""
+    bits = np.zeros(1, dtype=np.int64)
+    value = bits.view(np.float64)
+    for i in range(limits.shape[0]):
+        lo, hi = 0, INF_BITS
+        # J* is usually within a few ulps of reject_above·n − prior: bracket it there first (a
+        # bracket is only used once both ends are checked, so this only saves iterations).
+        value[0] = reject_above[i] * n_flights - prior[i]
+        if value[0] >= 0.0 and value[0] < math.inf:
+            guess = bits[0]
+            lo_try, hi_try = max(guess - 4096, 0), min(guess + 4096, INF_BITS)
+            bits[0] = hi_try
+            hi_ok = objective_bound(value[0], prior[i], floor, n_flights) > reject_above[i]
+            bits[0] = lo_try - 1
+            lo_ok = lo_try == 0 or not objective_bound(value[0], prior[i], floor, n_flights) > reject_above[i]
+            if hi_ok and lo_ok:
+                lo, hi = lo_try, hi_try
+        while lo < hi:
+            mid = lo + (hi - lo) // 2
+            bits[0] = mid
+            if objective_bound(value[0], prior[i], floor, n_flights) > reject_above[i]:
+                hi = mid
+            else:
+                lo = mid + 1
+        bits[0] = hi
+        if not objective_bound(value[0], prior[i], floor, n_flights) > reject_above[i]:
+            limits[i] = math.inf
+        elif hi == 0:
+            limits[i] = -5e-324  # the float below 0.0
+        else:
+            bits[0] = hi - 1
+            limits[i] = value[0]
 
 
 @jit
