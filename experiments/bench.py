@@ -4,7 +4,7 @@ Prints, in one run:
   1. simulations per second for a population of 200 on the 30-s circle (stable and random gains);
   2. the wall time of paper-scale tuning runs (FPA and PSO, 200 × 300) on the 30-s circle;
   3. the ratio against a plain-Python RK4 loop of the same model and controller (below, written
-     independently from eq. 1, eq. 4–5 and DESIGN.md's controller), after checking on a small
+     independently from eq. 1, eq. 4–5 and the controller of docs/engine.md), after checking on a small
      sample that it agrees with ``quadtune.simulate`` to about 1e-9;
   4. the start-up time of a second process (import + first simulate, warm on-disk numba cache);
   5. exact early abandoning (issue 14): RK4 steps and wall time with and without pruning for FPA
@@ -66,7 +66,7 @@ def plain_derivative(s, u, f, p):
 
 
 def plain_controller(s, r, rdot, k, integ, p, dt):
-    """DESIGN.md's cascaded PID (eq. 4–5): position PID with reference-rate feed-forward on the
+    """The cascaded PID of docs/engine.md (eq. 4–5): position PID with reference-rate feed-forward on the
     derivative, the standard inversion for (phi_d, theta_d), psi_d = 0, thrust with gravity
     feed-forward and tilt compensation; integrals advanced once per step. ``k`` the 18 gains."""
     phi, dphi, theta, dtheta, psi, dpsi, x, dx, y, dy, z, dz = s
@@ -115,7 +115,7 @@ def plain_simulate(gains, reference, reference_rate, force, params, dt):
 
 def plain_simulate_numpy(gains, reference, reference_rate, force, params, dt):
     """The same loop with the state as a numpy vector and numpy arithmetic in the RK4 stages: the
-    way a first implementation is usually written (and the one DESIGN.md's 0.35 s figure timed).
+    way a first implementation is usually written (and the one the 0.35 s figure of docs/engine.md timed).
     Small-array numpy calls cost microseconds each, so this is several times slower than floats."""
     k = np.asarray(gains, dtype=float)
     p = dict(params)

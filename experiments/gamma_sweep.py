@@ -1,6 +1,6 @@
 """Benchmark FPA's Lévy step scale γ on the real tuning objective (eq. 6 on the step, α = 10 per
 metre), population 200 × 100 iterations over a few seeds, with PSO at the same budget for
-reference. DESIGN.md: γ matters more than anything else in FPA; Yang's code uses 0.01.
+reference. γ matters more than anything else in FPA (docs/engine.md, "FPA, eq. 8"); Yang's code uses 0.01.
 
 Run: ``.venv/bin/python experiments/gamma_sweep.py [--seeds 3] [--iterations 100]``.
 """

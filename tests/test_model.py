@@ -73,7 +73,7 @@ def test_circle_mirror_symmetry(stable_gains):
 
 @pytest.mark.parametrize("target", [(0.0, 1.0, 0.0), (0.0, -1.0, 0.5), (1.0, 0.0, 0.0)])
 def test_lateral_steps_are_tracked(stable_gains, target):
-    """The roll sign of DESIGN.md's eq. 4: a y step (either way) is tracked, not run away from."""
+    """The roll sign of eq. 4 as docs/engine.md reads it: a y step (either way) is tracked, not run away from."""
     res = simulate(stable_gains, Step(target=target), duration=15.0)
     assert not res.diverged
     np.testing.assert_allclose(res.position[-1], target, atol=0.02)

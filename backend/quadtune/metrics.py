@@ -1,6 +1,6 @@
 """Tracking metrics (eq. 13–17), step-response figures (Table 3) and control effort.
 
-Integrals use the trapezoidal rule on the simulation grid (DESIGN.md). The error is the Euclidean
+Integrals use the trapezoidal rule on the simulation grid (docs/engine.md). The error is the Euclidean
 norm of eq. 13's 3-D error vector.
 """
 
@@ -59,7 +59,7 @@ def control_effort(result: SimResult) -> float:
 
 def settling_time(t: np.ndarray, y: np.ndarray, final: float, size: float, band: float) -> float:
     """First time after which |y − final| stays within ``band``·|size| until the end; NaN if the
-    response is still outside the band at the end. Times count from t = 0 (DESIGN.md)."""
+    response is still outside the band at the end. Times count from t = 0 (docs/engine.md, "Table 3 figures")."""
     outside = np.abs(y - final) > band * abs(size)
     if not outside.any():
         return 0.0
@@ -94,7 +94,7 @@ def overshoot_pct(y: np.ndarray, final: float, size: float) -> float:
 
 def step_metrics(result: SimResult) -> dict[str, dict[str, float]]:
     """Per axis x, y, z: overshoot (%), settling time (2 % and 5 % bands), 10–90 % rise time and
-    steady-state error, with the initial value subtracted (DESIGN.md; python-control#554 gets this
+    steady-state error, with the initial value subtracted (docs/engine.md; python-control#554 gets this
     wrong when y(0) ≠ 0). Axes with a zero step are skipped."""
     out: dict[str, dict[str, float]] = {}
     pos, t = result.position, result.t
@@ -116,7 +116,7 @@ def step_metrics(result: SimResult) -> dict[str, dict[str, float]]:
 
 
 def axis_overshoot_m(result: SimResult) -> np.ndarray:
-    """Overshoot in metres per axis as eq. 6 uses it (DESIGN.md): for a step, the largest excursion
+    """Overshoot in metres per axis as eq. 6 uses it (docs/engine.md, "objective"): for a step, the largest excursion
     past the set-point in the step's direction (≥ 0); for a trajectory, max |e_i|."""
     d = result.scenario.step_direction()
     e = result.error

@@ -38,7 +38,7 @@ def plotly_js() -> Path | None:
 
 
 def _start_viewer(app: FastAPI, settings: Settings) -> None:
-    """The viser 3-D viewer (contract 3), when installed and wanted; the service runs without it."""
+    """The viser 3-D viewer over the store's ``ViewerSource``, when wanted; the service runs without it."""
     app.state.viewer = None
     if not settings.viewer:
         return

@@ -1,4 +1,4 @@
-"""The cascaded PID controller (eq. 4–5) with DESIGN.md's resolutions.
+"""The cascaded PID controller (eq. 4–5) with the readings of docs/engine.md ("Where quadtune differs from the paper").
 
 Gain vector order (everywhere): ``[kp, ki, kd]`` for x, y, z, phi, theta, psi — 18 values.
 """
@@ -46,7 +46,7 @@ def pid_term(gains, axis, error, integral, rate_error):  # pragma: no cover - ji
 
 @jit(inline="always")
 def attitude_reference(ux, uy, cp, sp, g):  # pragma: no cover - jitted
-    """eq. 4 with the sign of the standard small-angle inversion of eq. 1 (DESIGN.md):
+    """eq. 4 with the sign of the standard small-angle inversion of eq. 1 (docs/engine.md, "roll reference"):
     phi_d = (Ux sin psi − Uy cos psi)/g, theta_d = (Ux cos psi + Uy sin psi)/g; ``cp``, ``sp`` are
     cos psi and sin psi.
 
@@ -57,7 +57,7 @@ def attitude_reference(ux, uy, cp, sp, g):  # pragma: no cover - jitted
 @jit(inline="always")
 def thrust(uz_virtual, cphi, ctheta, p):  # pragma: no cover - jitted
     """Total thrust U_z = m (g + u_z) / max(cos phi cos theta, c_min): gravity feed-forward with tilt
-    compensation, DESIGN.md's reading of "U_z directly regulates the altitude"."""
+    compensation, quadtune's reading of "U_z directly regulates the altitude"."""
     c = cphi * ctheta
     if c < p[P_CMIN]:
         c = p[P_CMIN]
@@ -66,7 +66,7 @@ def thrust(uz_virtual, cphi, ctheta, p):  # pragma: no cover - jitted
 
 @jit(inline="always")
 def cascaded_pid(s, trig, r, rdot, gains, integ, p, dt):  # pragma: no cover - jitted
-    """One controller evaluation (held through the RK4 stages, DESIGN.md).
+    """One controller evaluation (held through the RK4 stages, docs/engine.md).
 
     Position loop → (phi_d, theta_d) by eq. 4, altitude loop → U_z, attitude loop (psi_d = 0) →
     (U_phi, U_theta, U_psi). ``s`` is the 12-tuple state and ``trig`` its ``attitude_trig``,

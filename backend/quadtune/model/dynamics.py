@@ -115,7 +115,7 @@ def rk4_step(s, trig, u, f, p, dt):  # pragma: no cover - jitted
     """Classical fourth-order Runge–Kutta step of eq. 1 (the paper's integrator, dt = 0.01 s).
 
     ``trig`` is ``attitude_trig(s)`` (the controller needs it too). Controls and force are held
-    constant over the step (zero-order hold, DESIGN.md), as a digital controller holds them."""
+    constant over the step (zero-order hold, docs/engine.md), as a digital controller holds them."""
     h = 0.5 * dt
     k1 = state_derivative(s, trig, u, f, p)
     k2 = state_derivative(axpy12(s, h, k1), shifted_trig(trig, h * k1[0], h * k1[2], h * k1[4]), u, f, p)

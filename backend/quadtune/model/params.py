@@ -9,7 +9,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class QuadParams:
-    """Table 1 of the paper, plus the thrust tilt-compensation floor of DESIGN.md.
+    """Table 1 of the paper, plus the thrust tilt-compensation floor ``c_min`` (docs/engine.md, "thrust").
 
     Frozen so that one instance can be shared by the kernel, the objective and the store without
     anyone mutating it behind the others' backs; use ``dataclasses.replace`` to vary it.

@@ -25,7 +25,7 @@ def levy_steps(rng: np.random.Generator, shape: tuple[int, ...], lam: float) -> 
 
 def global_pollination(x: np.ndarray, best: np.ndarray, steps: np.ndarray, gamma: float) -> np.ndarray:
     """eq. 8 in Yang's canonical form: x + γ L ⊙ (g* − x). The paper prints L(x − g*), which moves
-    away from the best; DESIGN.md follows Yang."""
+    away from the best; quadtune follows Yang (docs/engine.md, "Where quadtune differs")."""
     return x + gamma * steps * (best - x)
 
 

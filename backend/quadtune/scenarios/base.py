@@ -18,7 +18,7 @@ from quadtune.errors import ConfigError
 
 @dataclass(frozen=True)
 class Scenario:
-    """Base of all scenarios. ``kind`` decides how overshoot is measured (DESIGN.md): for a
+    """Base of all scenarios. ``kind`` decides how overshoot is measured (docs/engine.md, "objective"): for a
     ``step`` the largest excursion past the set-point in the step's direction, for a
     ``trajectory`` the largest absolute error."""
 
@@ -45,7 +45,7 @@ class Scenario:
 
 @dataclass(frozen=True)
 class Step(Scenario):
-    """eq. 10: a step to (1, 0.5, 1) m at t = 0 from the zero initial state, 10 s (DESIGN.md)."""
+    """eq. 10: a step to (1, 0.5, 1) m at t = 0 from the zero initial state, 10 s (docs/engine.md, "durations")."""
 
     type: ClassVar[str] = "step"
     kind: ClassVar[str] = "step"

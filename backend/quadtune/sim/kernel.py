@@ -46,7 +46,7 @@ HALF_PI = math.pi / 2.0
 
 @jit(inline="always")
 def axis_overshoot(error, direction):  # pragma: no cover - jitted
-    """Overshoot sample of one axis (DESIGN.md): for a step (direction ±1) how far the position is
+    """Overshoot sample of one axis (docs/engine.md, "objective"): for a step (direction ±1) how far the position is
     past the set-point in the step's direction; for a trajectory (direction 0) |e|."""
     if direction == 0.0:
         return abs(error)

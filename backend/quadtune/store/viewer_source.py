@@ -1,4 +1,4 @@
-"""The store seen by the 3-D viewer (contract 3): which jobs have trajectories, and loading one."""
+"""The store seen by the 3-D viewer (its ``ViewerSource``): which jobs have trajectories, and loading one."""
 
 from __future__ import annotations
 

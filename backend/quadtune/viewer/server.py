@@ -255,7 +255,7 @@ class ClientSession:
 
 @dataclass
 class ViewerHandle:
-    """A running playback server (contract 3)."""
+    """A running playback server over a ``ViewerSource``."""
 
     server: viser.ViserServer
     source: ViewerSource

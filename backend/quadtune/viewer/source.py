@@ -1,6 +1,7 @@
 """Where the viewer gets flights from, and what a playback selection is.
 
-``ViewerSource`` is contract 3: the service implements it over the store
+``ViewerSource`` is the viewer's one seam to the data (docs/viewer.md): the service implements it
+over the store
 (``quadtune.store.viewer_source.StoreViewerSource``); tests use an in-memory one.
 """
 
