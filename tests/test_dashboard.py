@@ -277,6 +277,30 @@ def test_compare_page_reads_the_metrics_of_two_jobs(page, browser, server, clien
     _narrow(page, browser, "dashboard-compare-narrow")
 
 
+def test_compare_groups_tuners_by_tuning_setup(page, browser, server, client):
+    """Tuned on step and on circle: algorithms are compared within a set-up, and the paper's circle
+    numbers sit beside the circle-tuned gains (reading A, the paper's text)."""
+    r = client.post("/api/experiments", json={"name": "per scenario", "algorithms": ["fpa", "pso"], "seeds": [0],
+                                              "scenarios": ["step", "circle"], "population": 12, "iterations": 3})
+    assert r.status_code == 201, r.text
+    exp = r.json()
+    for j in exp["jobs"]:
+        assert wait_job(client, j["id"], timeout=60.0)["status"] == "succeeded"
+    _open(page, server, f"#/compare?experiment={exp['id']}")
+    page.wait_for_selector(".compare-table tr.paper")
+    paper_row = ".compare-table tr.paper[data-paper='{}'][data-scenario='{}']"
+    assert page.get_attribute(paper_row.format("fpa", "circle"), "data-setup") == "circle"
+    assert page.get_attribute(paper_row.format("pso", "step"), "data-setup") == "step"
+    pairs = set(page.eval_on_selector_all(".compare-table tr.pvalue", "els => els.map(e => e.dataset.pair)"))
+    assert pairs == {"fpa@circle|pso@circle", "fpa@step|pso@step"}  # never fpa@circle vs fpa@step
+    labels = page.eval_on_selector_all(".compare-table th.setup", "els => els.map(e => e.textContent)")
+    assert "tuned on circle (reading A: the paper's text)" in labels
+    assert "tuned on step (reading B: one controller for all)" in labels
+    setups = page.eval_on_selector_all("#cost-table tbody tr", "els => els.map(e => e.dataset.setup)")
+    assert setups == ["step", "step", "circle", "circle"]  # grouped, the step first
+    browser.screenshot(page, "dashboard-compare-per-scenario")
+
+
 def test_invalid_form_shows_the_message_beside_the_field(page, browser, server, client):
     posts = []
     page.on("request", lambda r: posts.append(r.url) if r.method == "POST" else None)

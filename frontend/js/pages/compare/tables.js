@@ -2,6 +2,11 @@
  * Compare page panels: the final-cost table and the paper-style metric tables (Table 3: step,
  * settling time and overshoot per axis; Table 4: circle and lemniscate, RMSE, MAE, IAE, ITAE), with
  * mean ± standard deviation over seeds, the best marked ★, the paper's rows and rank-sum p-values.
+ *
+ * Tuners are grouped by tuning set-up (the API's `tuner_info[t].tuning_setup`): algorithms are
+ * compared within one set-up (FPA vs PSO vs CMA-ES on circle-tuned gains), and the paper's numbers
+ * sit beside the reading that matches the paper's text — on a trajectory, the gains tuned on that
+ * trajectory (reading A); else the step-tuned ones (reading B, "one controller for all scenarios").
  */
 
 import { h, labelCells } from "../../dom.js";
@@ -31,78 +36,146 @@ export function metricTablesPanel(ctx) {
   return { el: sections };
 }
 
-export function cellText(s) {
-  if (!s || s.mean === null || s.mean === undefined) return "—";
-  return s.std === null || s.std === undefined || s.n < 2 ? `${num(s.mean)}` : `${num(s.mean)} ± ${num(s.std)}`;
+/** mean ± std; "k/n" when only k of the group's n seeds have a value (never settled, or diverged). */
+export function cellText(s, nTotal) {
+  const partial = nTotal && s && s.n < nTotal ? ` (${s.n}/${nTotal})` : "";
+  if (!s || s.mean === null || s.mean === undefined) return `—${partial}`;
+  return (s.std === null || s.std === undefined || s.n < 2 ? `${num(s.mean)}` : `${num(s.mean)} ± ${num(s.std)}`) + partial;
+}
+
+/** The tuning set-up of a tuner (the algorithm's name alone when the API gives no tuner_info). */
+export function setupOf(cmp, tuner) {
+  return cmp.tuner_info?.[tuner]?.tuning_setup ?? cmp.groups.find((g) => g.tuner === tuner)?.tuning_scenario ?? "";
+}
+
+/** Set-ups in reading order: the step, the trajectories, then robust (under-wind) ones. */
+export function orderedSetups(cmp) {
+  const all = cmp.tuning_setups?.length ? cmp.tuning_setups : [...new Set(cmp.groups.map((g) => g.tuning_scenario))];
+  const key = (s) => [s !== "step", s.endsWith("+wind"), s];
+  return [...all].sort((a, b) => { const ka = key(a), kb = key(b); for (let i = 0; i < 3; i++) { if (ka[i] < kb[i]) return -1; if (ka[i] > kb[i]) return 1; } return 0; });
+}
+
+/** The set-up whose gains match the paper's reading on `scenario`: tuned on it, else the step. */
+export function paperSetup(setups, scenario) {
+  if (setups.includes(scenario)) return scenario;
+  if (setups.includes("step")) return "step";
+  return setups[0];
+}
+
+function setupLabel(setup, scenario, several) {
+  if (!several) return `tuned on ${setup}`;
+  if (setup === scenario && scenario !== "step") return `tuned on ${setup} (reading A: the paper's text)`;
+  if (setup === "step" && scenario !== "step") return "tuned on step (reading B: one controller for all)";
+  return `tuned on ${setup}`;
+}
+
+/** "p · A" of one pair entry: A = P(first tuner's value is lower). */
+function pairText(p) {
+  if (!p || (p.p == null && p.a_lower == null)) return "n/a";
+  const pt = p.p == null ? "n/a" : `${num(p.p, 3)}${p.p < 0.05 ? " *" : ""}`;
+  return p.a_lower == null ? pt : `${pt} · A=${num(p.a_lower, 2)}`;
 }
 
 function costTable(cmp) {
-  const tuners = cmp.tuners;
-  const best = Math.min(...tuners.map((t) => cmp.cost?.[t]?.mean ?? Infinity));
+  const setups = orderedSetups(cmp);
+  const several = setups.length > 1;
+  const tuners = setups.flatMap((su) => cmp.tuners.filter((t) => setupOf(cmp, t) === su));
+  const bestIn = Object.fromEntries(setups.map((su) => {
+    const means = cmp.tuners.filter((t) => setupOf(cmp, t) === su).map((t) => cmp.cost?.[t]?.mean ?? Infinity);
+    return [su, means.length > 1 ? Math.min(...means) : null];
+  }));
   return h("section", { class: "card", "aria-labelledby": "h-cost" }, h("h2", { id: "h-cost" }, "Final tuning cost J (eq. 6)"),
     h("div", { class: "table-wrap" }, labelCells(h("table", { id: "cost-table" },
-      h("thead", {}, h("tr", {}, ["tuner", "n", "mean ± std", "best", "median", "worst"].map((c, i) => h("th", { scope: "col", class: i ? "num" : "" }, c)))),
+      h("thead", {}, h("tr", {}, [...(several ? ["tuned on"] : []), "tuner", "n", "mean ± std", "best", "median", "worst"].map((c, i) => h("th", { scope: "col", class: i > (several ? 1 : 0) ? "num" : "" }, c)))),
       h("tbody", {}, tuners.map((t) => {
         const s = cmp.cost?.[t] || {};
-        const isBest = tuners.length > 1 && s.mean === best;
-        return h("tr", { dataset: { tuner: t } }, h("th", { scope: "row" }, t), h("td", { class: "num" }, s.n ?? "—"),
+        const su = setupOf(cmp, t);
+        const isBest = bestIn[su] !== null && s.mean === bestIn[su];
+        return h("tr", { dataset: { tuner: t, setup: su } }, several ? h("th", { scope: "row", class: "setup" }, su) : null,
+          h("th", { scope: "row" }, t), h("td", { class: "num" }, s.n ?? "—"),
           h("td", { class: `num${isBest ? " best" : ""}`, dataset: { metric: "cost", mean: s.mean ?? "" } }, cellText(s), isBest ? h("span", { class: "sr-only" }, " (best)") : ""),
           h("td", { class: "num" }, num(s.best)), h("td", { class: "num" }, num(s.median)), h("td", { class: "num" }, num(s.worst)));
-      }))))));
+      }))))),
+    several ? h("p", { class: "hint" }, "J is what each run minimised: compare algorithms within one tuning set-up (★ marks the best mean of each).") : null);
 }
 
-/** A paper-style table: per scenario, one row per tuner, then the paper's rows, then p-values. */
+/** A paper-style table: per scenario and tuning set-up, one row per tuner; the paper's rows beside
+ * the set-up of the matching reading; p-values (with A) between tuners of the same set-up. */
 function metricTable(cmp, { scenarios, metrics, wind, title }) {
   const showScenario = scenarios.length > 1 || scenarios[0] !== "step";
-  const head = h("tr", {}, showScenario ? h("th", { scope: "col" }, "scenario") : null, h("th", { scope: "col" }, "algorithm"),
-    h("th", { scope: "col", class: "num" }, "n"), metrics.map((m) => h("th", { scope: "col", class: "num" }, metricLabel(m))));
+  const setups = orderedSetups(cmp);
+  const several = setups.length > 1;
+  const head = h("tr", {}, showScenario ? h("th", { scope: "col" }, "scenario") : null, several ? h("th", { scope: "col" }, "tuned on") : null,
+    h("th", { scope: "col" }, "algorithm"), h("th", { scope: "col", class: "num" }, "n"), metrics.map((m) => h("th", { scope: "col", class: "num" }, metricLabel(m))));
   const rows = [];
+  let minP = null;
   for (const scenario of scenarios) {
-    const groups = cmp.groups.filter((g) => g.scenario === scenario && g.wind === wind);
-    if (!groups.length) continue;
-    const bestOf = Object.fromEntries(metrics.map((m) => {
-      const means = groups.map((g) => g.metrics?.[m]?.mean).filter((v) => v !== null && v !== undefined);
-      return [m, groups.length > 1 && means.length ? Math.min(...means) : null];
-    }));
-    const scenarioCell = (span) => (showScenario ? h("th", { scope: "rowgroup", rowspan: span }, scenario) : null);
-    const paperAlgs = [...new Set(groups.map((g) => g.algorithm))].filter((a) => {
-      const g = groups.find((x) => x.algorithm === a);
-      return g.paper && metrics.some((m) => g.paper[m] !== undefined);
-    });
-    const pv = (cmp.pvalues || []).filter((p) => p.scenario === scenario && p.wind === wind && metrics.includes(p.metric));
-    const pairs = [...new Set(pv.map((p) => `${p.a}|${p.b}`))];
-    const span = groups.length + paperAlgs.length + pairs.length;
-    groups.forEach((g, i) => {
-      const n = Math.max(0, ...metrics.map((m) => g.metrics?.[m]?.n ?? 0));
-      rows.push(h("tr", { dataset: { tuner: g.tuner, scenario, wind: String(wind) } },
-        i === 0 ? scenarioCell(span) : null,
-        h("th", { scope: "row" }, g.tuner), h("td", { class: "num" }, n),
-        metrics.map((m) => {
-          const s = g.metrics?.[m];
-          const isBest = bestOf[m] !== null && s && s.mean === bestOf[m];
-          return h("td", { class: `num metric${isBest ? " best" : ""}`, dataset: { tuner: g.tuner, scenario, wind: String(wind), metric: m, mean: s?.mean ?? "", std: s?.std ?? "" },
-            title: s ? `n=${s.n} · best ${num(s.best)} · median ${num(s.median)} · worst ${num(s.worst)}` : "" },
-          cellText(s), isBest ? h("span", { class: "sr-only" }, " (best)") : "");
-        })));
-    });
-    for (const alg of paperAlgs) {
-      const paper = groups.find((g) => g.algorithm === alg).paper;
-      rows.push(h("tr", { class: "paper", dataset: { paper: alg, scenario } },
-        h("th", { scope: "row" }, `${alg.toUpperCase()} (paper)`), h("td", { class: "num" }, "—"),
-        metrics.map((m) => h("td", { class: "num", dataset: { metric: m } }, paper[m] === undefined ? "—" : num(paper[m])))));
-    }
-    for (const pair of pairs) {
-      const [a, b] = pair.split("|");
-      rows.push(h("tr", { class: "pvalue", dataset: { pair, scenario } },
-        h("th", { scope: "row" }, `rank-sum p (${a} vs ${b})`), h("td", { class: "num" }, "—"),
-        metrics.map((m) => {
-          const p = pv.find((x) => x.metric === m && `${x.a}|${x.b}` === pair);
-          return h("td", { class: "num", dataset: { metric: m }, title: p?.p == null ? "undefined: fewer than two seeds a side, or all values equal" : "" },
-            p?.p == null ? "n/a" : `${num(p.p, 3)}${p.p < 0.05 ? " *" : ""}`);
-        })));
+    const all = cmp.groups.filter((g) => g.scenario === scenario && g.wind === wind);
+    if (!all.length) continue;
+    const matching = paperSetup(setups, scenario);
+    const blocks = setups.map((su) => {
+      const groups = all.filter((g) => setupOf(cmp, g.tuner) === su);
+      const paperAlgs = wind || su !== matching ? [] : [...new Set(groups.map((g) => g.algorithm))].filter((a) => {
+        const g = groups.find((x) => x.algorithm === a);
+        return g.paper && metrics.some((m) => g.paper[m] !== undefined);
+      });
+      const names = new Set(groups.map((g) => g.tuner));
+      const pv = (cmp.pvalues || []).filter((p) => p.scenario === scenario && p.wind === wind && metrics.includes(p.metric) && names.has(p.a) && names.has(p.b));
+      for (const p of pv) if (p.min_p != null) minP = minP === null ? p.min_p : Math.min(minP, p.min_p);
+      const pairs = [...new Set(pv.map((p) => `${p.a}|${p.b}`))];
+      return { su, groups, paperAlgs, pv, pairs, span: groups.length + paperAlgs.length + pairs.length };
+    }).filter((b) => b.groups.length);
+    const total = blocks.reduce((n, b) => n + b.span, 0);
+    let first = true;
+    for (const b of blocks) {
+      let firstInBlock = true;
+      const lead = () => {
+        const cells = [first && showScenario ? h("th", { scope: "rowgroup", rowspan: total }, scenario) : null,
+          firstInBlock && several ? h("th", { scope: "rowgroup", rowspan: b.span, class: "setup", dataset: { setup: b.su } }, setupLabel(b.su, scenario, several)) : null];
+        first = false;
+        firstInBlock = false;
+        return cells;
+      };
+      const bestOf = Object.fromEntries(metrics.map((m) => {
+        const means = b.groups.map((g) => g.metrics?.[m]?.mean).filter((v) => v !== null && v !== undefined);
+        return [m, b.groups.length > 1 && means.length ? Math.min(...means) : null];
+      }));
+      for (const g of b.groups) {
+        const n = Math.max(0, ...metrics.map((m) => g.metrics?.[m]?.n ?? 0));
+        const nSeeds = g.seeds?.length ?? n;
+        rows.push(h("tr", { dataset: { tuner: g.tuner, scenario, wind: String(wind), setup: b.su } }, lead(),
+          h("th", { scope: "row" }, g.tuner), h("td", { class: "num" }, nSeeds),
+          metrics.map((m) => {
+            const s = g.metrics?.[m];
+            const isBest = bestOf[m] !== null && s && s.mean === bestOf[m];
+            return h("td", { class: `num metric${isBest ? " best" : ""}`, dataset: { tuner: g.tuner, scenario, wind: String(wind), metric: m, mean: s?.mean ?? "", std: s?.std ?? "" },
+              title: s ? `n=${s.n} · best ${num(s.best)} · median ${num(s.median)} · worst ${num(s.worst)}` : "" },
+            cellText(s, nSeeds), isBest ? h("span", { class: "sr-only" }, " (best)") : "");
+          })));
+      }
+      for (const alg of b.paperAlgs) {
+        const paper = b.groups.find((g) => g.algorithm === alg).paper;
+        rows.push(h("tr", { class: "paper", dataset: { paper: alg, scenario, setup: b.su } }, lead(),
+          h("th", { scope: "row" }, `${alg.toUpperCase()} (paper)`), h("td", { class: "num" }, "—"),
+          metrics.map((m) => h("td", { class: "num", dataset: { metric: m } }, paper[m] === undefined ? "—" : num(paper[m])))));
+      }
+      for (const pair of b.pairs) {
+        const [a, c] = pair.split("|");
+        rows.push(h("tr", { class: "pvalue", dataset: { pair, scenario, setup: b.su } }, lead(),
+          h("th", { scope: "row" }, `rank-sum p · A (${a} vs ${c})`), h("td", { class: "num" }, "—"),
+          metrics.map((m) => {
+            const p = b.pv.find((x) => x.metric === m && `${x.a}|${x.b}` === pair);
+            return h("td", { class: "num", dataset: { metric: m, p: p?.p ?? "", a: p?.a_lower ?? "" },
+              title: p?.p == null ? "undefined: fewer than two seeds a side, or all values equal" : `median difference ${num(p.median_diff?.diff)} [${num(p.median_diff?.low)}, ${num(p.median_diff?.high)}]` },
+            pairText(p));
+          })));
+      }
     }
   }
+  const notes = ["Paper rows: the values the paper reports (no wind), beside the gains of the reading that matches its text. * p < 0.05. A = P(first tuner's value is lower); 0.5 = no effect."];
+  if (minP !== null && minP >= 0.05) notes.push(`With so few seeds the smallest possible rank-sum p-value here is ${num(minP, 3)}: no cell can reach 0.05 — read A instead.`);
+  if (several) notes.push("Algorithms are compared within one tuning set-up only.");
   return h("section", { class: "card" }, h("div", { class: "table-wrap" }, labelCells(h("table", { class: "compare-table", dataset: { wind: String(wind), kind: metrics === TABLE3 ? "step" : "tracking" } },
     h("caption", {}, title), h("thead", {}, head), h("tbody", {}, rows)))),
-  h("p", { class: "hint" }, "Paper rows: the values the paper reports (no wind). * p < 0.05."));
+  notes.map((t) => h("p", { class: "hint" }, t)));
 }
