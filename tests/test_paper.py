@@ -280,3 +280,16 @@ def test_tuners_are_compared_within_their_tuning_setup_only():
     row = next(r for r in t.rows if r[1].startswith("ITAE"))
     assert row[2].startswith("8 ± 1") and row[7] == "1.5 ± 0.707 (n=2/3)"  # the cell says it averages 2 of 3
     assert "2/C(6, 3) = 0.100: no cell of this table can reach 0.05" in t.note
+
+
+def test_robust_table_sets_the_robust_row_beside_the_step_tuned_gains():
+    from quadtune.comparison import compare
+    from quadtune.paper.tables import View, robust_table
+
+    plain = _fake_outcomes({"pso": [1.0, 2.0]}, "step")
+    robust = _fake_outcomes({"pso": [3.0, None]}, "step+wind", first_id=50)
+    t = robust_table(View.of(compare(plain + robust), ["pso"], 2), "step+wind", [1, 2], 0)
+    assert t.header == ["flight", "quantity", "PSO tuned on step", "PSO tuned on step+wind"]
+    row = next(r for r in t.rows if r[0] == "under wind (seed 0)" and r[1] == "x settling time (5 %) [s]")
+    assert row[2] == "1.5 ± 0.707" and row[3] == "3 ± 0 (n=1/2)"  # one robust seed never settled
+    assert any(r[0] == "no wind" for r in t.rows) and "seed 0, which no tuning saw" in t.note

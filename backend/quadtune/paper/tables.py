@@ -24,7 +24,8 @@ from quadtune.stats import min_ranksum_pvalue
 
 TRACKING_METRICS = ("rmse", "mae", "iae", "itae")
 METRIC_LABELS = {"rmse": "RMSE [m]", "mae": "MAE [m]", "iae": "IAE [m s]", "itae": "ITAE [m s²]",
-                 "settling_time_s": "settling time (2 %) [s]", "overshoot_pct": "overshoot [%]"}
+                 "settling_time_s": "settling time (2 %) [s]", "settling_time_5pct_s": "settling time (5 %) [s]",
+                 "overshoot_pct": "overshoot [%]"}
 
 
 @dataclass
@@ -237,7 +238,8 @@ def robust_table(v: View, robust_setup: str, wind_seeds: list[int], eval_wind_se
     for wind in (True, False):
         label = f"under wind (seed {eval_wind_seed})" if wind else "no wind"
         metrics = [(f"{q}_{axis}", f"{axis} {METRIC_LABELS[q]}") for axis in ("x", "y", "z")
-                   for q in ("settling_time_s", "overshoot_pct")] + [("itae", METRIC_LABELS["itae"] + " (3-D)")]
+                   for q in ("settling_time_s", "settling_time_5pct_s", "overshoot_pct")]
+        metrics.append(("itae", METRIC_LABELS["itae"] + " (3-D)"))
         for m, name in metrics:
             row = [label, name]
             for a in v.algorithms:
@@ -249,7 +251,8 @@ def robust_table(v: View, robust_setup: str, wind_seeds: list[int], eval_wind_se
                                        for setup in (base_setup, robust_setup)]
     note = (f"{robust_setup}: eq. 6 averaged over wind seeds {wind_seeds} during tuning; every flight here under "
             f"wind uses seed {eval_wind_seed}, which no tuning saw. Mean ± std over seeds; n=k/N: only k of N "
-            "seeds settled into the 2 % band (x and y of gains with ki ≈ 0 never do under a mean wind). The "
+            "seeds settled into the band (2 % or 5 % of the step: ±2 cm in x and z, ±1 cm in y for the 0.5-m y "
+            "step, against the turbulence's centimetre jitter and the mean wind's offset where ki ≈ 0). The "
             "no-wind rows are the price of robustness.")
     return Table(f"Robust tuning: step response under wind, {base_setup}-tuned vs {robust_setup}-tuned",
                  header, rows, note)
