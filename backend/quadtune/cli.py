@@ -217,9 +217,9 @@ def _cmd_analyze(args) -> int:
         print("  " + "".join(f"{h:>12}" for h in ("metric", "q05", "median", "q95", "worst")))
         worst = summary["worst"]
         for name, q in summary["quantiles"].items():
-            cells = (name, _fmt(q["q05"], ".4f", "-"), _fmt(q["q50"], ".4f", "-"), _fmt(q["q95"], ".4f", "-"),
-                     _fmt(worst["metrics"][name], ".4f", "diverged"))
-            print("  " + "".join(f"{c:>12}" for c in cells))
+            qcells: tuple[str, ...] = (name, _fmt(q["q05"], ".4f", "-"), _fmt(q["q50"], ".4f", "-"),
+                                       _fmt(q["q95"], ".4f", "-"), _fmt(worst["metrics"][name], ".4f", "diverged"))
+            print("  " + "".join(f"{c:>12}" for c in qcells))
         params = ", ".join(f"{k}={v:.4g}" for k, v in worst["params"].items())
         print(f"  worst case: sample {worst['index']}{' (diverged)' if worst['diverged'] else ''}: {params}"
               + ("" if worst["wind_seed"] is None else f", wind seed {worst['wind_seed']}"))

@@ -17,6 +17,7 @@ from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
+from typing import Any
 
 from quadtune.names import METRIC_FIELDS
 from quadtune.reference import paper_values
@@ -53,7 +54,7 @@ def tuner_name(job: JobOutcome, several_tuning_scenarios: bool) -> str:
 
 
 def _summary(values: list[tuple[int, int, float | None]]) -> dict:
-    out = summarize([v for _, _, v in values])
+    out: dict[str, Any] = dict(summarize([v for _, _, v in values]))
     out["values"] = [{"job_id": j, "seed": sd, "value": v} for j, sd, v in values]
     return out
 

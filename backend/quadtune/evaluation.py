@@ -34,7 +34,7 @@ class Evaluation:
         return Trajectory.from_result(self.result)
 
 
-def _finite_or_none(v: float) -> float | None:
+def _finite_or_none(v: float | None) -> float | None:
     return None if v is None or not math.isfinite(v) else float(v)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import shutil
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import plotly
@@ -34,7 +35,7 @@ def _rgba(hex_colour: str, alpha: float) -> str:
     return f"rgba({r},{g},{b},{alpha})"
 
 
-def trajectory_3d(flights: Mapping[str, object], title: str) -> go.Figure:
+def trajectory_3d(flights: Mapping[str, Any], title: str) -> go.Figure:
     """3-D path of each flight with the (shared) reference dashed: Figures 3b, 4b, 5b, 7 and 9's (a)."""
     fig = go.Figure()
     ref_drawn = False
@@ -52,7 +53,7 @@ def trajectory_3d(flights: Mapping[str, object], title: str) -> go.Figure:
     return fig
 
 
-def positions_vs_time(flights: Mapping[str, object], title: str) -> go.Figure:
+def positions_vs_time(flights: Mapping[str, Any], title: str) -> go.Figure:
     """x, y, z against time, one row per axis, reference dashed: Figures 3a, 4a, 5a, 7 and 9's (b)."""
     from plotly.subplots import make_subplots
 

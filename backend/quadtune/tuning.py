@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -127,7 +128,7 @@ class Objective:
     def describe(self) -> dict:
         return {
             "scenarios": [get_scenario(s).to_dict() for s in self.scenarios],
-            "winds": [None if w is None else WindConfig.coerce(w).to_dict() for w in self.winds],
+            "winds": [None if (c := WindConfig.coerce(w)) is None else c.to_dict() for w in self.winds],
             "alpha": self.alpha,
             "duration": self.duration,
             "dt": self.dt,
@@ -216,8 +217,8 @@ def tune(
     the objective would (each candidate's cost depends on that candidate alone, so splitting the rows
     changes nothing).
     """
-    scenarios = list(scenario) if isinstance(scenario, (list, tuple)) else [scenario]
-    winds = list(wind) if isinstance(wind, (list, tuple)) else [wind]
+    scenarios: list[Any] = list(scenario) if isinstance(scenario, (list, tuple)) else [scenario]
+    winds: list[Any] = list(wind) if isinstance(wind, (list, tuple)) else [wind]
     objective = Objective(scenarios, winds, alpha, duration, dt, params)
     lb = np.asarray(LOWER_BOUNDS if lower is None else lower, dtype=float)
     ub = np.asarray(UPPER_BOUNDS if upper is None else upper, dtype=float)

@@ -185,7 +185,7 @@ def robustness(
     if template is None:
         forces = np.broadcast_to(setup.force, (samples, *setup.force.shape))
     else:
-        forces = wind_forces_batch(setup.t, winds, setup.dt)
+        forces = wind_forces_batch(setup.t, [w for w in winds if w is not None], setup.dt)
     for start in range(0, samples, CHUNK):
         idx = slice(start, min(start + CHUNK, samples))
         _fly_chunk(setup, g, vehicles[idx], winds[idx], forces[idx], metrics, diverged, start)

@@ -107,7 +107,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
                                 headers={"WWW-Authenticate": "Bearer"})
         return await call_next(request)
 
-    app.add_exception_handler(RequestValidationError, validation_error_handler)
+    app.add_exception_handler(RequestValidationError, validation_error_handler)  # type: ignore[arg-type]  # Starlette types handlers for Exception
     bound = () if settings.host in ("0.0.0.0", "::", "") else (settings.host,)
     app.add_middleware(Guards, allowed_hosts=(*bound, *settings.allowed_hosts), max_body_bytes=settings.max_body_bytes)
 

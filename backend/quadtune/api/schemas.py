@@ -8,7 +8,7 @@ worker, the results insert or a later JSON export.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -44,8 +44,12 @@ SEED_MAX = 2**32 - 1
 BOUND_ABS_MAX = 1.0e6
 HYPER_KEYS_MAX = 20
 
-AlgorithmName = Literal[tuple(OPTIMIZERS)]  # type: ignore[valid-type]
-ScenarioName = Literal[tuple(SCENARIOS)]  # type: ignore[valid-type]
+if TYPE_CHECKING:  # built from the registries at run time; a plain name to the type checker
+    AlgorithmName = str
+    ScenarioName = str
+else:
+    AlgorithmName = Literal[tuple(OPTIMIZERS)]
+    ScenarioName = Literal[tuple(SCENARIOS)]
 Seed = Annotated[int, Field(ge=0, le=SEED_MAX)]
 Bound = Annotated[float, Field(ge=-BOUND_ABS_MAX, le=BOUND_ABS_MAX)]
 
@@ -127,7 +131,7 @@ def _iterations():
 
 
 def _bounds_field(upper: bool = False):
-    return Field(None, min_length=N, max_length=N, validate_default=upper,
+    return Field(None, min_length=N, max_length=N, validate_default=upper,  # type: ignore[call-overload]
                  description="18 gains' search bounds (Table 2 when not given)")
 
 
@@ -170,7 +174,8 @@ class ExperimentCreate(_Strict):
     algorithms: list[AlgorithmName] = Field(default_factory=lambda: ["fpa", "pso"], min_length=1,
                                             max_length=len(OPTIMIZERS))
     seeds: list[Seed] = Field(default_factory=lambda: [0], min_length=1, max_length=SEEDS_MAX)
-    scenarios: list[ScenarioSpec] = Field(default_factory=lambda: ["step"], min_length=1, max_length=10)
+    scenarios: list[ScenarioSpec] = Field(default_factory=lambda: [DEFAULTS["scenario"]], min_length=1,
+                                          max_length=10)
     population: int = _population()
     iterations: int = _iterations()
     wind_seeds: list[Seed] = Field(default_factory=list, max_length=WIND_SEEDS_MAX)

@@ -56,7 +56,7 @@ def header_timeout_protocol(timeout_s: float):
         """Armed when the connection opens and after each response: if no new request (cycle) has
         started when it fires, the head is still incomplete (or was never sent) and it closes."""
 
-        def connection_made(self, transport) -> None:  # type: ignore[override]
+        def connection_made(self, transport) -> None:
             super().connection_made(transport)
             self._arm_head_timer()
 

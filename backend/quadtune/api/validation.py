@@ -31,8 +31,8 @@ def _loc_part(part: Any) -> str | int:
 
 
 def clean_error(err: dict) -> dict:
-    out = {"type": str(err.get("type", "value_error")), "loc": [_loc_part(p) for p in err.get("loc", ())],
-           "msg": str(err.get("msg", ""))[:1000]}
+    out: dict[str, Any] = {"type": str(err.get("type", "value_error")),
+                           "loc": [_loc_part(p) for p in err.get("loc", ())], "msg": str(err.get("msg", ""))[:1000]}
     if "input" in err and _small_scalar(err["input"]):
         out["input"] = err["input"]
     ctx = err.get("ctx")

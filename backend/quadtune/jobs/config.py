@@ -4,6 +4,7 @@ into ``quadtune.tune`` arguments by the runner — so a stored config replays th
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from quadtune import defaults
 from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
@@ -24,8 +25,9 @@ FLIGHT_SECONDS_MAX = 6_000_000.0
 SEEDS_MAX = 100
 WIND_SEEDS_MAX = 10
 BATCH_JOBS_MAX = 500
-DEFAULTS = {"algorithm": defaults.ALGORITHM, "scenario": defaults.SCENARIO, "population": defaults.POPULATION,
-            "iterations": defaults.ITERATIONS, "seed": defaults.SEED, "alpha": defaults.ALPHA, "wind_seeds": []}
+DEFAULTS: dict[str, Any] = {
+    "algorithm": defaults.ALGORITHM, "scenario": defaults.SCENARIO, "population": defaults.POPULATION,
+    "iterations": defaults.ITERATIONS, "seed": defaults.SEED, "alpha": defaults.ALPHA, "wind_seeds": []}
 # The paper's per-scenario protocol (docs/paper.md): each algorithm × seed tuned on each scenario
 # separately. The robust row (step under wind seeds) needs other wind seeds: a second experiment.
 PAPER_PRESET = {"algorithms": ["fpa", "pso", "cmaes"], "scenarios": ["step", "circle", "lemniscate"],

@@ -30,6 +30,7 @@ import threading
 import time
 import uuid
 from dataclasses import dataclass
+from typing import Any
 
 from quadtune.jobs.executor import Task
 from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Message, Progress, RunnerMessage, Stopped, StopReason
@@ -129,7 +130,7 @@ def _limit_numba_threads(worker) -> None:
 
 @dataclass
 class _Running:
-    future: object
+    future: Any  # a distributed.Future
     stop_name: str
     ckpt_name: str
     finished: bool = False  # its terminal message has arrived
@@ -147,8 +148,8 @@ class DaskExecutor:
         self.split = split if split is not None else (int(env_split) if env_split else None)
         self._prefix = f"quadtune-{uuid.uuid4().hex[:12]}"
         self._queue_name = f"{self._prefix}-messages"
-        self._client = None
-        self._queue = None
+        self._client: Any = None  # a distributed.Client once started
+        self._queue: Any = None  # its distributed.Queue of runner messages
         self._running: dict[int, _Running] = {}
         self._lock = threading.Lock()
         self._last_try = 0.0

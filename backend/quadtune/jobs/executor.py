@@ -16,7 +16,7 @@ import os
 import queue
 import signal
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 from quadtune.jobs.messages import Died, Idle, Message, Ready, StopReason
 
@@ -93,8 +93,8 @@ def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads:
 @dataclass
 class _Slot:
     process: mp.process.BaseProcess
-    inbox: object
-    stop_flag: object
+    inbox: Any  # a multiprocessing Queue of Task | None
+    stop_flag: Any  # a shared multiprocessing Value("i"): the StopReason
     job_id: int | None = None
 
 

@@ -3,6 +3,8 @@ uniform random search."""
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from quadtune.optim.base import Optimizer
@@ -42,7 +44,7 @@ class RandomSearch(Optimizer):
     does not fly to the end)."""
 
     name = "random"
-    defaults: dict[str, float] = {}
+    defaults: ClassVar[dict[str, float]] = {}
 
     def _propose(self):
         return self._uniform(self.population)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
+from typing import Any
 
 from quadtune.defaults import ITERATIONS, POPULATION
 from quadtune.errors import ConfigError
@@ -71,7 +72,8 @@ class RobustRow:
         for key in ("wind_seeds", "algorithms"):
             if key in data and not isinstance(data[key], list):
                 raise ConfigError(f"robust.{key} must be a list")
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
+        fields_: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+        return cls(**fields_)
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +36,7 @@ class Trajectory:
 
     def to_bytes(self) -> bytes:
         buf = io.BytesIO()
-        arrays = {k: np.asarray(getattr(self, k), dtype=np.float32) for k in FIELDS}
+        arrays: dict[str, Any] = {k: np.asarray(getattr(self, k), dtype=np.float32) for k in FIELDS}
         np.savez_compressed(buf, diverged=np.array(self.diverged), **arrays)
         return buf.getvalue()
 

@@ -24,9 +24,9 @@ def load_outcomes(s: Session, job_ids: list[int]) -> list[JobOutcome]:
                                   "diverged": bool(r.diverged), **{m: getattr(r, m) for m in METRIC_FIELDS}})
     best: dict[int, list[float]] = defaultdict(list)
     mean: dict[int, list[float]] = defaultdict(list)
-    for r in repo.convergence(s, ids):
-        best[r.job_id].append(r.best_cost)
-        mean[r.job_id].append(r.mean_cost)
+    for c in repo.convergence(s, ids):
+        best[c.job_id].append(c.best_cost)
+        mean[c.job_id].append(c.mean_cost)
     out = []
     for j, d in zip(jobs, repo.jobs_dicts(s, jobs)):
         out.append(JobOutcome(

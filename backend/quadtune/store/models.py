@@ -13,6 +13,7 @@ revision — tests/test_migrations.py fails when the two disagree.
 from __future__ import annotations
 
 from datetime import UTC, datetime
+from typing import TYPE_CHECKING
 
 from sqlalchemy import (
     JSON,
@@ -114,6 +115,11 @@ class Result(Base):
     """The best gains (18 numeric columns, ``GAIN_NAMES``) and cost of a succeeded job."""
 
     __table__ = results_table
+    if TYPE_CHECKING:  # the fixed columns, for the type checker (the table above is the schema)
+        job_id: Mapped[int]
+        best_cost: Mapped[float]
+        evaluations: Mapped[int]
+        elapsed_s: Mapped[float]
 
     @property
     def gains(self) -> list[float]:
@@ -140,9 +146,17 @@ class EvaluationRow(Base):
     """Metrics of a job's best gains on one scenario × wind setting (``METRIC_FIELDS`` columns)."""
 
     __table__ = evaluations_table
+    if TYPE_CHECKING:  # the fixed columns, for the type checker (the table above is the schema)
+        id: Mapped[int]
+        job_id: Mapped[int]
+        scenario: Mapped[str]
+        wind: Mapped[bool]
+        wind_seed: Mapped[int | None]
+        diverged: Mapped[bool]
+        exit_reason: Mapped[str | None]
 
     def to_dict(self) -> dict:
-        out = {"scenario": self.scenario, "wind": bool(self.wind), "wind_seed": self.wind_seed,
+        out: dict = {"scenario": self.scenario, "wind": bool(self.wind), "wind_seed": self.wind_seed,
                "diverged": bool(self.diverged), "exit_reason": self.exit_reason}
         out.update({name: getattr(self, name) for name in METRIC_FIELDS})
         return out

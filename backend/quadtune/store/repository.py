@@ -11,8 +11,9 @@ import json
 from collections import Counter
 from collections.abc import Iterable, Sequence
 from enum import StrEnum
+from typing import Any, cast
 
-from sqlalchemy import delete, func, select, update
+from sqlalchemy import CursorResult, delete, func, select, update
 from sqlalchemy.orm import Session
 
 from quadtune.names import GAIN_NAMES, METRIC_FIELDS
@@ -29,6 +30,12 @@ from quadtune.store.models import (
 )
 from quadtune.store.serialize import experiment_to_dict, iso, job_to_dict
 from quadtune.store.status import ACTIVE, FINISHED, JobStatus
+
+
+def _rowcount(result: Any) -> int:
+    """Rows an UPDATE matched (``CursorResult.rowcount``; ``Session.execute`` is typed as ``Result``)."""
+    return int(cast(CursorResult, result).rowcount)
+
 
 # -- jobs -------------------------------------------------------------------------------------
 
@@ -106,17 +113,18 @@ def claim_next(s: Session) -> tuple[Job, dict | None] | None:
         job_id = s.scalar(select(Job.id).where(Job.status == JobStatus.QUEUED).order_by(Job.id).limit(1))
         if job_id is None:
             return None
-        claimed = s.execute(
+        claimed = _rowcount(s.execute(
             update(Job).where(Job.id == job_id, Job.status == JobStatus.QUEUED)
             .values(status=JobStatus.RUNNING, started_at=func.coalesce(Job.started_at, utcnow()),
                     attempts=Job.attempts + 1, error=None)
-        ).rowcount
+        ))
         if claimed:
             break
     ckpt = s.get(Checkpoint, job_id)
     done = ckpt.iteration if ckpt is not None else 0
     s.execute(delete(ConvergenceRow).where(ConvergenceRow.job_id == job_id, ConvergenceRow.iteration >= done))
     job = s.get(Job, job_id)
+    assert job is not None  # claimed in this transaction
     s.refresh(job)
     if ckpt is None:
         job.iteration, job.evaluations, job.elapsed_s, job.best_cost = 0, 0, 0.0, None
@@ -198,14 +206,14 @@ def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[
 def finish_job(s: Session, job_id: int, status: JobStatus, error: str | None = None,
                from_statuses: Sequence[JobStatus] = (JobStatus.RUNNING,)) -> bool:
     """running → failed | cancelled (or queued → cancelled); False if the job was not in ``from_statuses``."""
-    n = s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
-                  .values(status=status, finished_at=utcnow(), error=error)).rowcount
+    n = _rowcount(s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
+                            .values(status=status, finished_at=utcnow(), error=error)))
     return bool(n)
 
 
 def set_status(s: Session, job_id: int, status: JobStatus, from_statuses: Sequence[JobStatus]) -> bool:
-    n = s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
-                  .values(status=status)).rowcount
+    n = _rowcount(s.execute(update(Job).where(Job.id == job_id, Job.status.in_(list(from_statuses)))
+                            .values(status=status)))
     return bool(n)
 
 
@@ -214,7 +222,8 @@ def delete_job(s: Session, job_id: int) -> bool:
     job = s.get(Job, job_id)
     if job is None or job.status not in FINISHED:
         return False
-    for model in (ConvergenceRow, EvaluationRow, TrajectoryRow, Checkpoint, Result, Analysis):
+    models: tuple[Any, ...] = (ConvergenceRow, EvaluationRow, TrajectoryRow, Checkpoint, Result, Analysis)
+    for model in models:
         s.execute(delete(model).where(model.job_id == job_id))
     s.delete(job)
     return True

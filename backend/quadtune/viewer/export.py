@@ -40,7 +40,7 @@ def record_playback(runs: list[RunSpec], *, fmt: Literal["viser", "html"] = "vis
                 server.initial_camera.position = tuple(position)
                 server.initial_camera.look_at = tuple(look_at)
                 server.initial_camera.up = (0.0, 0.0, 1.0)
-            scene = build_scene(server.scene, runs)
+            scene = build_scene(server.scene, runs)  # type: ignore[arg-type]  # viser's SceneApi is wider than SceneTarget
             serializer = server.get_scene_serializer()
             frames = np.arange(scene.t0, scene.t1 + 0.5 / fps, 1.0 / fps)
             for t in frames:

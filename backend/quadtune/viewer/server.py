@@ -41,7 +41,8 @@ def connection_path(server: viser.ViserServer, client_id: int) -> str | None:
     """The websocket handshake path of ``client_id`` (carries the pre-selection), or None."""
     try:
         conn = server._websock_server._live_connections.get(client_id)  # noqa: SLF001 - see module doc
-        return None if conn is None else str(conn.request.path)
+        request = None if conn is None else conn.request
+        return None if request is None else str(request.path)
     except AttributeError:
         return None
 
