@@ -1,9 +1,9 @@
 /**
- * One EventSource on /api/events for the whole app: pages subscribe to `job`, `progress` and
- * `deleted` events while they are shown, so live updates arrive pushed (no polling).
+ * One EventSource on /api/events for the whole app: pages subscribe to `job`, `progress`,
+ * `deleted` and `robustness` events while they are shown, so live updates arrive pushed (no polling).
  */
 
-const TYPES = ["job", "progress", "deleted"];
+const TYPES = ["job", "progress", "deleted", "robustness"];
 const handlers = Object.fromEntries([...TYPES, "state"].map((t) => [t, new Set()]));
 let source = null;
 let state = "connecting";
