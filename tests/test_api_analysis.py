@@ -164,7 +164,7 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     page.click("#rob-start")
     page.wait_for_function("/Study #\\d+ queued/.test(document.getElementById('rob-message').textContent)")
     study_id = int(page.inner_text("#rob-message").split("#")[1].split()[0])
-    caption = "document.querySelector('#rob-quantiles caption')?.textContent"
+    caption = "(document.querySelector('#rob-quantiles caption')?.textContent ?? '')"
     page.wait_for_function(f"{caption}.startsWith('Study #{study_id}:')", timeout=120_000)
     success = page.wait_for_selector("#rob-success")
     latest = client.get(f"/api/jobs/{job['id']}/robustness/{study_id}").json()
