@@ -62,12 +62,14 @@ def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: 
 
     from quadtune.jobs.runner import run_job
 
-    _limit_numba_threads(get_worker())
+    worker = get_worker()
+    workers = worker.client.scheduler_info(n_workers=-1)["workers"]  # one round trip for both uses
+    _limit_numba_threads(worker.address, workers)
     stop_name, ckpt_name = _names(prefix, task.job_id)
     queue, stop_var, ckpt_var = Queue(queue_name), Variable(stop_name), Variable(ckpt_name)
     state = task.state
-    with contextlib.suppress(Exception):  # nothing stored yet: the dispatch's own checkpoint
-        saved = ckpt_var.get(timeout=1)
+    with contextlib.suppress(Exception):  # "" (set at submission): no newer checkpoint than the dispatch's
+        saved = ckpt_var.get(timeout=10)
         if saved:
             state = json.loads(saved)
             log.warning("quadtune job %d resumed on %s from its checkpoint at iteration %d", task.job_id,
@@ -104,7 +106,7 @@ def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: 
 
     chunks = split
     if chunks is None:
-        threads = sum(w["nthreads"] for w in get_worker().client.scheduler_info(n_workers=-1)["workers"].values())
+        threads = sum(int(w["nthreads"]) for w in workers.values())
         chunks = dask_split.split_chunks(task.config, threads)
     evaluate = dask_split.split_evaluator(task.config, chunks) if chunks > 1 else None
     if evaluate is not None:
@@ -114,16 +116,13 @@ def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: 
     return task.job_id
 
 
-def _limit_numba_threads(worker) -> None:
+def _limit_numba_threads(address: str, workers: dict) -> None:
     """Each of a host's Dask worker threads gets an equal share of its cores for numba's kernels."""
     import numba
 
     cores = os.cpu_count() or 1
-    threads_here = max(1, int(getattr(worker.state, "nthreads", 1) if hasattr(worker, "state") else 1))
-    with contextlib.suppress(Exception):
-        host = worker.address.rsplit(":", 1)[0]
-        info = worker.client.scheduler_info(n_workers=-1)
-        threads_here = sum(w["nthreads"] for a, w in info["workers"].items() if a.rsplit(":", 1)[0] == host) or 1
+    host = address.rsplit(":", 1)[0]
+    threads_here = sum(int(w["nthreads"]) for a, w in workers.items() if a.rsplit(":", 1)[0] == host) or 1
     with contextlib.suppress(ValueError):
         numba.set_num_threads(max(1, min(cores // threads_here, numba.config.NUMBA_NUM_THREADS)))
 
@@ -203,8 +202,9 @@ class DaskExecutor:
 
         stop_name, ckpt_name = _names(self._prefix, task.job_id)
         Variable(stop_name, client=self._client).set(int(StopReason.NONE))
-        with contextlib.suppress(Exception):  # a resubmitted job starts from the store's checkpoint
-            Variable(ckpt_name, client=self._client).delete()
+        # set, not deleted: reading an unset Variable waits for its timeout. "" = start from the
+        # store's checkpoint that travels in the task
+        Variable(ckpt_name, client=self._client).set("")
         future = self._client.submit(
             run_dask_task, task, self._queue_name, self._prefix, self.checkpoint_every_s, self.split,
             key=f"{self._prefix}-job-{task.job_id}-{uuid.uuid4().hex[:8]}", pure=False,
