@@ -297,12 +297,13 @@ def build_parser() -> argparse.ArgumentParser:
     pp.set_defaults(func=_cmd_paper)
 
     s = sub.add_parser("serve", help="run the tuning service with its dashboard and 3-D viewer")
-    s.add_argument("--host", default="127.0.0.1")
-    s.add_argument("--port", type=int, default=8000)
-    s.add_argument("--data-dir", default="data")
+    # every default is Settings' (quadtune.api.settings): a flag, else $QUADTUNE_<NAME>, else the default
+    s.add_argument("--host", default=None, help="default 127.0.0.1 ($QUADTUNE_HOST)")
+    s.add_argument("--port", type=int, default=None, help="default 8000 ($QUADTUNE_PORT)")
+    s.add_argument("--data-dir", default=None, help="default ./data ($QUADTUNE_DATA_DIR)")
     s.add_argument("--workers", type=_positive_int, default=None, help="worker processes (default: cores)")
     s.add_argument("--database-url", default=None, help="SQLAlchemy URL (default: SQLite in the data folder)")
-    s.add_argument("--viser-port", type=int, default=8080)
+    s.add_argument("--viser-port", type=int, default=None, help="default 8080 ($QUADTUNE_VISER_PORT)")
     s.add_argument("--no-viewer", action="store_true", help="do not start the viser 3-D viewer")
     s.add_argument("--allowed-host", action="append", metavar="NAME",
                    help="also answer requests for this host name (repeatable; '*' for any; IP addresses and "

@@ -9,7 +9,6 @@ request head within ``timeout_header_s`` is closed (:class:`HeaderTimeoutH11Prot
 from __future__ import annotations
 
 import logging
-import os
 import sys
 from pathlib import Path
 
@@ -21,19 +20,13 @@ FD_RESERVE = 128  # descriptors kept for the database, worker pipes, logs and th
 
 
 def settings_from_args(args) -> Settings:
-    extra: dict = {"allowed_hosts": tuple(args.allowed_host)} if getattr(args, "allowed_host", None) else {}
-    if getattr(args, "dask_scheduler", None):  # else Settings reads QUADTUNE_DASK_SCHEDULER
-        extra["dask_scheduler"] = args.dask_scheduler
-    return Settings(
-        data_dir=Path(args.data_dir),
-        database_url=args.database_url,
-        workers=args.workers or os.cpu_count() or 1,
-        host=args.host,
-        port=args.port,
-        viser_port=args.viser_port,
-        viewer=not args.no_viewer,
-        **extra,
-    )
+    """The flags that were given override the environment (``QUADTUNE_*``) and Settings' defaults."""
+    given = {"data_dir": args.data_dir, "database_url": args.database_url, "workers": args.workers,
+             "host": args.host, "port": args.port, "viser_port": args.viser_port,
+             "allowed_hosts": tuple(args.allowed_host) if getattr(args, "allowed_host", None) else None,
+             "dask_scheduler": getattr(args, "dask_scheduler", None) or None,
+             "viewer": False if args.no_viewer else None}
+    return Settings(**{k: v for k, v in given.items() if v is not None})
 
 
 def data_dir_problem(data_dir: Path) -> str | None:

@@ -1,44 +1,62 @@
-"""Service settings: where the data lives, how many workers, the token. From CLI args and env."""
+"""Service settings: one pydantic-settings model for every ``QUADTUNE_*`` variable and every
+``quadtune serve`` option (docs/service.md, "Settings", lists them all).
+
+Precedence: a ``quadtune serve`` flag, else the environment variable, else the default. Every field
+reads ``QUADTUNE_<FIELD>`` (``QUADTUNE_PORT``, ``QUADTUNE_WORKERS``...), except two that keep the
+names they were first documented under: ``QUADTUNE_CHECKPOINT_S`` and ``QUADTUNE_HEADER_TIMEOUT_S``.
+An empty variable counts as unset; ``QUADTUNE_ALLOWED_HOSTS`` is a comma list.
+"""
 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated, Any
+
+from pydantic import Field, field_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 from quadtune.api.guards import MAX_BODY_BYTES
 from quadtune.jobs.config import FLIGHT_SECONDS_MAX
 from quadtune.store import sqlite_url
 
 
-@dataclass
-class Settings:
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="QUADTUNE_", populate_by_name=True, extra="ignore")
+
     data_dir: Path = Path("data")
     database_url: str | None = None  # default: SQLite file in data_dir
-    workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+    workers: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1)
     host: str = "127.0.0.1"
     port: int = 8000
     viser_port: int = 8080
     viewer: bool = True
-    api_token: str | None = field(default_factory=lambda: os.environ.get("QUADTUNE_API_TOKEN") or None)
-    checkpoint_every_s: float = field(
-        default_factory=lambda: float(os.environ.get("QUADTUNE_CHECKPOINT_S", "2.0")))
+    api_token: str | None = None  # state-changing requests need it (Bearer or X-API-Token)
+    checkpoint_every_s: float = Field(2.0, gt=0, validation_alias="QUADTUNE_CHECKPOINT_S")
     # front door and limits (docs/service.md, "Cross-site policy and limits")
-    allowed_hosts: tuple[str, ...] = field(default_factory=lambda: tuple(
-        h for h in os.environ.get("QUADTUNE_ALLOWED_HOSTS", "").split(",") if h.strip()))
+    allowed_hosts: Annotated[tuple[str, ...], NoDecode] = ()
     max_body_bytes: int = MAX_BODY_BYTES
-    flight_seconds_max: float = field(default_factory=lambda: float(
-        os.environ.get("QUADTUNE_FLIGHT_SECONDS_MAX", FLIGHT_SECONDS_MAX)))
+    flight_seconds_max: float = FLIGHT_SECONDS_MAX
     limit_concurrency: int = 1000  # open connections + tasks; more get a 503 (the fd limit is raised to fit)
     timeout_keep_alive_s: float = 5.0  # idle keep-alive connections close after this
-    timeout_header_s: float = field(  # a connection must have sent its request head by then
-        default_factory=lambda: float(os.environ.get("QUADTUNE_HEADER_TIMEOUT_S", "10")))
-    frontend_dir: Path | None = field(  # default: <repo>/frontend when present (an editable install)
-        default_factory=lambda: Path(os.environ["QUADTUNE_FRONTEND_DIR"]) if os.environ.get("QUADTUNE_FRONTEND_DIR")
-        else None)
-
+    timeout_header_s: float = Field(  # a connection must have sent its request head by then
+        10.0, gt=0, validation_alias="QUADTUNE_HEADER_TIMEOUT_S")
+    frontend_dir: Path | None = None  # default: <repo>/frontend when present (an editable install)
     # a Dask scheduler (tcp://HOST:8786): jobs run on that cluster instead of the local pool
-    dask_scheduler: str | None = field(default_factory=lambda: os.environ.get("QUADTUNE_DASK_SCHEDULER") or None)
+    dask_scheduler: str | None = None
+
+    @field_validator("api_token", "dask_scheduler", "database_url", "frontend_dir", mode="before")
+    @classmethod
+    def _empty_is_unset(cls, value: Any) -> Any:
+        return None if value == "" else value
+
+    @field_validator("allowed_hosts", mode="before")
+    @classmethod
+    def _comma_list(cls, value: Any) -> Any:
+        """``a,b`` from the environment; a list or tuple from code."""
+        if isinstance(value, str):
+            return tuple(h.strip() for h in value.split(",") if h.strip())
+        return tuple(value)
 
     def url(self) -> str:
         return self.database_url or sqlite_url(self.data_dir)
