@@ -19,7 +19,7 @@ from quadtune.reference import PAPER_TABLE3, PAPER_TABLE4
 # Two tuning set-ups (step, circle) and a one-algorithm robust row keep it small: 2 × 2 × 2 + 2 = 10 jobs.
 TINY = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 12, "iterations": 4,
         "tuning_scenarios": ["step", "circle"],
-        "robust": {"scenario": "step", "wind_seeds": [1, 2], "algorithms": ["pso"]}}
+        "robust": {"scenario": "step", "wind_seeds": [1, 2], "algorithms": ["pso"]}, "analysis_samples": 12}
 N_JOBS = 10
 
 
@@ -37,7 +37,9 @@ def test_report_folder_has_tables_with_the_papers_numbers(report):
                   "Table 4 analogue under wind, reading A", "Table 4 analogue, reading B — one controller for all",
                   "Table 4 readings against the paper", "Robust tuning: step response under wind, step-tuned vs "
                   "step+wind-tuned", "Tuned J: algorithms compared within each tuning set-up",
-                  "Differences from the paper", "Convergence", "## Configuration"):
+                  "Differences from the paper", "Convergence", "## Configuration",
+                  "## Beyond the paper: stability margins and Monte Carlo robustness",
+                  "Stability margins of the step-tuned gains", "Monte Carlo robustness of each algorithm's best"):
         assert title in md, title
     # The paper's own values printed beside ours.
     assert f"| {fmt(PAPER_TABLE4['fpa']['lemniscate']['itae'])} |" in md

@@ -96,6 +96,8 @@ class ProtocolConfig:
     wind_seed: int = 0
     workers: int | str = "auto"  # worker processes; "auto": see ``worker_count``
     out: str | None = None  # report folder; None → reports/<name>-<UTC time>
+    # vehicles of the report's Monte Carlo robustness study (±20 %, wind; 0: margins only)
+    analysis_samples: int = 500
 
     def __post_init__(self):
         errors = self.problems()
@@ -122,6 +124,8 @@ class ProtocolConfig:
             out.append("population must be at least 4")
         if self.iterations < 1:
             out.append("iterations must be at least 1")
+        if not 0 <= self.analysis_samples <= 5000:
+            out.append("analysis_samples must be in [0, 5000]")
         if not self.tuning_scenarios:
             out.append("at least one tuning scenario is needed")
         if len(set(self.tuning_scenarios)) != len(self.tuning_scenarios):

@@ -13,6 +13,7 @@ from quadtune import figures
 from quadtune.comparison import JobOutcome, values
 from quadtune.evaluation import evaluate_gains
 from quadtune.paper import tables as T
+from quadtune.paper.analysis import analysis_tables
 from quadtune.paper.tables import Table, View
 from quadtune.scenarios import get_scenario
 
@@ -150,6 +151,13 @@ def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
     return made
 
 
+BEYOND_TEXT = (
+    "The paper claims FPA's gains are the more robust. Two checks it does not make: the margins of the "
+    "linearised closed loop at hover (docs/engine.md, \"Stability at hover\"), and each algorithm's best "
+    "step-tuned gains flown on perturbed vehicles under wind (docs/engine.md, \"Monte Carlo robustness\")."
+)
+
+
 def tables_for(v: View, config) -> list[Table]:
     scenarios = scenario_names(config)
     tracking = [s for s in scenarios if get_scenario(s).kind != "step"]
@@ -197,6 +205,7 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
     results.json holds every job's outcome (``runs``) and the comparison the tables were drawn from."""
     folder.mkdir(parents=True, exist_ok=True)
     tables = tables_for(v, config)
+    beyond = analysis_tables(outcomes, list(config.algorithms), config.analysis_samples)
     diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed, durations=scenario_durations_text())
     config_json = json.dumps(meta["config"], indent=2)
 
@@ -204,6 +213,9 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
           "Our numbers beside the paper's (its Tables 3 and 4 report a single run per algorithm).", "",
           "## Which reading of the paper", "", READING_TEXT]
     md += [t.markdown() for t in tables]
+    if beyond:
+        md += ["## Beyond the paper: stability margins and Monte Carlo robustness", "", BEYOND_TEXT, ""]
+        md += [t.markdown() for t in beyond]
     md += ["## Figures", ""] + [f"- [{cap}]({path})" for cap, path in made] + [""]
     md += ["## Differences from the paper", "", diffs, "## Configuration", "", "```json", config_json, "```", ""]
     (folder / "report.md").write_text("\n".join(md))
@@ -216,6 +228,10 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
     body += [f"<li>{html.escape(line[2:])}</li>" for line in _header_lines(meta)] + ["</ul>"]
     body += ["<h2>Which reading of the paper</h2><p>" + html.escape(READING_TEXT.replace("**", "")) + "</p>"]
     body += [t.html() for t in tables]
+    if beyond:
+        body += ["<h2>Beyond the paper: stability margins and Monte Carlo robustness</h2><p>"
+                 + html.escape(BEYOND_TEXT) + "</p>"]
+        body += [t.html() for t in beyond]
     body += ["<h2>Figures</h2>"]
     body += [f"<h4>{html.escape(cap)}</h4><iframe src='{path}' loading='lazy'></iframe>" for cap, path in made]
     body += ["<h2>Differences from the paper</h2><pre style='white-space:pre-wrap'>" + html.escape(diffs) + "</pre>",
