@@ -177,3 +177,14 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     assert finished == round(rate * 12)
     assert page.locator("#rob-quantiles tbody tr").count() == 4
     browser.screenshot(page, "job-analysis")
+
+
+@pytest.mark.browser
+def test_compare_page_sets_tuners_side_by_side_on_margins_and_robustness(page, server, client, job):
+    doc = client.get(f"/api/jobs/{job['id']}/analysis").json()
+    page.goto(f"{server.url}/#/compare?jobs={job['id']}")
+    row = page.wait_for_selector("#cmp-analysis-table tr[data-tuner='pso']")
+    assert row.query_selector("td[data-metric='stable']").inner_text() == f"{int(doc['stability']['stable'])}/1"
+    done = [a for a in doc["robustness"] if a["status"] == "succeeded"]
+    expected = f"{100 * done[-1]['summary']['success_rate']:.1f} %" if done else "—"
+    assert row.query_selector("td[data-metric='success']").inner_text() == expected

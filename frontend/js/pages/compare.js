@@ -15,9 +15,10 @@ import { parseIntList } from "../format.js";
 import { mountPanels } from "../panels.js";
 import { purgeAll } from "../plots.js";
 import { boxesPanel, convergencePanel, stepsPanel } from "./compare/plots.js";
+import { analysisPanel } from "./compare/analysis.js";
 import { costPanel, metricTablesPanel } from "./compare/tables.js";
 
-export const COMPARE_PANELS = [costPanel, metricTablesPanel, convergencePanel, boxesPanel, stepsPanel];
+export const COMPARE_PANELS = [costPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel, stepsPanel];
 
 export async function mount(root, _params, query) {
   const experiments = await api.experiments().catch(() => []);
