@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import httpx
 import numpy as np
 import pytest
+
+from tests.support.live_server import live_server
 
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "test-artifacts"
@@ -20,6 +23,22 @@ def pytest_sessionstart(session):
     from quadtune import simulate
 
     simulate(STABLE_GAINS, "step", duration=0.1)
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory, request):
+    """A real service (uvicorn on 127.0.0.1, two worker processes, its own SQLite file) shared by
+    one test module; a module that needs other settings defines its own ``server``."""
+    name = request.module.__name__.rsplit(".", 1)[-1]
+    with live_server(tmp_path_factory.mktemp(name), workers=2) as srv:
+        yield srv
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    """An HTTP client of the module's ``server``."""
+    with httpx.Client(base_url=server.url, timeout=30.0) as c:
+        yield c
 
 
 @pytest.fixture

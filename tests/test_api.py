@@ -4,29 +4,16 @@ from __future__ import annotations
 
 import json
 import threading
-import time
 from concurrent.futures import ThreadPoolExecutor
 
 import httpx
 import pytest
 
 from quadtune.control import GAIN_NAMES
-from tests.support.live_server import FINISHED, live_server
+from tests.support.live_server import FINISHED
 from tests.support.live_server import wait_job as wait_status
 
 SMALL = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 12, "seed": 3}
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    with live_server(tmp_path_factory.mktemp("api"), workers=2) as srv:
-        yield srv
-
-
-@pytest.fixture(scope="module")
-def client(server):
-    with httpx.Client(base_url=server.url, timeout=30) as c:
-        yield c
 
 
 
@@ -153,19 +140,19 @@ def test_cancel_running_and_queued_then_retry_and_delete(client):
     b = client.post("/api/jobs", json={**long, "seed": 12}).json()
     c = client.post("/api/jobs", json={**long, "seed": 13}).json()  # two workers: c waits in the queue
     wait_status(client, a["id"], {"running"})
-    time.sleep(0.5)
+    wait_status(client, b["id"], {"running"})  # both workers busy: c must still be waiting
     assert client.get(f"/api/jobs/{c['id']}").json()["status"] == "queued"
     cq = client.post(f"/api/jobs/{c['id']}/cancel").json()
     assert cq["status"] == "cancelled"
     ca = client.post(f"/api/jobs/{a['id']}/cancel").json()
     assert ca["status"] == "cancelled"
     client.post(f"/api/jobs/{b['id']}/cancel")
-    time.sleep(1.0)  # the workers stop within an iteration and free their slots
     a_now = client.get(f"/api/jobs/{a['id']}").json()
     assert a_now["status"] == "cancelled" and a_now["iteration"] < 2000
     assert client.post(f"/api/jobs/{a['id']}/cancel").status_code == 409
     r = client.post(f"/api/jobs/{a['id']}/retry")
     assert r.status_code == 201 and r.json()["id"] != a["id"] and r.json()["config"] == a["config"]
+    wait_status(client, r.json()["id"], {"running"})  # the cancelled jobs' workers stopped and took it
     client.post(f"/api/jobs/{r.json()['id']}/cancel")
     running = client.post("/api/jobs", json={**long, "seed": 14}).json()
     assert client.delete(f"/api/jobs/{running['id']}").status_code == 409

@@ -31,18 +31,6 @@ EXPECTED = ("the server responded with a status of 422", "the server responded w
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    with live_server(tmp_path_factory.mktemp("dashboard"), workers=2) as srv:
-        yield srv
-
-
-@pytest.fixture(scope="module")
-def client(server):
-    with httpx.Client(base_url=server.url, timeout=10.0) as c:
-        yield c
-
-
-@pytest.fixture(scope="module")
 def pair(client):
     """Two small jobs (FPA and PSO, seed 0) submitted through the REST API, for the job and compare pages."""
     ids = []

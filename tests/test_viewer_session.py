@@ -71,7 +71,7 @@ class FakeGui:
     def add_checkbox(self, label, initial_value=False, hint=None):
         return self._add(label, initial_value)
 
-    def add_slider(self, label, min, max, step, initial_value):  # noqa: A002 - viser's names
+    def add_slider(self, label, min, max, step, initial_value):  # viser's names
         return self._add(label, initial_value, min=min, max=max)
 
     def add_button(self, label):

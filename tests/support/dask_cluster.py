@@ -21,7 +21,7 @@ START_TIMEOUT_S = 60.0
 
 
 def _start(args: list[str], log_path: Path, env: dict | None = None) -> subprocess.Popen:
-    log = open(log_path, "ab")  # noqa: SIM115 - the child keeps it; closed with the process
+    log = open(log_path, "ab")  # the child keeps it; closed with the process
     try:
         return subprocess.Popen([str(DASK), *args], stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
                                 env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})})

@@ -110,7 +110,7 @@ def live_server(
     cmd.extend(extra_args)
     full_env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}
     log_path = data_dir / f"server-{port}.log"
-    log = open(log_path, "ab")  # noqa: SIM115 - closed below
+    log = open(log_path, "ab")  # closed below
     proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=full_env, start_new_session=True)
     url = f"http://127.0.0.1:{port}"
     try:

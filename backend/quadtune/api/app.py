@@ -6,6 +6,7 @@ import contextlib
 import logging
 from pathlib import Path
 
+import plotly
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse
@@ -22,17 +23,14 @@ from quadtune.jobs.studies import RobustnessStudies
 from quadtune.store import open_store
 from quadtune.store.viewer_source import StoreViewerSource
 from quadtune.version import __version__
+from quadtune.viewer.routes import router as viewer_router
 
 log = logging.getLogger("quadtune.api")
 REPO_ROOT = Path(__file__).resolve().parents[3]
 
 
 def plotly_js() -> Path | None:
-    """The plotly package's own bundled plotly.min.js (no CDN anywhere)."""
-    try:
-        import plotly
-    except ImportError:
-        return None
+    """The plotly package's own bundled plotly.min.js (no CDN anywhere; plotly is a dependency)."""
     path = Path(plotly.__file__).parent / "package_data" / "plotly.min.js"
     return path if path.is_file() else None
 
@@ -42,14 +40,11 @@ def _start_viewer(app: FastAPI, settings: Settings) -> None:
     app.state.viewer = None
     if not settings.viewer:
         return
-    try:
-        from quadtune.viewer import start_viewer
-    except ImportError:
-        log.info("quadtune.viewer is not installed: running without the 3-D viewer")
-        return
+    from quadtune.viewer import start_viewer  # viser is a dependency; imported only when the viewer is wanted
+
     try:
         app.state.viewer = start_viewer(app.state.viewer_source, host=settings.host, port=settings.viser_port)
-    except Exception:  # noqa: BLE001 - the service is useful without playback
+    except Exception:  # the service is useful without playback
         log.exception("the 3-D viewer did not start")
 
 
@@ -113,10 +108,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
 
     for r in (info.router, jobs.router, experiments.router, events.router, export.router):
         app.include_router(r)
-    with contextlib.suppress(ImportError):
-        from quadtune.viewer.routes import router as viewer_router
-
-        app.include_router(viewer_router)
+    app.include_router(viewer_router)
 
     plotly_path = plotly_js()
     if plotly_path is not None:

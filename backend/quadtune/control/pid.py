@@ -99,12 +99,6 @@ def cascaded_pid(s, trig, r, rdot, gains, integ, p, dt):  # pragma: no cover - j
     return u, (ix, iy, iz, iphi, itheta, ipsi)
 
 
-def gains_to_dict(gains: np.ndarray) -> dict[str, dict[str, float]]:
-    """{axis: {kp, ki, kd}} for display and JSON."""
-    g = np.asarray(gains, dtype=float).reshape(6, 3)
-    return {axis: dict(zip(TERMS, map(float, row))) for axis, row in zip(AXES, g)}
-
-
 def gains_from_any(value) -> np.ndarray:
     """Accept a flat list of 18, a {axis: {kp, ki, kd}} dict or a {"gains": ...} wrapper."""
     if isinstance(value, dict):

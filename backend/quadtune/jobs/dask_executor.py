@@ -188,7 +188,7 @@ class DaskExecutor:
             return 0, 0
         try:
             workers = self._client.scheduler_info(n_workers=-1)["workers"]
-        except Exception:  # noqa: BLE001 - a dropping connection reads as no workers
+        except Exception:  # a dropping connection reads as no workers
             return 0, 0
         return len(workers), sum(int(w.get("nthreads", 1)) for w in workers.values())
 
@@ -231,7 +231,7 @@ class DaskExecutor:
             out.extend(self._queue.get(batch=True))
         except TimeoutError:
             pass
-        except Exception:  # noqa: BLE001 - the scheduler went away mid-call
+        except Exception:  # the scheduler went away mid-call
             if not self.connected():
                 return out + self._disconnected(0)
             raise
@@ -277,7 +277,7 @@ class DaskExecutor:
 
         try:
             exc = future.exception(timeout=1)
-        except Exception as e:  # noqa: BLE001
+        except Exception as e:
             exc = e
         if isinstance(exc, KilledWorker):
             return Died(job_id, None)

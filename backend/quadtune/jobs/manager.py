@@ -59,7 +59,7 @@ class JobManager:
             try:
                 self._handle(self.executor.messages(POLL_S))
                 self._dispatch()
-            except Exception:  # noqa: BLE001 - keep serving; a transient DB error must not stop the queue
+            except Exception:  # keep serving; a transient DB error must not stop the queue
                 log.exception("job loop error")
                 time.sleep(POLL_S)
         self._drain_for_shutdown()

@@ -64,7 +64,7 @@ def run_job(
             "steps_simulated": int(result.steps_simulated),
             "stability": stability(result.gains, dt=config.get("dt", 0.01)).to_dict(),
         }, evals, trajs))
-    except Exception as exc:  # noqa: BLE001 - a job's failure must never take the worker down
+    except Exception as exc:  # a job's failure must never take the worker down
         emit(Failed(job_id, f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"))
 
 

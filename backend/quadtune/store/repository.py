@@ -166,10 +166,6 @@ def save_checkpoint(s: Session, job_id: int, iteration: int, state_json: str) ->
     s.merge(Checkpoint(job_id=job_id, iteration=iteration, state=state_json, saved_at=utcnow()))
 
 
-def load_checkpoint(s: Session, job_id: int) -> Checkpoint | None:
-    return s.get(Checkpoint, job_id)
-
-
 def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[dict],
                    trajectories: Sequence[tuple[str, bool, bytes]]) -> bool:
     """The final result, its evaluations and trajectories, and status succeeded — in one transaction."""

@@ -182,7 +182,7 @@ def viewer_page(request: Request, jobs: str | None = None, job: int | None = Non
 @router.get("/api/viewer/export")
 def viewer_export(request: Request, jobs: str | None = None, job: int | None = None,
                   scenario: str = Query(..., min_length=1), wind: str | None = None,
-                  format: Literal["viser", "html"] = "viser") -> Response:  # noqa: A002 - query name
+                  format: Literal["viser", "html"] = "viser") -> Response:  # query name
     """A recorded playback of the selection that opens without a server: viser's ``.viser`` file
     (open it with viser's client ``?playbackPath=``) or its standalone HTML page."""
     source = getattr(request.app.state, "viewer_source", None)

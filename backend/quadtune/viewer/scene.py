@@ -154,7 +154,7 @@ class Scene:
         for name in sorted(self.nodes, key=len, reverse=True):
             try:
                 self.nodes[name].remove()
-            except Exception:  # noqa: BLE001 - a node already gone with its client is fine
+            except Exception:  # a node already gone with its client is fine
                 pass
         self.nodes.clear()
 

@@ -40,7 +40,7 @@ MAX_JOB_BOXES = 40  # newest jobs offered as checkboxes; others can still be pre
 def connection_path(server: viser.ViserServer, client_id: int) -> str | None:
     """The websocket handshake path of ``client_id`` (carries the pre-selection), or None."""
     try:
-        conn = server._websock_server._live_connections.get(client_id)  # noqa: SLF001 - see module doc
+        conn = server._websock_server._live_connections.get(client_id)  # see module doc
         request = None if conn is None else conn.request
         return None if request is None else str(request.path)
     except AttributeError:
@@ -308,7 +308,7 @@ def start_viewer(source: ViewerSource, host: str = "127.0.0.1", port: int = 8080
         handle.sessions[client.client_id] = session
         try:
             session.start()
-        except Exception:  # noqa: BLE001 - one tab's bad selection must not kill the server
+        except Exception:  # one tab's bad selection must not kill the server
             import traceback
 
             traceback.print_exc()
