@@ -28,13 +28,13 @@ def test_analyze_prints_margins_and_the_robustness_summary(tmp_path, capsys):
     assert doc["robustness"] is None and doc["stability"]["stable"] is True
 
 
-def test_analyze_names_an_unstable_yaw(tmp_path):
+def test_analyze_names_an_unstable_yaw(tmp_path, capsys):
     gains = tmp_path / "gains.json"
     gains.write_text(json.dumps(FPA_STEP_ARBITRARY_YAW.tolist()))
-    r = run("analyze", str(gains), "--samples", "0")
-    assert r.returncode == 0, r.stderr
-    assert "UNSTABLE (psi)" in r.stdout
-    assert r.stdout.splitlines()[-1].split()[0] == "psi"  # margins only: no robustness table
+    assert main(["analyze", str(gains), "--samples", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "UNSTABLE (psi)" in out
+    assert out.splitlines()[-1].split()[0] == "psi"  # margins only: no robustness table
 
 
 @pytest.mark.parametrize(

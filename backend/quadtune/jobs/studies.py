@@ -63,9 +63,12 @@ class RobustnessStudies:
             pool, self._pool = self._pool, None
             self._futures.clear()
         if pool is not None:
+            # the worker may be seconds into a study: stop it now rather than wait for it
+            procs = list((getattr(pool, "_processes", None) or {}).values())
             pool.shutdown(wait=False, cancel_futures=True)
-            for proc in list(getattr(pool, "_processes", {}).values()):
+            for proc in procs:
                 proc.terminate()
+                proc.join(timeout=10)
 
     def submit(self, job_id: int, config: dict) -> dict:
         """Queue a study of job ``job_id`` (which must have succeeded); returns its analysis dict."""
