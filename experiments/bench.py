@@ -303,18 +303,25 @@ def thread_figures() -> None:
             print(f"  {n:<4d} {mode:<8} {cols[0]:8.1f}  {cols[1]:8.1f}  {cols[2]:8.1f}")
 
 
-def paper_protocol_seconds() -> float:
-    """Wall time of ``quadtune paper --config experiments/paper.json`` into a temporary folder."""
+def paper_protocol_seconds() -> tuple[float, float]:
+    """(wall, CPU) seconds of ``quadtune paper --config experiments/paper.json`` into a temporary
+    folder. The CPU seconds (user + system of the command and the worker processes it waited for)
+    hardly depend on how many other processes share the cores; on an idle machine the wall time is
+    about CPU / cores for the parallel part."""
+    import resource
     import tempfile
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
     exe = Path(sys.executable).with_name("quadtune")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         subprocess.run([str(exe), "paper", "--config", str(root / "experiments" / "paper.json"), "--out",
                         str(Path(tmp) / "paper")], check=True, capture_output=True, cwd=tmp)
-        return time.perf_counter() - t0
+        wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -384,8 +391,9 @@ def _sections(only: set[str], quick: bool) -> int:
     if "prune" in only and not quick:
         print_prune(prune_runs())
     if "paper" in only and not quick:
-        wall = paper_protocol_seconds()
-        print(f"full paper protocol (experiments/paper.json, 20 runs of 200 × 300, pruning on): {wall:.1f} s wall")
+        wall, cpu = paper_protocol_seconds()
+        print(f"full paper protocol (experiments/paper.json, 20 runs of 200 × 300, pruning on): {wall:.1f} s wall, "
+              f"{cpu:.1f} s CPU (≈ {cpu / (os.cpu_count() or 1):.1f} s wall on an idle {os.cpu_count()}-core machine)")
     print(f"load average at end: {os.getloadavg()[0]:.1f}")
     return 0
 

@@ -21,6 +21,12 @@ def test_tune_then_evaluate(tmp_path):
     assert r.returncode == 0, r.stderr
     doc = json.loads(out.read_text())
     assert len(doc["gains"]) == 18 and doc["evaluations"] == 36 and doc["code_version"]
+    full = tmp_path / "full.json"  # --no-prune flies everything: the same result, more RK4 steps
+    r = run("tune", "-a", "pso", "-n", "12", "-i", "3", "--seed", "4", "-q", "--no-prune", "-o", str(full))
+    assert r.returncode == 0, r.stderr
+    flown = json.loads(full.read_text())
+    assert flown["gains"] == doc["gains"] and flown["best_history"] == doc["best_history"]
+    assert flown["steps_simulated"] >= doc["steps_simulated"] and flown["config"]["prune"] is False
     r = run("evaluate", str(out), "-s", "step", "-s", "circle", "--both")
     assert r.returncode == 0, r.stderr
     lines = r.stdout.splitlines()

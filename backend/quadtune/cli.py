@@ -100,7 +100,7 @@ def _cmd_tune(args) -> int:
     result = tune(
         args.algorithm, scenarios, args.population, args.iterations, args.seed,
         wind=args.wind or None, alpha=args.alpha, duration=args.duration, hyper=_hyper(args.hyper),
-        callback=progress,
+        callback=progress, prune=args.prune,
     )
     if not args.quiet:
         print(file=sys.stderr)
@@ -256,6 +256,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
     t.add_argument("--hyper", action="append", metavar="NAME=VALUE", help="optimizer hyper-parameter")
     t.add_argument("--out", "-o", help="write the result JSON here")
+    t.add_argument("--no-prune", dest="prune", action="store_false",
+                   help="fly every candidate to the end (the same result as the default exact early "
+                        "abandoning, with more simulation work; docs/engine.md)")
     t.add_argument("--quiet", "-q", action="store_true")
     t.set_defaults(func=_cmd_tune)
 

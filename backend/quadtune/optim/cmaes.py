@@ -58,7 +58,10 @@ def finite_for_cma(f: np.ndarray) -> np.ndarray:
 
 class CMAES(Optimizer):
     """CMA-ES via pycma in the normalised box [0, 1]^d; ``sigma0`` is the initial step size in
-    units of each gain's range."""
+    units of each gain's range.
+
+    No exact-pruning threshold (``reject_above`` stays the base class's None, i.e. +inf): CMA-ES
+    ranks and weights every candidate of a generation, so each needs its exact cost."""
 
     name = "cmaes"
     defaults = {"sigma0": 0.3}
