@@ -85,7 +85,11 @@ def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: 
         last_flush = time.monotonic()
 
     def emit(msg: RunnerMessage) -> None:
-        if isinstance(msg, Checkpoint):  # kept on the scheduler first: a task rescheduled after this resumes here
+        if isinstance(msg, Checkpoint):
+            # the rows it covers go out first, then it is kept on the scheduler (a task rescheduled
+            # after this resumes here), then it goes to the service: a kill between any two steps
+            # loses no row — at worst iterations are replayed and give the same rows again
+            flush()
             ckpt_var.set(msg.state_json)
         pending.append(msg)
         if not isinstance(msg, Progress) or time.monotonic() - last_flush >= FLUSH_S:
