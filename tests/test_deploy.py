@@ -40,3 +40,25 @@ def test_dockerfile_installs_quadtune_with_distributed():
     assert "RUN pip install ." in text and 'CMD ["quadtune", "serve"' in text
     pyproject = (ROOT / "pyproject.toml").read_text()
     assert '"distributed>=' in pyproject  # the image's `dask` CLI comes with quadtune's dependencies
+
+
+def test_serve_flag_and_environment_choose_the_dask_executor(monkeypatch):
+    """``--dask-scheduler`` wins, ``QUADTUNE_DASK_SCHEDULER`` is the default, neither → the local pool."""
+    from quadtune.api.server import settings_from_args
+    from quadtune.cli import build_parser
+    from quadtune.jobs import LocalProcessExecutor, make_executor
+    from quadtune.jobs.dask_executor import DaskExecutor
+
+    def settings(*argv: str):
+        return settings_from_args(build_parser().parse_args(["serve", *argv]))
+
+    monkeypatch.delenv("QUADTUNE_DASK_SCHEDULER", raising=False)
+    assert settings().dask_scheduler is None
+    assert isinstance(make_executor(2, dask_scheduler=settings().dask_scheduler), LocalProcessExecutor)
+    monkeypatch.setenv("QUADTUNE_DASK_SCHEDULER", "tcp://cluster:8786")
+    assert settings().dask_scheduler == "tcp://cluster:8786"
+    assert settings("--dask-scheduler", "tcp://10.0.0.1:8786").dask_scheduler == "tcp://10.0.0.1:8786"
+    ex = make_executor(2, dask_scheduler=settings().dask_scheduler)  # built, not connected
+    assert isinstance(ex, DaskExecutor) and ex.address == "tcp://cluster:8786"
+    assert ex.info() == {"executor": "dask", "scheduler": "tcp://cluster:8786", "connected": False, "workers": 0,
+                         "threads": 0}
