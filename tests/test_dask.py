@@ -174,3 +174,28 @@ def test_split_rule():
     robust = normalize_config("fpa", ["step", "circle", "lemniscate"], 200, 300, 0, wind_seeds=list(range(10)))
     assert split_chunks(robust, 4) == 4 and split_chunks(robust, 1) == 1
     assert split_chunks({**robust, "population": 12}, 4) == 1  # chunks of fewer than 8 candidates do not pay
+
+
+def test_executor_with_split_populations_gives_the_tune_result(cluster):
+    """The executor contract on its own (no service): a job whose populations are split into 2
+    chunk tasks ends with ``Done`` holding exactly the unsplit ``tune`` result, after one
+    ``Progress`` per iteration."""
+    from quadtune.jobs import Task, normalize_config
+    from quadtune.jobs.dask_executor import DaskExecutor
+    from quadtune.jobs.messages import Done, Progress
+
+    config = normalize_config("pso", ["step"], 16, 4, 2, wind_seeds=[0, 1], duration=3.0, eval_scenarios=["step"])
+    ex = DaskExecutor(cluster.address, checkpoint_every_s=0.0, split=2)
+    ex.start()
+    try:
+        assert ex.free_slots() == 2
+        ex.submit(Task(1, config, None))
+        got: list = []
+        wait_until(lambda: got.extend(ex.messages(0.2)) or any(isinstance(m, Done) for m in got), 90, "Done")
+    finally:
+        ex.shutdown()
+    ref = tune(**tune_kwargs(config))
+    done = next(m for m in got if isinstance(m, Done))
+    assert done.result["gains"] == ref.gains.tolist() and done.result["cost"] == ref.cost
+    assert [m.best_cost for m in got if isinstance(m, Progress)] == ref.best_history
+    assert len(done.evaluations) == 2
