@@ -90,6 +90,7 @@ export const api = {
   cancel: (id) => request(`/api/jobs/${id}/cancel`, { method: "POST" }),
   retry: (id) => request(`/api/jobs/${id}/retry`, { method: "POST" }),
   remove: (id) => request(`/api/jobs/${id}`, { method: "DELETE" }),
+  annotate: (id, body) => request(`/api/jobs/${id}`, { method: "PATCH", body }),
   convergence: (id) => request(`/api/jobs/${id}/convergence`),
   evaluations: (id) => request(`/api/jobs/${id}/evaluations`),
   trajectory: (id, scenario, wind) => request(`/api/jobs/${id}/trajectory`, { query: { scenario, wind: wind ? "true" : "false" } }),
@@ -99,6 +100,8 @@ export const api = {
   experiments: () => request("/api/experiments"),
   experiment: (id) => request(`/api/experiments/${id}`),
   createExperiment: (body) => request("/api/experiments", { method: "POST", body }),
+  updateExperiment: (id, body) => request(`/api/experiments/${id}`, { method: "PATCH", body }),
+  removeExperiment: (id) => request(`/api/experiments/${id}`, { method: "DELETE" }),
   comparison: (experimentId) => request(`/api/experiments/${experimentId}/comparison`),
   compare: (jobIds) => request("/api/compare", { query: { jobs: jobIds.join(",") } }),
 };

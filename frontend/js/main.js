@@ -7,6 +7,7 @@ import { getToken, info, meta, setToken } from "./api.js";
 import { fill, h } from "./dom.js";
 import { onEvent, startEvents } from "./events.js";
 import * as comparePage from "./pages/compare.js";
+import * as experimentsPage from "./pages/experiments.js";
 import * as jobPage from "./pages/job.js";
 import * as jobsPage from "./pages/jobs.js";
 import * as newPage from "./pages/new.js";
@@ -19,6 +20,7 @@ const ROUTES = [
   { pattern: /^\/jobs\/(\d+)\/?$/, page: jobPage, nav: "jobs", keys: ["id"] },
   { pattern: /^\/new\/?$/, page: newPage, nav: "new" },
   { pattern: /^\/compare\/?$/, page: comparePage, nav: "compare" },
+  { pattern: /^\/experiments\/?$/, page: experimentsPage, nav: "experiments" },
 ];
 
 let cleanup = null;

@@ -70,11 +70,12 @@ onThemeChange((dark) => {
   const from = ink(!dark);
   const to = ink(dark);
   for (const el of document.querySelectorAll(".plotted")) {
-    const data = (el.data || []).map((t) => ({
-      ...t,
-      line: t.line && t.line.color === from ? { ...t.line, color: to } : t.line,
-      marker: t.marker && t.marker.color === from ? { ...t.marker, color: to } : t.marker,
-    }));
+    const data = (el.data || []).map((t) => {
+      const out = { ...t };
+      if (t.line?.color === from) out.line = { ...t.line, color: to };
+      if (t.marker?.color === from) out.marker = { ...t.marker, color: to };
+      return out;
+    });
     window.Plotly.react(el, data, { ...el.layout, ...themeLayout(dark) }, CONFIG);
   }
 });

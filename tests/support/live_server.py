@@ -95,15 +95,17 @@ def live_server(
     env: dict | None = None,
     port: int | None = None,
     extra_args: list[str] | tuple[str, ...] = (),
+    viser_port: int | None = None,
 ) -> Iterator[LiveServer]:
-    """Run ``quadtune serve`` on 127.0.0.1 with its data in ``data_dir``; SIGTERM it on exit."""
+    """Run ``quadtune serve`` on 127.0.0.1 with its data in ``data_dir``; SIGTERM it on exit.
+    A fixed ``port`` and ``viser_port`` let a test start the service again where it was."""
     data_dir = Path(data_dir)
     data_dir.mkdir(parents=True, exist_ok=True)
     port = port or free_port()
     cmd = [
         sys.executable, "-m", "quadtune.cli", "serve",
         "--host", "127.0.0.1", "--port", str(port), "--data-dir", str(data_dir),
-        "--workers", str(workers), "--viser-port", str(free_port()),
+        "--workers", str(workers), "--viser-port", str(viser_port or free_port()),
     ]
     if not viewer:
         cmd.append("--no-viewer")

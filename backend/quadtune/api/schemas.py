@@ -242,3 +242,38 @@ class RobustnessCreate(_Strict):
                 raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(PERTURBED)}")
         return v
 
+
+TAG_MAX = 40
+TAGS_MAX = 20
+NOTES_MAX = 10_000
+
+
+class JobUpdate(_Strict):
+    """``PATCH /api/jobs/{id}``: what may change after submission (None: leave as it is)."""
+
+    label: str | None = Field(None, max_length=200)
+    tags: list[str] | None = Field(None, max_length=TAGS_MAX)
+    notes: str | None = Field(None, max_length=NOTES_MAX)
+
+    @field_validator("tags")
+    @classmethod
+    def _tags(cls, v: list[str] | None) -> list[str] | None:
+        """Trimmed, non-empty, short, each once (first spelling kept)."""
+        if v is None:
+            return None
+        out: list[str] = []
+        for tag in (t.strip() for t in v):
+            if not tag:
+                raise ValueError("a tag may not be empty")
+            if len(tag) > TAG_MAX or "," in tag:
+                raise ValueError(f"a tag is at most {TAG_MAX} characters, without commas")
+            if tag.lower() not in (t.lower() for t in out):
+                out.append(tag)
+        return out
+
+
+class ExperimentUpdate(_Strict):
+    """``PATCH /api/experiments/{id}``: rename it or set its notes (None: leave as it is)."""
+
+    name: str | None = Field(None, min_length=1, max_length=200)
+    notes: str | None = Field(None, max_length=NOTES_MAX)

@@ -52,6 +52,7 @@ class Experiment(Base):
     preset: Mapped[str | None] = mapped_column(String(40), nullable=True)
     config: Mapped[dict] = mapped_column(JSON)
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    notes: Mapped[str | None] = mapped_column(Text, nullable=True)  # schema version 3
 
 
 class Job(Base):
@@ -88,6 +89,9 @@ class Job(Base):
     # RK4 steps the run integrated (``TuneResult.steps_simulated``; lower with exact pruning).
     # Null for jobs finished before Alembic revision 0002.
     steps_simulated: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    # What people write about a run after the fact (schema version 3): short tags and free notes.
+    tags: Mapped[list | None] = mapped_column(JSON, nullable=True)
+    notes: Mapped[str | None] = mapped_column(Text, nullable=True)
 
 
 class ConvergenceRow(Base):

@@ -213,6 +213,23 @@ def set_status(s: Session, job_id: int, status: JobStatus, from_statuses: Sequen
     return bool(n)
 
 
+def annotate_job(s: Session, job_id: int, *, label: str | None = None, tags: Sequence[str] | None = None,
+                 notes: str | None = None) -> Job | None:
+    """Set a job's label, tags or notes after submission (None leaves a field as it is). These
+    describe the run; nothing that decides its result can change this way."""
+    job = s.get(Job, job_id)
+    if job is None:
+        return None
+    if label is not None:
+        job.label = label
+    if tags is not None:
+        job.tags = list(tags)
+    if notes is not None:
+        job.notes = notes
+    s.flush()
+    return job
+
+
 def delete_job(s: Session, job_id: int) -> bool:
     """Delete a finished job and its rows (explicitly, not relying on the database's cascades)."""
     job = s.get(Job, job_id)
@@ -314,6 +331,20 @@ def create_experiment(s: Session, name: str, preset: str | None, config: dict) -
 def experiment_dict(s: Session, exp: Experiment) -> dict:
     rows = s.execute(select(Job.id, Job.status).where(Job.experiment_id == exp.id).order_by(Job.id)).all()
     return experiment_to_dict(exp, [r[0] for r in rows], dict(Counter(r[1] for r in rows)))
+
+
+def update_experiment(s: Session, exp_id: int, *, name: str | None = None,
+                      notes: str | None = None) -> Experiment | None:
+    """Rename an experiment or set its notes (None leaves a field as it is); None if it is gone."""
+    exp = s.get(Experiment, exp_id)
+    if exp is None:
+        return None
+    if name is not None:
+        exp.name = name
+    if notes is not None:
+        exp.notes = notes
+    s.flush()
+    return exp
 
 
 def list_experiments(s: Session) -> list[Experiment]:

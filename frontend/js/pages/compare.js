@@ -10,15 +10,17 @@
  */
 
 import { api } from "../api.js";
-import { fill, h } from "../dom.js";
+import { fill, h, toast } from "../dom.js";
 import { parseIntList } from "../format.js";
 import { mountPanels } from "../panels.js";
 import { purgeAll } from "../plots.js";
+import { configDiffPanel, exportPanel, gainsAnalysisPanel } from "./compare/runs.js";
 import { boxesPanel, convergencePanel, stepsPanel } from "./compare/plots.js";
 import { analysisPanel } from "./compare/analysis.js";
 import { costPanel, metricTablesPanel } from "./compare/tables.js";
 
-export const COMPARE_PANELS = [costPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel, stepsPanel];
+export const COMPARE_PANELS = [exportPanel, costPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel,
+  stepsPanel, gainsAnalysisPanel, configDiffPanel];
 
 export async function mount(root, _params, query) {
   const experiments = await api.experiments().catch(() => []);
@@ -77,5 +79,5 @@ function renderComparison(body, cmp, { asked, experiment }) {
   }
   const page = mountPanels(COMPARE_PANELS, { cmp, asked, experiment });
   fill(body, intro, page.els);
-  page.emit("draw");
+  page.emit("draw").catch((err) => toast(`Could not draw part of the comparison: ${err.message}`, { error: true }));
 }

@@ -29,10 +29,11 @@ import { evaluationsPanel } from "./job/evaluations.js";
 import { flightsPanel } from "./job/flights.js";
 import { gainsPanel } from "./job/gains.js";
 import { headerPanel } from "./job/header.js";
+import { notesPanel } from "./job/notes.js";
 import { robustnessPanel } from "./job/robustness.js";
 import { stabilityPanel } from "./job/stability.js";
 
-export const JOB_PANELS = [headerPanel, configPanel, gainsPanel, convergencePanel, evaluationsPanel, stabilityPanel,
+export const JOB_PANELS = [headerPanel, notesPanel, configPanel, gainsPanel, convergencePanel, evaluationsPanel, stabilityPanel,
   robustnessPanel, flightsPanel];
 
 export async function mount(root, params) {

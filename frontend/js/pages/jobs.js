@@ -1,6 +1,6 @@
 /**
- * Jobs: every job with its live progress, as a list of panels (frontend/js/panels.js): toolbar,
- * filters, table. The list is loaded once; after that the SSE stream keeps it current (new jobs,
+ * Jobs: every job with its live progress, as a list of panels (frontend/js/panels.js): toolbar
+ * (compare, bulk cancel/delete, export), filters, table. Filters and sort order are kept in the URL. The list is loaded once; after that the SSE stream keeps it current (new jobs,
  * status changes, per-iteration progress, deletions) with no reload. Filters and sorting run in the
  * browser over the loaded jobs, so a pushed update lands in place.
  *
@@ -25,11 +25,30 @@ import { toolbarPanel } from "./jobs/toolbar.js";
 export const JOBS_PANELS = [toolbarPanel, filtersPanel, tablePanel];
 
 const PAGE = 500;
-// Filters and sort survive navigation within the session.
-const state = { status: "", algorithm: "", scenario: "", experiment: "", text: "", sort: "id", dir: "desc" };
+const DEFAULTS = { status: "", algorithm: "", scenario: "", experiment: "", text: "", sort: "id", dir: "desc" };
+const PARAM = { text: "q" }; // URL parameter names that differ from the state's
+// Filters and sort live in the URL (a view can be shared or bookmarked); without any in the URL,
+// the last ones of this session apply.
+const state = { ...DEFAULTS };
+
+function readQuery(query) {
+  const keys = Object.keys(DEFAULTS);
+  if (!keys.some((k) => query.has(PARAM[k] || k))) return;
+  for (const k of keys) state[k] = query.get(PARAM[k] || k) ?? DEFAULTS[k];
+  state.text = state.text.trim().toLowerCase();
+  if (!["asc", "desc"].includes(state.dir)) state.dir = DEFAULTS.dir;
+}
+
+function hashOf(highlight) {
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(state)) if (v !== DEFAULTS[k]) q.set(PARAM[k] || k, v);
+  if (highlight) q.set("highlight", highlight);
+  const s = q.toString();
+  return `#/jobs${s ? `?${s}` : ""}`;
+}
 
 export async function mount(root, _params, query) {
-  if (query.has("experiment")) state.experiment = query.get("experiment");
+  readQuery(query);
   // Subscribe before loading, so nothing pushed while the list loads is lost; replay it afterwards.
   let ready = false;
   const pending = [];
@@ -72,6 +91,8 @@ export async function mount(root, _params, query) {
   function refresh() {
     const visible = [...ctx.jobs.values()].filter((j) => matches(state, j)).sort(comparator(state));
     page.emit("render", visible);
+    const hash = hashOf(ctx.highlight);
+    if (location.hash !== hash) history.replaceState(null, "", hash); // no hashchange: the page stays
   }
 
   async function loadMore() {

@@ -34,7 +34,7 @@ const FALLBACK_PRESET = { algorithms: ["fpa", "pso", "cmaes"], scenarios: ["step
 export async function mount(root, _params, query) {
   const m = await meta();
   const fromId = query.get("from");
-  const from = fromId ? await api.job(fromId).catch(() => null) : null;
+  const from = fromId ? await api.job(fromId).catch((err) => { if (err.status === 404) return null; throw err; }) : null;
   const fields = new Map(); // error key → {input, error, group?, reveal?}
   const ctx = {
     m, d: m.defaults, limits: m.limits || {}, from, cfg: from ? from.config || from : null,
@@ -57,7 +57,10 @@ export async function mount(root, _params, query) {
     h("div", { class: "form-actions row" }, submit, presetButton, resetButton,
       h("span", { class: "hint" }, "Enter in any field submits.")));
 
-  fill(root, h("h1", {}, from ? `New job (from job #${from.id})` : "New job or experiment"),
+  const missing = fromId && !from
+    ? h("p", { class: "form-errors", role: "alert", id: "from-missing" }, `No job ${fromId} to copy from (it may have been deleted): the form shows the defaults.`)
+    : null;
+  fill(root, h("h1", {}, from ? `New job (from job #${from.id})` : "New job or experiment"), missing,
     h("p", { class: "hint" }, "Defaults follow the paper's Table 2 and the design notes. A single job tunes one algorithm with one seed; an experiment queues algorithms × seeds × tuning scenarios."),
     form);
 

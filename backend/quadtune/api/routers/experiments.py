@@ -6,7 +6,7 @@ from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ExperimentId, ManagerDep, SessionDep, parse_ids
-from quadtune.api.schemas import ExperimentCreate
+from quadtune.api.schemas import ExperimentCreate, ExperimentUpdate
 from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
@@ -56,6 +56,15 @@ def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000, newest_first=False)
     out["jobs"] = repo.jobs_dicts(s, jobs)
     return out
+
+
+@router.patch("/experiments/{exp_id}")
+def update_experiment(exp_id: ExperimentId, body: ExperimentUpdate, s: SessionDep) -> dict:
+    """Rename an experiment or set its notes."""
+    _exp_or_404(s, exp_id)
+    exp = repo.update_experiment(s, exp_id, name=body.name, notes=body.notes)
+    s.commit()
+    return repo.experiment_dict(s, exp)
 
 
 @router.delete("/experiments/{exp_id}", status_code=204)

@@ -9,7 +9,7 @@ from fastapi import APIRouter, Path, Query, Request, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ID_MAX, ExperimentFilter, JobId, ManagerDep, SessionDep
-from quadtune.api.schemas import AlgorithmName, JobCreate, RobustnessCreate, ScenarioName
+from quadtune.api.schemas import AlgorithmName, JobCreate, JobUpdate, RobustnessCreate, ScenarioName
 from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
@@ -58,6 +58,12 @@ def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: Algorit
 @router.get("/{job_id}")
 def get_job(job_id: JobId, s: SessionDep) -> dict:
     return repo.job_dict(s, _job_or_404(s, job_id))
+
+
+@router.patch("/{job_id}")
+def annotate(job_id: JobId, body: JobUpdate, m: ManagerDep) -> dict:
+    """Label, tags and notes, editable after submission (nothing that decides the result)."""
+    return m.annotate(job_id, label=body.label, tags=body.tags, notes=body.notes)
 
 
 @router.post("/{job_id}/cancel")

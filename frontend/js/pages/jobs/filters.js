@@ -3,13 +3,18 @@
 import { h } from "../../dom.js";
 import { scenarioNames, STATUSES } from "../../format.js";
 
+/** What the search box looks in: id, label, tags and notes. */
+export function searchText(job) {
+  return `#${job.id} ${job.label || ""} ${(job.tags || []).join(" ")} ${job.notes || ""}`.toLowerCase();
+}
+
 /** Whether a job passes the filters in `state` (the page's filter and sort state). */
 export function matches(state, job) {
   if (state.status && job.status !== state.status) return false;
   if (state.algorithm && job.algorithm !== state.algorithm) return false;
   if (state.scenario && !scenarioNames(job).includes(state.scenario)) return false;
   if (state.experiment && String(job.experiment_id) !== state.experiment) return false;
-  if (state.text && !(`#${job.id} ${job.label || ""}`.toLowerCase().includes(state.text))) return false;
+  if (state.text && !searchText(job).includes(state.text)) return false;
   return true;
 }
 
@@ -23,7 +28,7 @@ export function filtersPanel(ctx) {
   };
   const algorithms = metaInfo ? Object.keys(metaInfo.algorithms) : [...new Set(firstPage.map((j) => j.algorithm))];
   const scenarios = metaInfo ? metaInfo.scenarios : [...new Set(firstPage.map((j) => j.scenario))];
-  const textInput = h("input", { id: "filter-text", type: "search", value: state.text, placeholder: "label or id",
+  const textInput = h("input", { id: "filter-text", type: "search", value: state.text, placeholder: "id, label, tag or note",
     oninput: () => { state.text = textInput.value.trim().toLowerCase(); ctx.refresh(); } });
   return {
     el: h("section", { class: "card", "aria-label": "Filters" },

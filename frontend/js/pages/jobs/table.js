@@ -18,6 +18,7 @@ export const COLUMNS = [
   { key: "best_cost", label: "Best cost J", num: true, value: (j) => j.best_cost ?? Infinity },
   { key: "progress", label: "Progress", value: (j) => (j.iteration || 0) / (j.iterations || 1) },
   { key: "elapsed", label: "Elapsed / remaining", value: (j) => j.elapsed_s ?? 0 },
+  { key: "tags", label: "Tags / notes", value: (j) => (j.tags || []).join(",") || "\uffff" },
   { key: "created", label: "Created", value: (j) => j.created_at || "", narrowHide: true },
 ];
 
@@ -30,6 +31,15 @@ export function comparator(state) {
     const vb = col.value(b);
     return (va < vb ? -1 : va > vb ? 1 : 0) * sign || (b.id - a.id);
   };
+}
+
+const NOTE_PREVIEW = 60;
+
+function tagsAndNotes(job) {
+  const tags = (job.tags || []).map((t) => h("span", { class: "tag" }, t));
+  const note = job.notes ? h("span", { class: "note", title: job.notes },
+    job.notes.length > NOTE_PREVIEW ? `${job.notes.slice(0, NOTE_PREVIEW)}…` : job.notes) : null;
+  return tags.length || note ? [tags, note] : "—";
 }
 
 function timeText(job) {
@@ -74,7 +84,8 @@ export function tablePanel(ctx) {
       h("td", { class: "num best-cost", "data-label": "Best J" }, num(job.best_cost)),
       h("td", { class: "progress-cell", "data-label": "Progress" }, progressBar(job)),
       h("td", { class: "time-cell", "data-label": "Time" }, timeText(job)),
-      h("td", { class: "hide-narrow" }, job.created_at ? new Date(job.created_at).toLocaleString() : "—"),
+      h("td", { class: "tags-cell", "data-label": "Tags / notes" }, tagsAndNotes(job)),
+      h("td", { class: "hide-narrow wrap" }, job.created_at ? new Date(job.created_at).toLocaleString() : "—"),
       h("td", { class: "actions" }, actionButtons(job, (kind, result) => ctx.afterAction(job.id, kind, result))));
     if (job.error) tr.title = job.error;
     return tr;

@@ -24,7 +24,9 @@ export function budgetPanel(ctx) {
     sync(mode) {
       const pop = Number(population.input.value);
       const it = Number(iterations.input.value);
-      let text = Number.isFinite(pop * it) ? `${(pop * it).toLocaleString()} simulations per job (at most ${(limits.budget_max ?? Infinity).toLocaleString()})` : "";
+      const valid = Number.isInteger(pop) && Number.isInteger(it) && pop > 0 && it > 0;
+      let text = valid ? `${(pop * it).toLocaleString()} simulations per job (at most ${(limits.budget_max ?? Infinity).toLocaleString()})`
+        : "Population and iterations are positive whole numbers.";
       if (mode === "experiment") {
         let n = "?";
         try { n = parseIntList(seeds.input.value).length * ctx.chosenAlgorithms().length * ctx.chosenScenarios().length; } catch { /* shown on submit */ }

@@ -1,0 +1,356 @@
+"""The dashboard as an experiment tracker, end to end: a real ``quadtune serve`` (uvicorn, SQLite
+file, worker processes, the viser viewer) and Debian's Chromium through playwright.
+
+Covered here: tags and notes on jobs (REST and page), the experiments page (rename, notes, delete
+with its jobs), filters and sort in the URL, bulk cancel, the analysis views and config diff of the
+compare page, no sideways scrolling at 390 and 1400 px on every page (with screenshots of each in
+test-artifacts/), the dark theme, the viewer's "not found", and recovery after a real restart
+(SIGTERM, started again on the same port) of both the pages and the 3-D viewer.
+
+One server and one browser for the module (the restart test has its own server: it stops it);
+budgets are tiny so the file stays near a minute and a half on 2 cores.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+
+import httpx
+import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+from tests.support.browser import chromium_available, launch_browser
+from tests.support.live_server import free_port, live_server, wait_job
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed (make chromium)"),
+]
+
+TINY = {"population": 10, "iterations": 4}
+# 4xx answers the tests provoke on purpose, and the refused connections while the service is down
+EXPECTED = ("status of 404", "status of 409", "status of 422", "ERR_CONNECTION_REFUSED", "ERR_EMPTY_RESPONSE",
+            "net::ERR_", "EventSource")
+WIDTHS = (390, 1400)
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with live_server(tmp_path_factory.mktemp("tracker"), workers=2, viewer=True) as srv:
+        yield srv
+
+
+@pytest.fixture(scope="module")
+def client(server):
+    with httpx.Client(base_url=server.url, timeout=10.0) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def runs(client):
+    """An experiment of two tiny jobs (FPA, PSO) and one robust job (step + circle), all finished."""
+    r = client.post("/api/experiments", json={"name": "tiny pair", "algorithms": ["fpa", "pso"], "seeds": [0],
+                                               "scenarios": ["step"], **TINY})
+    assert r.status_code == 201, r.text
+    exp = r.json()
+    r = client.post("/api/jobs", json={"algorithm": "pso", "scenarios": ["step", "circle"], "seed": 3, **TINY})
+    assert r.status_code == 201, r.text
+    robust = r.json()["id"]
+    jobs = [wait_job(client, i, timeout=90.0) for i in [*exp["job_ids"], robust]]
+    assert all(j["status"] == "succeeded" for j in jobs), jobs
+    return {"experiment": exp["id"], "pair": exp["job_ids"], "robust": robust}
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with launch_browser() as b:
+        yield b
+
+
+@pytest.fixture
+def page(browser, server):
+    """A fresh page; after the test, no unexpected JavaScript error may have been logged in it."""
+    p = browser.new_page()
+    p.set_default_timeout(30_000)
+    yield p
+    errors = [e for e in browser.log(p).errors if not any(x in e for x in EXPECTED)]
+    browser.close_page(p)
+    assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
+
+
+def _open(page, url: str, route: str) -> None:
+    page.goto(f"{url}/{route}")
+    page.wait_for_selector("#live-status[data-state='live']")
+
+
+FITS = """() => {
+  const doc = document.documentElement;
+  const out = [];
+  if (doc.scrollWidth > window.innerWidth + 1) out.push(`page ${doc.scrollWidth} > ${window.innerWidth}`);
+  for (const w of document.querySelectorAll('.table-wrap')) {
+    const t = w.querySelector('table');
+    if (w.scrollWidth > w.clientWidth + 1) out.push(`table ${t?.id || t?.className} ${w.scrollWidth}`);
+  }
+  return out;
+}"""
+
+
+def _fits(page, browser, name: str) -> None:
+    """Neither the page nor any table scrolls sideways; then a screenshot of the page."""
+    with contextlib.suppress(PlaywrightTimeout):  # plotly redraws a moment after a resize
+        page.wait_for_function(f"({FITS})().length === 0", timeout=5_000)
+    assert page.evaluate(FITS) == [], name
+    browser.screenshot(page, name)
+
+
+# ---- REST: tags, notes, experiments ---------------------------------------------------------------
+
+
+def test_tags_and_notes_over_rest(client, runs):
+    job_id = runs["robust"]
+    r = client.patch(f"/api/jobs/{job_id}", json={"tags": ["baseline", " windy ", "Baseline"], "notes": "first try"})
+    assert r.status_code == 200, r.text
+    assert (r.json()["tags"], r.json()["notes"]) == (["baseline", "windy"], "first try")
+    # only what describes the run may change; a bad tag names its field
+    r = client.patch(f"/api/jobs/{job_id}", json={"seed": 4})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"][-1] == "seed"
+    r = client.patch(f"/api/jobs/{job_id}", json={"tags": [""]})
+    assert r.status_code == 422 and "tags" in r.json()["detail"][0]["loc"]
+    assert client.patch("/api/jobs/99999", json={"notes": "x"}).status_code == 404
+    assert client.get(f"/api/jobs/{job_id}").json()["tags"] == ["baseline", "windy"]
+
+
+def test_experiment_rename_and_notes_over_rest(client, runs):
+    exp = runs["experiment"]
+    r = client.patch(f"/api/experiments/{exp}", json={"name": "renamed pair", "notes": "for Table 3"})
+    assert r.status_code == 200 and (r.json()["name"], r.json()["notes"]) == ("renamed pair", "for Table 3")
+    assert client.patch(f"/api/experiments/{exp}", json={"name": ""}).status_code == 422
+    assert client.patch("/api/experiments/9999", json={"name": "x"}).status_code == 404
+
+
+# ---- pages ----------------------------------------------------------------------------------------
+
+
+NOTE = "the gains look sane"
+
+
+def test_job_page_edits_tags_and_notes_and_jobs_page_finds_them(page, browser, server, client, runs):
+    job_id = runs["pair"][0]
+    _open(page, server.url, f"#/jobs/{job_id}")
+    page.wait_for_selector("#job-notes-form")
+    page.fill("#job-tags", "tuned, keep")
+    page.fill("#job-notes", NOTE)
+    page.click("#save-notes")
+    page.wait_for_function(f"fetch('/api/jobs/{job_id}').then(r => r.json()).then(j => j.notes === '{NOTE}')")
+    stored = client.get(f"/api/jobs/{job_id}").json()
+    assert (stored["tags"], stored["notes"]) == (["tuned", "keep"], NOTE)
+    # shown as a column and searchable, and the search lands in the URL
+    _open(page, server.url, "#/jobs")
+    page.fill("#filter-text", "keep")
+    page.wait_for_function("document.querySelectorAll('#jobs-table tbody tr[data-job-id]').length === 1")
+    row = page.locator(f"#jobs-table tr[data-job-id='{job_id}']")
+    cell = row.locator(".tags-cell").inner_text()
+    assert "tuned" in cell and NOTE in cell
+    assert "q=keep" in page.url
+    page.fill("#filter-text", "")
+
+
+def test_robust_job_is_titled_by_all_its_scenarios(page, server, runs):
+    _open(page, server.url, f"#/jobs/{runs['robust']}")
+    page.wait_for_selector("#metrics-table")
+    assert "robust: step + circle" in page.text_content("h1")
+    assert "evaluations so far" not in page.text_content("#job-evaluations")  # finished: the final count
+    _open(page, server.url, "#/jobs?scenario=circle")  # a filter in the URL: robust jobs count for each scenario
+    page.wait_for_selector(f"#jobs-table tr[data-job-id='{runs['robust']}']")
+    assert page.input_value("#filter-scenario") == "circle"
+    assert page.locator("#jobs-table tbody tr[data-job-id]").count() == 1
+
+
+def test_filters_and_sort_come_from_the_url_and_go_back_into_it(page, server, runs):
+    _open(page, server.url, "#/jobs?algorithm=pso&sort=best_cost&dir=asc")
+    page.wait_for_selector("#jobs-table tbody tr[data-job-id]")
+    assert page.input_value("#filter-algorithm") == "pso"
+    assert page.get_attribute("#jobs-table th[data-key='best_cost']", "aria-sort") == "ascending"
+    shown = page.locator("#jobs-table tbody tr[data-job-id]").evaluate_all("rows => rows.map(r => r.dataset.jobId)")
+    assert sorted(map(int, shown)) == sorted([runs["pair"][1], runs["robust"]])
+    page.select_option("#filter-status", "succeeded")
+    page.wait_for_function("location.hash.includes('status=succeeded')")
+    assert "algorithm=pso" in page.url and "sort=best_cost" in page.url
+
+
+def test_bulk_cancel_of_selected_jobs(page, server, client):
+    long = {"algorithm": "fpa", "population": 10, "iterations": 2000}  # still running when cancelled
+    ids = [client.post("/api/jobs", json={**long, "seed": s}).json()["id"] for s in (11, 12)]
+    _open(page, server.url, "#/jobs")
+    for i in ids:
+        page.check(f"#jobs-table tr[data-job-id='{i}'] input[type=checkbox]")
+    assert page.text_content("#bulk-cancel") == "Cancel selected (2)"
+    page.click("#bulk-cancel")
+    for i in ids:
+        page.wait_for_selector(f"#jobs-table tr[data-job-id='{i}'][data-status='cancelled']")
+        assert wait_job(client, i)["status"] == "cancelled"
+    assert page.text_content("#bulk-delete") == "Delete selected (2)"
+    page.on("dialog", lambda d: d.accept())
+    page.click("#bulk-delete")
+    for i in ids:
+        page.wait_for_selector(f"#jobs-table tr[data-job-id='{i}']", state="detached")
+        assert client.get(f"/api/jobs/{i}").status_code == 404
+
+
+def test_compare_page_draws_the_gain_analysis_and_the_config_diff(page, browser, server, runs):
+    ids = [*runs["pair"], runs["robust"]]
+    _open(page, server.url, f"#/compare?jobs={','.join(map(str, ids))}")
+    page.wait_for_function("document.querySelector('#gains-slice')?.data?.length > 0")
+    dims = page.evaluate("document.querySelector('#gains-parcoords').data[0].dimensions.map(d => d.label)")
+    assert len(dims) == 19 and dims[0] == "kp_x" and dims[-1] == "log₁₀ J"  # 18 gains + the cost
+    costs = page.evaluate("document.querySelector('#gains-parcoords').data[0].line.color")
+    assert len(costs) == 3
+    slice_x = page.evaluate("document.querySelector('#gains-slice').data.filter(t => t.xaxis === 'x')"
+                            ".flatMap(t => t.x)")
+    assert len(slice_x) == 3  # kp_x of each run
+    page.wait_for_selector("#config-diff-table tbody tr[data-key='algorithm']")
+    keys = page.locator("#config-diff-table tbody tr").evaluate_all("rows => rows.map(r => r.dataset.key)")
+    assert "algorithm" in keys and "population" not in keys  # only the differences
+    page.uncheck("#diff-only")
+    page.wait_for_selector("#config-diff-table tbody tr[data-key='population']")
+    # every table has a CSV download, named after what it shows
+    with page.expect_download() as dl:
+        page.click("button[data-table='cost-table']")
+    assert dl.value.suggested_filename == f"compare-jobs-{'-'.join(map(str, ids))}-cost-table.csv"
+    assert "tuner" in open(dl.value.path()).read()
+
+
+def test_experiments_page_renames_notes_and_deletes_with_its_jobs(page, browser, server, client):
+    r = client.post("/api/experiments", json={"name": "to delete", "algorithms": ["random"], "seeds": [0, 1],
+                                               "scenarios": ["step"], **TINY})
+    assert r.status_code == 201, r.text
+    exp = r.json()
+    for i in exp["job_ids"]:
+        wait_job(client, i)
+    _open(page, server.url, "#/experiments")
+    card = page.locator(f"section.experiment[data-experiment-id='{exp['id']}']")
+    card.locator("input[type=text]").fill("renamed in the page")
+    card.locator("button[data-action='rename']").click()
+    page.wait_for_function(f"document.querySelector('#h-exp-{exp['id']}').textContent.includes('renamed in the page')")
+    card.locator("textarea").fill("notes from the page")
+    card.locator("button[data-action='save-notes']").click()
+    page.wait_for_function(f"fetch('/api/experiments/{exp['id']}').then(r => r.json())"
+                           ".then(e => e.notes === 'notes from the page')")
+    assert client.get(f"/api/experiments/{exp['id']}").json()["name"] == "renamed in the page"
+    link = card.locator("a", has_text="Open its comparison")
+    assert link.get_attribute("href") == f"#/compare?experiment={exp['id']}"
+    page.on("dialog", lambda d: d.accept())
+    card.locator("button[data-action='delete']").click()
+    card.wait_for(state="detached")
+    assert client.get(f"/api/experiments/{exp['id']}").status_code == 404
+    assert all(client.get(f"/api/jobs/{i}").status_code == 404 for i in exp["job_ids"])
+
+
+def test_no_page_scrolls_sideways_at_390_and_1400_px(page, browser, server, runs):
+    pages = {
+        "jobs": "#/jobs", "job": f"#/jobs/{runs['pair'][0]}", "compare": f"#/compare?experiment={runs['experiment']}",
+        "experiments": "#/experiments", "new": "#/new",
+    }
+    # each page is loaded once, then checked at both widths (plotly redraws on the resize)
+    for name, route in [*pages.items(), ("viewer", None)]:
+        page.set_viewport_size({"width": WIDTHS[-1], "height": 900})
+        if route is None:
+            page.goto(f"{server.url}/viewer?jobs={runs['pair'][0]}&scenario=step&wind=0")
+            page.wait_for_selector("#export-html")
+        else:
+            _open(page, server.url, route)
+            page.wait_for_selector("main h1")
+            if name in ("job", "compare"):
+                page.wait_for_selector(".plotted")
+        for width in reversed(WIDTHS):
+            page.set_viewport_size({"width": width, "height": 900})
+            _fits(page, browser, f"{'viewer' if route is None else 'dashboard-' + name}-{width}")
+
+
+def test_dark_theme_follows_the_system_and_the_toggle(page, browser, server, runs):
+    page.emulate_media(color_scheme="dark")
+    _open(page, server.url, f"#/jobs/{runs['pair'][0]}")
+    page.wait_for_selector("#convergence-plot.plotted")
+    bg = page.evaluate("getComputedStyle(document.documentElement).backgroundColor")
+    assert bg == "rgb(13, 17, 23)", bg
+    assert page.evaluate("document.querySelector('#convergence-plot')._fullLayout.paper_bgcolor") == "#161b22"
+    browser.screenshot(page, "dashboard-job-dark")
+    # the toggle: auto → dark → light; light wins over the system's dark, plots follow
+    page.click("#theme-button")
+    page.click("#theme-button")
+    assert page.text_content("#theme-button").endswith("light")
+    assert page.evaluate("getComputedStyle(document.documentElement).backgroundColor") == "rgb(246, 248, 250)"
+    page.wait_for_function("document.querySelector('#convergence-plot')._fullLayout.paper_bgcolor === '#ffffff'")
+
+
+def test_viewer_says_when_a_job_is_not_found(page, server):
+    r = page.goto(f"{server.url}/viewer?jobs=9999&scenario=step&wind=0")
+    assert r.status == 404
+    assert "No job 9999 with a stored flight" in page.text_content("body")
+    assert page.locator("iframe").count() == 0
+
+
+# ---- a real restart ---------------------------------------------------------------------------------
+
+
+def test_pages_and_viewer_recover_after_a_restart(browser, tmp_path):
+    """SIGTERM the service, watch the pages say it is unreachable, start it again on the same port
+    (and the same viser port) and watch them come back by themselves: no reload, no click."""
+    port, viser_port = free_port(), free_port()
+    data = tmp_path / "restart"
+    p = browser.new_page()
+    p.set_default_timeout(30_000)
+    with live_server(data, workers=1, viewer=True, port=port, viser_port=viser_port) as srv:
+        with httpx.Client(base_url=srv.url, timeout=10.0) as c:
+            job_id = c.post("/api/jobs", json={"algorithm": "fpa", "seed": 0, **TINY}).json()["id"]
+            assert wait_job(c, job_id)["status"] == "succeeded"
+        viewer = browser.new_page(width=480, height=360)  # small: software WebGL keeps a core busy
+        viewer.set_default_timeout(30_000)
+        viewer.goto(f"{srv.url}/viewer?jobs={job_id}&scenario=step&wind=0")
+        tab = re.search(r"/([a-z0-9]+)$", viewer.wait_for_selector("#viser").get_attribute("src")).group(1)
+        _wait_tab_connected(srv.url, tab)
+        _open(p, srv.url, "#/new")
+        p.wait_for_selector("#new-job-form")
+    # the service is down now
+    p.wait_for_selector("#live-status:not([data-state='live'])")
+    p.fill("#f-population", "10")
+    p.fill("#f-iterations", "4")
+    p.click("#submit")
+    p.wait_for_selector("#form-errors li")
+    assert "The service is unreachable" in p.text_content("#form-errors")
+    p.evaluate(f"location.hash = '#/jobs/{job_id}'")
+    p.wait_for_selector("main[data-state='unreachable']")
+    assert p.text_content("main h1") == "The service is unreachable"
+    viewer.wait_for_function("document.getElementById('conn').textContent.includes('unreachable')")
+    with live_server(data, workers=1, viewer=True, port=port, viser_port=viser_port) as srv:
+        p.wait_for_selector("#gains-table", timeout=60_000)  # the job page came back by itself
+        assert p.text_content("main h1").startswith(f"Job #{job_id}")
+        browser.screenshot(p, "dashboard-recovered", full_page=False)
+        new_tab = _wait_new_viewer_tab(viewer, tab)
+        _wait_tab_connected(srv.url, new_tab)  # the viewer's client connected to the new server
+        assert viewer.text_content("#conn") == ""
+    browser.close_page(viewer)
+    browser.close_page(p)
+
+
+def _tab_of(viewer) -> str:
+    return re.search(r"/([a-z0-9]+)$", viewer.get_attribute("#viser", "src")).group(1)
+
+
+def _wait_new_viewer_tab(viewer, old: str) -> str:
+    """The /viewer page reloads its iframe once it sees the new server instance (same token, new load)."""
+    viewer.wait_for_function("document.getElementById('conn').textContent === ''", timeout=60_000)
+    return _tab_of(viewer)
+
+
+def _wait_tab_connected(url: str, tab: str, timeout: float = 60.0) -> None:
+    import time
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with contextlib.suppress(httpx.HTTPError):
+            if httpx.get(f"{url}/api/viewer/info", params={"tab": tab}, timeout=5).json().get("selection"):
+                return
+        time.sleep(0.2)
+    raise AssertionError(f"viewer tab {tab} never connected to {url}")
