@@ -203,8 +203,8 @@ class JobManager:
         with self.factory.begin() as s:
             if s.get(Experiment, exp_id) is None:
                 raise NotFound(f"experiment {exp_id} not found")
-            job_ids, _ = repo.list_jobs(s, experiment_id=exp_id, limit=100_000)
-            job_ids = [j.id for j in job_ids]
+            jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=100_000)
+            job_ids = [j.id for j in jobs]
             if not repo.delete_experiment(s, exp_id):
                 raise Conflict(f"experiment {exp_id} still has queued or running jobs")
         for job_id in job_ids:  # its jobs went with it: tell the open pages
@@ -214,8 +214,8 @@ class JobManager:
                  notes: str | None = None) -> dict:
         """Change a job's label, tags or notes; every open page hears of it."""
         with self.factory.begin() as s:
-            _existing_job(s, job_id)
-            job = repo.annotate_job(s, job_id, label=label, tags=tags, notes=notes)
+            job = _existing_job(s, job_id)
+            repo.annotate_job(s, job_id, label=label, tags=tags, notes=notes)
             data = repo.job_dict(s, job)
         self.events.publish("job", data)
         return data

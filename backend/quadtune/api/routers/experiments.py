@@ -61,8 +61,8 @@ def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
 @router.patch("/experiments/{exp_id}")
 def update_experiment(exp_id: ExperimentId, body: ExperimentUpdate, s: SessionDep) -> dict:
     """Rename an experiment or set its notes."""
-    _exp_or_404(s, exp_id)
-    exp = repo.update_experiment(s, exp_id, name=body.name, notes=body.notes)
+    exp = _exp_or_404(s, exp_id)
+    repo.update_experiment(s, exp_id, name=body.name, notes=body.notes)
     s.commit()
     return repo.experiment_dict(s, exp)
 
