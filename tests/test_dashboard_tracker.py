@@ -258,6 +258,8 @@ def test_no_page_scrolls_sideways_at_390_and_1400_px(page, browser, server, runs
         if route is None:
             page.goto(f"{server.url}/viewer?jobs={runs['pair'][0]}&scenario=step&wind=0")
             page.wait_for_selector("#export-html")
+            page.wait_for_function("document.getElementById('viser')?.src")
+            page.wait_for_load_state("load")
         else:
             _open(page, server.url, route)
             page.wait_for_selector("main h1")
