@@ -247,6 +247,7 @@ def test_experiments_page_renames_notes_and_deletes_with_its_jobs(page, browser,
     assert all(client.get(f"/api/jobs/{i}").status_code == 404 for i in exp["job_ids"])
 
 
+@pytest.mark.slow
 def test_no_page_scrolls_sideways_at_390_and_1400_px(page, browser, server, runs):
     pages = {
         "jobs": "#/jobs", "job": f"#/jobs/{runs['pair'][0]}", "compare": f"#/compare?experiment={runs['experiment']}",
@@ -296,6 +297,7 @@ def test_viewer_says_when_a_job_is_not_found(page, server):
 # ---- a real restart ---------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_pages_and_viewer_recover_after_a_restart(browser, tmp_path):
     """SIGTERM the service, watch the pages say it is unreachable, start it again on the same port
     (and the same viser port) and watch them come back by themselves: no reload, no click."""
@@ -321,13 +323,13 @@ def test_pages_and_viewer_recover_after_a_restart(browser, tmp_path):
     p.click("#submit")
     p.wait_for_selector("#form-errors li")
     assert "The service is unreachable" in p.text_content("#form-errors")
-    p.evaluate(f"location.hash = '#/jobs/{job_id}'")
+    p.evaluate(f"location.hash = '#/compare?jobs={job_id}'")
     p.wait_for_selector("main[data-state='unreachable']")
     assert p.text_content("main h1") == "The service is unreachable"
     viewer.wait_for_function("document.getElementById('conn').textContent.includes('unreachable')")
     with live_server(data, workers=1, viewer=True, port=port, viser_port=viser_port) as srv:
-        p.wait_for_selector("#gains-table", timeout=60_000)  # the job page came back by itself
-        assert p.text_content("main h1").startswith(f"Job #{job_id}")
+        p.wait_for_selector("#cost-table", timeout=60_000)  # the compare page came back by itself
+        assert p.text_content("main h1") == "Compare"
         browser.screenshot(p, "dashboard-recovered", full_page=False)
         new_tab = _wait_new_viewer_tab(viewer, tab)
         _wait_tab_connected(srv.url, new_tab)  # the viewer's client connected to the new server

@@ -59,6 +59,7 @@ export async function mount(root, _params, query) {
   try {
     cmp = expId ? await api.comparison(expId) : await api.compare(ids);
   } catch (e) {
+    if (e.unreachable) throw e; // the router shows "unreachable" and loads the page again when it is back
     fill(body, h("p", { role: "alert", class: "diverged" }, `Could not compare: ${e.message}`));
     return () => purgeAll(root);
   }
