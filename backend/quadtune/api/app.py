@@ -11,6 +11,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
+from sqlalchemy.exc import OperationalError
 
 from quadtune.api.deps import STATE_CHANGING, token_ok
 from quadtune.api.guards import Guards
@@ -19,6 +20,7 @@ from quadtune.api.settings import Settings
 from quadtune.api.validation import validation_error_handler
 from quadtune.errors import ConfigError, Conflict, NotFound
 from quadtune.jobs import JobManager, make_executor
+from quadtune.jobs.journal import SuccessJournal, storage_reason
 from quadtune.jobs.studies import RobustnessStudies
 from quadtune.store import open_store
 from quadtune.store.viewer_source import StoreViewerSource
@@ -61,12 +63,21 @@ def add_error_handlers(app: FastAPI) -> None:
         app.add_exception_handler(exc_type, handler)
 
 
+async def storage_error_handler(_request: Request, exc: Exception) -> JSONResponse:
+    """The store cannot write (a full disk, a read-only folder) or is locked: 503 with the reason
+    in one line (e.g. "disk full (database or disk is full)"), not a bare 500."""
+    log.error("store error: %s", storage_reason(exc))
+    return JSONResponse({"detail": f"the store cannot serve this request: {storage_reason(exc)}"}, status_code=503)
+
+
 def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
     engine, factory = open_store(settings.url())
     manager = JobManager(factory, executor or make_executor(settings.workers, settings.checkpoint_every_s,
-                                                           settings.dask_scheduler))
+                                                           settings.dask_scheduler),
+                         max_attempts=settings.max_attempts, heartbeat_s=settings.heartbeat_s,
+                         journal=SuccessJournal(Path(settings.data_dir) / "succeeded.log"))
     studies = RobustnessStudies(factory, manager.events)
 
     @contextlib.asynccontextmanager
@@ -103,6 +114,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
         return await call_next(request)
 
     app.add_exception_handler(RequestValidationError, validation_error_handler)  # type: ignore[arg-type]  # Starlette types handlers for Exception
+    app.add_exception_handler(OperationalError, storage_error_handler)
     bound = () if settings.host in ("0.0.0.0", "::", "") else (settings.host,)
     app.add_middleware(Guards, allowed_hosts=(*bound, *settings.allowed_hosts), max_body_bytes=settings.max_body_bytes)
 

@@ -41,6 +41,9 @@ class Settings(BaseSettings):
     timeout_keep_alive_s: float = 5.0  # idle keep-alive connections close after this
     timeout_header_s: float = Field(  # a connection must have sent its request head by then
         10.0, gt=0, validation_alias="QUADTUNE_HEADER_TIMEOUT_S")
+    # worker deaths and silence (docs/service.md, "Jobs and crash safety")
+    max_attempts: int = Field(3, ge=1)
+    heartbeat_s: float = Field(120.0, gt=0)  # QUADTUNE_HEARTBEAT_S
     frontend_dir: Path | None = None  # default: <repo>/frontend when present (an editable install)
     # a Dask scheduler (tcp://HOST:8786): jobs run on that cluster instead of the local pool
     dask_scheduler: str | None = None

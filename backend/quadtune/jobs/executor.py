@@ -43,6 +43,11 @@ class Executor(Protocol):
 
     def info(self) -> dict: ...
 
+    def abandon(self, job_id: int) -> bool:
+        """Give up on a job's worker that no longer reports (the manager's heartbeat found it silent):
+        end it so that ``messages`` reports ``Died(job_id, ...)`` and the job resumes elsewhere."""
+        ...
+
 
 def make_executor(workers: int, checkpoint_every_s: float = 2.0, dask_scheduler: str | None = None) -> Executor:
     """The local pool of ``workers`` processes, or the Dask cluster at ``dask_scheduler``."""
@@ -153,11 +158,26 @@ class LocalProcessExecutor:
                 out.append(self._outbox.get_nowait())
         except queue.Empty:
             pass
+        died = self._reap()
+        if died:  # a dead worker sends nothing more: everything it sent comes before its Died
+            with contextlib.suppress(queue.Empty):
+                while True:
+                    out.append(self._outbox.get_nowait())
         for msg in out:
             if isinstance(msg, Idle):
                 self._slots[msg.worker].job_id = None
-        out.extend(self._reap())
+        ended = {m.job_id for m in out if isinstance(m, Idle)}
+        out.extend(d for d in died if d.job_id not in ended)
         return out
+
+    def abandon(self, job_id: int) -> bool:
+        """SIGKILL the worker running ``job_id`` (a stopped or hung process cannot checkpoint); the
+        next ``messages`` reaps it and reports ``Died``."""
+        for slot in self._slots:
+            if slot.job_id == job_id and slot.process.is_alive():
+                slot.process.kill()
+                return True
+        return False
 
     def _reap(self) -> list[Died]:
         """Replace dead workers; a job that was on one is reported ``Died``."""
@@ -168,6 +188,8 @@ class LocalProcessExecutor:
             if not slot.process.is_alive():
                 if slot.job_id is not None:
                     died.append(Died(slot.job_id, slot.process.exitcode))
+                with contextlib.suppress(Exception):
+                    slot.inbox.close()
                 self._slots[i] = self._spawn(i)
         return died
 

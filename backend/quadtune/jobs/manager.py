@@ -18,6 +18,7 @@ from sqlalchemy.orm import Session, sessionmaker
 from quadtune.errors import Conflict, NotFound
 from quadtune.jobs.events import EventBus
 from quadtune.jobs.executor import Executor, Task
+from quadtune.jobs.journal import SuccessJournal, storage_reason
 from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Idle, Message, Progress, Ready, Stopped, StopReason
 from quadtune.store import repository as repo
 from quadtune.store.status import FINISHED, RETRYABLE, JobStatus
@@ -26,13 +27,26 @@ from quadtune.version import code_version
 log = logging.getLogger("quadtune.jobs")
 POLL_S = 0.2
 SHUTDOWN_GRACE_S = 15.0
+MAX_ATTEMPTS = 3  # starts of one job after which a worker death fails it (attempts counts starts)
+HEARTBEAT_S = 120.0  # a worker silent this long (and HEARTBEAT_FACTOR × its slowest gap) is abandoned
+HEARTBEAT_FACTOR = 10.0
+STARTUP_GRACE_S = 300.0  # extra silence allowed before a job's first message (worker start, numba cache load)
 
 
 class JobManager:
-    def __init__(self, session_factory: sessionmaker[Session], executor: Executor, events: EventBus | None = None):
+    def __init__(self, session_factory: sessionmaker[Session], executor: Executor, events: EventBus | None = None,
+                 *, max_attempts: int = MAX_ATTEMPTS, heartbeat_s: float = HEARTBEAT_S,
+                 journal: SuccessJournal | None = None):
         self.factory = session_factory
         self.executor = executor
         self.events = events or EventBus()
+        self.max_attempts = max(1, int(max_attempts))
+        self.heartbeat_s = float(heartbeat_s)
+        self.journal = journal
+        self._last_seen: dict[int, float] = {}  # running job → when its worker last sent anything
+        self._longest_gap: dict[int, float] = {}
+        self._abandoned: set[int] = set()
+        self._unstorable: dict[int, str] = {}  # ended jobs whose "failed" could not be written yet
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._iterations: dict[int, int] = {}  # running job → its iteration budget (for progress events)
@@ -42,8 +56,13 @@ class JobManager:
     def start(self) -> None:
         with self.factory.begin() as s:
             requeued = repo.requeue_running(s)
+            lost = self.journal.lost(s) if self.journal is not None else {}
         if requeued:
             log.warning("requeued %d job(s) left running by the last run: %s", len(requeued), requeued)
+        if lost:
+            log.warning("the database has lost results it had committed (a deleted or damaged write-ahead log?): "
+                        "job(s) reported succeeded are now %s; they run again",
+                        ", ".join(f"{i} {st}" for i, st in sorted(lost.items())))
         self.executor.start()
         self._thread = threading.Thread(target=self._loop, name="quadtune-jobs", daemon=True)
         self._thread.start()
@@ -58,6 +77,8 @@ class JobManager:
         while not self._stop.is_set():
             try:
                 self._handle(self.executor.messages(POLL_S))
+                self._retry_unstorable()
+                self._check_heartbeats()
                 self._dispatch()
             except Exception:  # keep serving; a transient DB error must not stop the queue
                 log.exception("job loop error")
@@ -86,53 +107,164 @@ class JobManager:
                 data = repo.job_dict(s, job)
             self._iterations[job.id] = job.iterations
             self._running.add(job.id)
+            self._last_seen[job.id] = time.monotonic()
+            self._longest_gap.pop(job.id, None)
+            self._abandoned.discard(job.id)
             self.executor.submit(task)
             self.events.publish("job", data)
 
     def _handle(self, messages: Sequence[Message]) -> None:
-        """Write one batch of messages in one transaction, then publish their events."""
+        """Store a batch of messages, one short transaction per job, then publish their events.
+
+        A write that fails (a full disk, a read-only folder, a value the database refuses) costs
+        only that job's messages: the batch's other jobs are stored. The failed job's messages are
+        retried one by one; a final message that still cannot be stored ends the job ``failed``
+        with the reason (``_fail_unstorable``), so no job stays ``running`` without a worker."""
         if not messages:
             return
-        progress: dict[int, list[dict]] = {}
-        changed: list[int] = []
-        with self.factory.begin() as s:
-            for msg in messages:
-                match msg:
-                    case Progress(job_id=job_id):
-                        progress.setdefault(job_id, []).append(msg.row())
-                        continue
-                    case Ready() | Idle():  # the pool's bookkeeping: nothing to store
-                        continue
-                # keep row order: a job's pending progress rows go in before its checkpoint or end
-                repo.record_progress(s, msg.job_id, progress.pop(msg.job_id, []))
-                match msg:
-                    case Checkpoint(job_id=job_id, iteration=iteration, state_json=state_json):
-                        repo.save_checkpoint(s, job_id, iteration, state_json)
-                    case Done(job_id=job_id, result=result, evaluations=evaluations, trajectories=trajectories):
-                        repo.record_success(s, job_id, result, evaluations, trajectories)
-                        changed.append(job_id)
-                    case Stopped(job_id=job_id, reason=StopReason.SHUTDOWN):
-                        repo.set_status(s, job_id, JobStatus.QUEUED, (JobStatus.RUNNING,))
-                        changed.append(job_id)
-                    case Stopped(job_id=job_id):
-                        repo.finish_job(s, job_id, JobStatus.CANCELLED)
-                        changed.append(job_id)
-                    case Failed(job_id=job_id, error=error):
-                        repo.finish_job(s, job_id, JobStatus.FAILED, error=error[:10_000])
-                        changed.append(job_id)
-                    case Died(job_id=job_id, exit_code=code):
-                        repo.finish_job(s, job_id, JobStatus.FAILED, error=f"worker process died (exit code {code})")
-                        changed.append(job_id)
-            for job_id, rows in progress.items():
-                repo.record_progress(s, job_id, rows)
-            job_dicts = [repo.job_dict(s, j) for j in (repo.get_job(s, i) for i in changed) if j is not None]
+        now = time.monotonic()
+        groups: dict[int, list[Message]] = {}
+        for msg in messages:
+            if isinstance(msg, Ready | Idle):  # the pool's bookkeeping: nothing to store
+                continue
+            self._heard_from(msg.job_id, now)
+            groups.setdefault(msg.job_id, []).append(msg)
+        job_dicts = [d for job_id, msgs in groups.items() if (d := self._store(job_id, msgs)) is not None]
         for msg in messages:
             if isinstance(msg, Progress):
                 self._publish_progress(msg)
         for data in job_dicts:
-            self._running.discard(data["id"])
-            self._iterations.pop(data["id"], None)
+            if data["status"] != JobStatus.RUNNING:
+                self._forget(data["id"])
             self.events.publish("job", data)
+
+    def _store(self, job_id: int, msgs: list[Message]) -> dict | None:
+        """One job's messages in one transaction; on failure, each on its own. The job's dict when
+        its state changed (it ended, or went back to the queue), else None."""
+        try:
+            return self._write(job_id, msgs)
+        except Exception as exc:  # noqa: BLE001 - any failed write: isolate it to this job
+            log.warning("job %d: storing %d message(s) failed (%s); retrying them one by one",
+                        job_id, len(msgs), storage_reason(exc))
+        changed = None
+        for msg in msgs:
+            try:
+                changed = self._write(job_id, [msg]) or changed
+            except Exception as exc:  # noqa: BLE001
+                reason = storage_reason(exc)
+                log.error("job %d: could not store its %s message: %s", job_id, type(msg).__name__, reason)
+                if not isinstance(msg, Progress | Checkpoint):  # its end: the job must not stay running
+                    return self._fail_unstorable(job_id, f"the job's outcome could not be stored: {reason}")
+        return changed
+
+    def _write(self, job_id: int, msgs: Sequence[Message]) -> dict | None:
+        changed = False
+        with self.factory.begin() as s:
+            rows: list[dict] = []
+            for msg in msgs:
+                if isinstance(msg, Progress):
+                    rows.append(msg.row())
+                    continue
+                repo.record_progress(s, job_id, rows)  # keep row order: rows go in before what follows
+                rows = []
+                match msg:
+                    case Checkpoint(iteration=iteration, state_json=state_json):
+                        repo.save_checkpoint(s, job_id, iteration, state_json)
+                        continue
+                    case Done(result=result, evaluations=evaluations, trajectories=trajectories):
+                        repo.record_success(s, job_id, result, evaluations, trajectories)
+                    case Stopped(reason=StopReason.SHUTDOWN):
+                        repo.set_status(s, job_id, JobStatus.QUEUED, (JobStatus.RUNNING,))
+                    case Stopped():
+                        repo.finish_job(s, job_id, JobStatus.CANCELLED)
+                    case Failed(error=error):
+                        repo.finish_job(s, job_id, JobStatus.FAILED, error=error[:10_000])
+                    case Died(exit_code=code):
+                        self._after_death(s, job_id, code)
+                changed = True
+            repo.record_progress(s, job_id, rows)
+            job = repo.get_job(s, job_id) if changed else None
+            data = repo.job_dict(s, job) if job is not None else None
+        if data is not None and data["status"] == JobStatus.SUCCEEDED and self.journal is not None:
+            self.journal.succeeded(job_id)
+        return data
+
+    def _after_death(self, s: Session, job_id: int, exit_code: int | None) -> None:
+        """The worker running ``job_id`` is gone (killed, crashed, or abandoned as silent): resume the
+        job from its last checkpoint on a fresh worker, or fail it after ``max_attempts`` starts."""
+        job = repo.get_job(s, job_id)
+        if job is None or job.status != JobStatus.RUNNING:
+            return  # it ended (or was cancelled) before the worker went
+        ckpt = repo.load_checkpoint(s, job_id)
+        at = ckpt.iteration if ckpt is not None else 0
+        if job.attempts < self.max_attempts:
+            repo.set_status(s, job_id, JobStatus.QUEUED, (JobStatus.RUNNING,))
+            log.warning("job %d: its worker died (exit code %s) on attempt %d of %d; resuming from iteration %d",
+                        job_id, exit_code, job.attempts, self.max_attempts, at)
+        else:
+            repo.finish_job(s, job_id, JobStatus.FAILED,
+                            error=f"worker process died (exit code {exit_code}) on each of {job.attempts} attempts; "
+                                  f"last checkpoint at iteration {at}")
+
+    def _fail_unstorable(self, job_id: int, reason: str) -> dict | None:
+        """End a job whose outcome cannot be stored as ``failed`` with the reason. When even that
+        write fails (the disk is still full), keep trying on every loop turn."""
+        try:
+            with self.factory.begin() as s:
+                repo.finish_job(s, job_id, JobStatus.FAILED, error=reason[:10_000])
+                job = repo.get_job(s, job_id)
+                data = repo.job_dict(s, job) if job is not None else None
+        except Exception as exc:  # noqa: BLE001
+            log.error("job %d: could not even mark it failed (%s); will retry", job_id, storage_reason(exc))
+            self._unstorable[job_id] = reason
+            return None
+        self._unstorable.pop(job_id, None)
+        return data
+
+    def _retry_unstorable(self) -> None:
+        for job_id, reason in list(self._unstorable.items()):
+            data = self._fail_unstorable(job_id, reason)
+            if data is not None:
+                self._forget(job_id)
+                self.events.publish("job", data)
+
+    # -- heartbeat ----------------------------------------------------------------------------
+    def _heard_from(self, job_id: int, now: float) -> None:
+        last = self._last_seen.get(job_id)
+        if job_id in self._longest_gap:
+            self._longest_gap[job_id] = max(self._longest_gap[job_id], now - last)
+        elif last is not None:
+            self._longest_gap[job_id] = 0.0  # the first message: the start-up wait is not a gap
+        self._last_seen[job_id] = now
+
+    def _check_heartbeats(self) -> None:
+        """A running job whose worker has been silent for ``heartbeat_s`` and for ``HEARTBEAT_FACTOR``
+        times its longest gap so far (a slow iteration is not a hung one) is presumed stuck (a
+        SIGSTOPped or hung worker): the executor abandons it and the job resumes elsewhere."""
+        now = time.monotonic()
+        for job_id in list(self._running):
+            last = self._last_seen.get(job_id)
+            if last is None or job_id in self._abandoned:
+                continue
+            if job_id in self._longest_gap:
+                allowed = max(self.heartbeat_s, HEARTBEAT_FACTOR * self._longest_gap[job_id])
+            else:  # nothing heard yet: a fresh worker may still be importing and loading the kernel
+                allowed = self.heartbeat_s + STARTUP_GRACE_S
+            if now - last > allowed:
+                log.warning("job %d: no word from its worker for %.0f s; abandoning that worker", job_id, now - last)
+                self._abandoned.add(job_id)
+                abandon = getattr(self.executor, "abandon", None)
+                if abandon is None:  # this executor cannot end a worker: resuming elsewhere would run it twice
+                    log.warning("job %d: %s cannot abandon a worker; waiting", job_id, type(self.executor).__name__)
+                elif not abandon(job_id):  # no worker holds it any more: it is dead already
+                    self._handle([Died(job_id, None)])
+
+    def _forget(self, job_id: int) -> None:
+        self._running.discard(job_id)
+        self._iterations.pop(job_id, None)
+        self._last_seen.pop(job_id, None)
+        self._longest_gap.pop(job_id, None)
+        self._abandoned.discard(job_id)
 
     def _publish_progress(self, p: Progress) -> None:
         iterations = self._iterations.get(p.job_id)
