@@ -26,7 +26,7 @@ from quadtune.store import open_store, sqlite_url
 from quadtune.store import repository as repo
 from tests.support.live_server import live_server, wait_job
 
-BODY = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 400, "seed": 5}
+BODY = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 800, "seed": 5}
 ENV = {"QUADTUNE_CHECKPOINT_S": "0.2", "QUADTUNE_HEARTBEAT_S": "3"}
 
 

@@ -30,7 +30,7 @@ SHUTDOWN_GRACE_S = 15.0
 MAX_ATTEMPTS = 3  # starts of one job after which a worker death fails it (attempts counts starts)
 HEARTBEAT_S = 120.0  # a worker silent this long (and HEARTBEAT_FACTOR × its slowest gap) is abandoned
 HEARTBEAT_FACTOR = 10.0
-STARTUP_GRACE_S = 300.0  # extra silence allowed before a job's first message (worker start, numba cache load)
+STARTUP_GRACE_S = 300.0  # extra silence before a job's first message (worker start) and after its last iteration
 
 
 class JobManager:
@@ -46,6 +46,7 @@ class JobManager:
         self._last_seen: dict[int, float] = {}  # running job → when its worker last sent anything
         self._longest_gap: dict[int, float] = {}
         self._abandoned: set[int] = set()
+        self._finishing: set[int] = set()  # all iterations reported: evaluating the best gains
         self._unstorable: dict[int, str] = {}  # ended jobs whose "failed" could not be written yet
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -110,6 +111,7 @@ class JobManager:
             self._last_seen[job.id] = time.monotonic()
             self._longest_gap.pop(job.id, None)
             self._abandoned.discard(job.id)
+            self._finishing.discard(job.id)
             self.executor.submit(task)
             self.events.publish("job", data)
 
@@ -128,6 +130,8 @@ class JobManager:
             if isinstance(msg, Ready | Idle):  # the pool's bookkeeping: nothing to store
                 continue
             self._heard_from(msg.job_id, now)
+            if isinstance(msg, Progress) and msg.iteration + 1 >= self._iterations.get(msg.job_id, 0) > 0:
+                self._finishing.add(msg.job_id)
             groups.setdefault(msg.job_id, []).append(msg)
         job_dicts = [d for job_id, msgs in groups.items() if (d := self._store(job_id, msgs)) is not None]
         for msg in messages:
@@ -250,6 +254,8 @@ class JobManager:
                 allowed = max(self.heartbeat_s, HEARTBEAT_FACTOR * self._longest_gap[job_id])
             else:  # nothing heard yet: a fresh worker may still be importing and loading the kernel
                 allowed = self.heartbeat_s + STARTUP_GRACE_S
+            if job_id in self._finishing:  # tuning done: the silent evaluation flights and analysis run
+                allowed += STARTUP_GRACE_S
             if now - last > allowed:
                 log.warning("job %d: no word from its worker for %.0f s; abandoning that worker", job_id, now - last)
                 self._abandoned.add(job_id)
@@ -265,6 +271,7 @@ class JobManager:
         self._last_seen.pop(job_id, None)
         self._longest_gap.pop(job_id, None)
         self._abandoned.discard(job_id)
+        self._finishing.discard(job_id)
 
     def _publish_progress(self, p: Progress) -> None:
         iterations = self._iterations.get(p.job_id)
