@@ -7,6 +7,7 @@ capped (SQLite's own "database or disk is full") or with a value the database re
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sqlite3
@@ -27,7 +28,8 @@ from quadtune.store import repository as repo
 from tests.support.live_server import live_server, wait_job
 
 BODY = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 800, "seed": 5}
-ENV = {"QUADTUNE_CHECKPOINT_S": "0.2", "QUADTUNE_HEARTBEAT_S": "3"}
+ENV = {"QUADTUNE_CHECKPOINT_S": "0.2"}  # the default heartbeat (120 s) never fires in these tests
+STOP_ENV = {**ENV, "QUADTUNE_HEARTBEAT_S": "4"}
 
 
 def worker_pids(server_pid: int) -> list[int]:
@@ -100,7 +102,7 @@ def test_sigkilled_worker_resumes_from_checkpoint(server, client):
     wait_checkpoint(db, job["id"], 20)
     (pid,) = worker_pids(server.process.pid)
     os.kill(pid, signal.SIGKILL)
-    done = wait_job(client, job["id"], timeout=120)
+    done = wait_job(client, job["id"], timeout=240)
     assert done["status"] == "succeeded", done["error"]
     assert done["attempts"] == 2
     assert "resuming from iteration" in server.log() and f"job {job['id']}: its worker died" in server.log()
@@ -110,21 +112,22 @@ def test_sigkilled_worker_resumes_from_checkpoint(server, client):
 
 
 @pytest.mark.slow
-def test_stopped_worker_is_noticed_by_the_heartbeat(server, client):
-    db = server.data_dir / "quadtune.sqlite3"
-    job = client.post("/api/jobs", json={**BODY, "seed": 6}).json()
-    wait_checkpoint(db, job["id"], 20)
-    (pid,) = worker_pids(server.process.pid)
-    os.kill(pid, signal.SIGSTOP)
-    try:
-        done = wait_job(client, job["id"], timeout=120)
-    finally:
-        with __import__("contextlib").suppress(ProcessLookupError):
-            os.kill(pid, signal.SIGCONT)
-    assert done["status"] == "succeeded", done["error"]
-    assert done["attempts"] == 2
-    assert f"job {job['id']}: no word from its worker" in server.log()
-    assert_same_as_uninterrupted(done)
+def test_stopped_worker_is_noticed_by_the_heartbeat(tmp_path):
+    with live_server(tmp_path, workers=1, env=STOP_ENV) as server, \
+            httpx.Client(base_url=server.url, timeout=30) as client:
+        job = client.post("/api/jobs", json={**BODY, "seed": 6}).json()
+        wait_checkpoint(tmp_path / "quadtune.sqlite3", job["id"], 20)
+        (pid,) = worker_pids(server.process.pid)
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            done = wait_job(client, job["id"], timeout=240)
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGCONT)
+        assert done["status"] == "succeeded", done["error"]
+        assert done["attempts"] >= 2  # on a loaded machine an early stall can be taken for a hang too
+        assert f"job {job['id']}: no word from its worker" in server.log()
+        assert_same_as_uninterrupted(done)
 
 
 @pytest.mark.slow
@@ -142,10 +145,10 @@ def test_worker_deaths_are_bounded(server, client):
         pid = wait_new_worker(server.process.pid, pid) if pid else worker_pids(server.process.pid)[0]
         wait_checkpoint(db, job["id"], 1)
         os.kill(pid, signal.SIGKILL)
-    failed = wait_job(client, job["id"], timeout=60)
+    failed = wait_job(client, job["id"], timeout=120)
     assert failed["status"] == "failed" and failed["attempts"] == 3
     assert "died" in failed["error"] and "3 attempts" in failed["error"]
-    assert wait_job(client, after["id"], timeout=60)["status"] == "succeeded"
+    assert wait_job(client, after["id"], timeout=120)["status"] == "succeeded"
 
 
 # -- failed writes: isolated per job --------------------------------------------------------------

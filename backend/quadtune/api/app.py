@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import re
 from pathlib import Path
 
 import plotly
@@ -14,6 +15,7 @@ from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import OperationalError
 
 from quadtune.api.deps import STATE_CHANGING, token_ok
+from quadtune.api.docs import add_docs
 from quadtune.api.guards import Guards
 from quadtune.api.routers import events, experiments, export, info, jobs
 from quadtune.api.settings import Settings
@@ -70,6 +72,35 @@ async def storage_error_handler(_request: Request, exc: Exception) -> JSONRespon
     return JSONResponse({"detail": f"the store cannot serve this request: {storage_reason(exc)}"}, status_code=503)
 
 
+class FrontendFiles(StaticFiles):
+    """The dashboard's files at ``/``. Mounted last, this mount also receives requests whose path
+    is an API route but whose method is not: it answers those 405 with the methods the OpenAPI
+    schema documents for that path in ``Allow`` (not the static files' GET, HEAD)."""
+
+    def __init__(self, app: FastAPI, **kwargs):
+        super().__init__(**kwargs)
+        self._app = app
+        self._paths: list[tuple[re.Pattern, set[str]]] | None = None
+
+    def allowed(self, path: str) -> set[str]:
+        if self._paths is None:
+            self._paths = [(re.compile("^" + re.sub(r"\\{[^/]+?\\}", "[^/]+", re.escape(p)) + "$"),
+                            {m.upper() for m in ops})
+                           for p, ops in self._app.openapi().get("paths", {}).items()]
+        for pattern, methods in self._paths:
+            if pattern.match(path):
+                return methods | ({"HEAD"} if "GET" in methods else set())
+        return {"GET", "HEAD"}
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] == "http" and scope["method"] not in ("GET", "HEAD"):
+            allow = ", ".join(sorted(self.allowed(scope["path"])))
+            await JSONResponse({"detail": "method not allowed"}, status_code=405, headers={"Allow": allow})(
+                scope, receive, send)
+            return
+        await super().__call__(scope, receive, send)
+
+
 def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
@@ -95,7 +126,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
                     app.state.viewer.stop()
             engine.dispose()
 
-    app = FastAPI(title="quadtune", version=__version__, lifespan=lifespan,
+    app = FastAPI(title="quadtune", version=__version__, lifespan=lifespan, docs_url=None, redoc_url=None,
                   description="Tune a quadrotor's cascaded PID gains; track and compare tuning runs.")
     app.state.settings = settings
     app.state.engine = engine
@@ -118,6 +149,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     bound = () if settings.host in ("0.0.0.0", "::", "") else (settings.host,)
     app.add_middleware(Guards, allowed_hosts=(*bound, *settings.allowed_hosts), max_body_bytes=settings.max_body_bytes)
 
+    add_docs(app)  # Swagger UI and ReDoc from the service's own files (no CDN)
     for r in (info.router, jobs.router, experiments.router, events.router, export.router):
         app.include_router(r)
     app.include_router(viewer_router)
@@ -130,5 +162,5 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
 
     frontend = settings.frontend_dir or REPO_ROOT / "frontend"
     if Path(frontend).is_dir():
-        app.mount("/", StaticFiles(directory=frontend, html=True), name="frontend")
+        app.mount("/", FrontendFiles(app, directory=frontend, html=True), name="frontend")
     return app

@@ -15,6 +15,7 @@ import multiprocessing as mp
 import os
 import queue
 import signal
+import time
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -95,11 +96,26 @@ def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads:
         outbox.put(Idle(index, task.job_id))
 
 
+def _drain(q, limit: int | None) -> list[Message]:
+    """What a worker's outbox holds now (at most ``limit``); a message cut off by its writer's death
+    ends the drain."""
+    out: list[Message] = []
+    while limit is None or len(out) < limit:
+        try:
+            out.append(q.get_nowait())
+        except queue.Empty:
+            break
+        except Exception:  # noqa: BLE001 - a torn message from a killed writer
+            break
+    return out
+
+
 @dataclass
 class _Slot:
     process: mp.process.BaseProcess
     inbox: Any  # a multiprocessing Queue of Task | None
     stop_flag: Any  # a shared multiprocessing Value("i"): the StopReason
+    outbox: Any  # its own Queue: a worker SIGKILLed inside ``put`` dies holding that queue's write lock
     job_id: int | None = None
 
 
@@ -112,20 +128,19 @@ class LocalProcessExecutor:
         self.workers = max(1, int(workers))
         self.checkpoint_every_s = checkpoint_every_s
         self._ctx = mp.get_context("spawn")
-        self._outbox = self._ctx.Queue()
         self._slots: list[_Slot] = []
         self._threads = max(1, (os.cpu_count() or 1) // self.workers)
         self._closing = False
 
     def _spawn(self, index: int) -> _Slot:
-        inbox = self._ctx.Queue()
+        inbox, outbox = self._ctx.Queue(), self._ctx.Queue()
         flag = self._ctx.Value("i", StopReason.NONE, lock=False)
         proc = self._ctx.Process(
             target=_worker_main, name=f"quadtune-worker-{index}", daemon=True,
-            args=(index, inbox, self._outbox, flag, os.getpid(), self._threads, self.checkpoint_every_s),
+            args=(index, inbox, outbox, flag, os.getpid(), self._threads, self.checkpoint_every_s),
         )
         proc.start()
-        return _Slot(proc, inbox, flag)
+        return _Slot(proc, inbox, flag, outbox)
 
     def start(self) -> None:
         self._slots = [self._spawn(i) for i in range(self.workers)]
@@ -152,22 +167,19 @@ class LocalProcessExecutor:
     def messages(self, timeout: float) -> list[Message]:
         """Runner messages, and the pool's own ``Ready``/``Idle``/``Died``."""
         out: list[Message] = []
-        try:
-            out.append(self._outbox.get(timeout=timeout))
-            while len(out) < 500:
-                out.append(self._outbox.get_nowait())
-        except queue.Empty:
-            pass
+        deadline = time.monotonic() + timeout
+        while True:
+            for slot in self._slots:
+                out.extend(_drain(slot.outbox, 500))
+            if out or time.monotonic() >= deadline:
+                break
+            time.sleep(0.01)
         died = self._reap()
-        if died:  # a dead worker sends nothing more: everything it sent comes before its Died
-            with contextlib.suppress(queue.Empty):
-                while True:
-                    out.append(self._outbox.get_nowait())
         for msg in out:
-            if isinstance(msg, Idle):
+            if isinstance(msg, Idle) and msg.worker < len(self._slots):
                 self._slots[msg.worker].job_id = None
         ended = {m.job_id for m in out if isinstance(m, Idle)}
-        out.extend(d for d in died if d.job_id not in ended)
+        out.extend(m for m in died if not isinstance(m, Died) or m.job_id not in ended)
         return out
 
     def abandon(self, job_id: int) -> bool:
@@ -179,17 +191,20 @@ class LocalProcessExecutor:
                 return True
         return False
 
-    def _reap(self) -> list[Died]:
+    def _reap(self) -> list[Message]:
         """Replace dead workers; a job that was on one is reported ``Died``."""
-        died: list[Died] = []
+        died: list[Message] = []
         if self._closing:
             return died
         for i, slot in enumerate(self._slots):
             if not slot.process.is_alive():
-                if slot.job_id is not None:
+                last = _drain(slot.outbox, None)  # what it sent before dying comes before its Died
+                died.extend(last)
+                if slot.job_id is not None and not any(isinstance(m, Idle) for m in last):
                     died.append(Died(slot.job_id, slot.process.exitcode))
-                with contextlib.suppress(Exception):
-                    slot.inbox.close()
+                for q in (slot.inbox, slot.outbox):
+                    with contextlib.suppress(Exception):
+                        q.close()
                 self._slots[i] = self._spawn(i)
         return died
 
@@ -210,6 +225,6 @@ class LocalProcessExecutor:
                 slot.process.join(timeout=5)
             with contextlib.suppress(Exception):
                 slot.inbox.close()
-        with contextlib.suppress(Exception):
-            self._outbox.close()
+            with contextlib.suppress(Exception):
+                slot.outbox.close()
         self._slots = []

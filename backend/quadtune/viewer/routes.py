@@ -18,15 +18,18 @@ from __future__ import annotations
 import html
 import json
 import re
-from typing import Literal
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Request
 from fastapi.responses import HTMLResponse, Response
 
+from quadtune.api.deps import ID_MAX
+from quadtune.api.models import READ, ViewerInfoPublic, json_responses, responses
 from quadtune.viewer.export import export_playback
 from quadtune.viewer.source import Selection
 
 router = APIRouter(tags=["viewer"])
+ViewerJob = Annotated[int | None, Query(ge=1, le=ID_MAX)]
 
 
 def _selection(jobs: str | None, job: int | None, scenario: str | None, wind: str | None) -> Selection:
@@ -41,9 +44,9 @@ def embed_url(host: str, viser_port: int, selection: Selection) -> str:
     return f"http://{host}:{viser_port}/?websocket=ws://{host}:{viser_port}{selection.to_path()}"
 
 
-@router.get("/api/viewer/info")
-def viewer_info(request: Request, jobs: str | None = None, job: int | None = None, scenario: str | None = None,
-                wind: str | None = None, tab: str | None = None) -> dict:
+@router.get("/api/viewer/info", responses=responses(*READ))
+def viewer_info(request: Request, jobs: str | None = None, job: ViewerJob = None, scenario: str | None = None,
+                wind: str | None = None, tab: str | None = None) -> ViewerInfoPublic:
     """Whether playback runs, its port, and the iframe URL for a selection (host as requested);
     with ``tab``, also what that /viewer tab shows now (``selection``, null until it connects) and
     the server's ``instance`` (changes on restart)."""
@@ -144,8 +147,8 @@ def _missing_jobs(request: Request, sel: Selection) -> tuple[int, ...]:
     return tuple(j for j in sel.jobs if j not in known)
 
 
-@router.get("/viewer", response_class=HTMLResponse)
-def viewer_page(request: Request, jobs: str | None = None, job: int | None = None, scenario: str | None = None,
+@router.get("/viewer", response_class=HTMLResponse, responses=json_responses(*READ))
+def viewer_page(request: Request, jobs: str | None = None, job: ViewerJob = None, scenario: str | None = None,
                 wind: str | None = None) -> HTMLResponse:
     """The page dashboard links open: the viser client in an iframe with the selection made."""
     handle = getattr(request.app.state, "viewer", None)
@@ -179,8 +182,13 @@ def viewer_page(request: Request, jobs: str | None = None, job: int | None = Non
     return HTMLResponse(page)
 
 
-@router.get("/api/viewer/export")
-def viewer_export(request: Request, jobs: str | None = None, job: int | None = None,
+EXPORT_TYPES = {200: {"content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
+                                  "text/html": {"schema": {"type": "string"}}},
+                      "description": "a .viser recording, or its standalone HTML page"}}
+
+
+@router.get("/api/viewer/export", response_class=Response, responses={**EXPORT_TYPES, **responses(*READ, 404)})
+def viewer_export(request: Request, jobs: str | None = None, job: ViewerJob = None,
                   scenario: str = Query(..., min_length=1), wind: str | None = None,
                   format: Literal["viser", "html"] = "viser") -> Response:  # query name
     """A recorded playback of the selection that opens without a server: viser's ``.viser`` file

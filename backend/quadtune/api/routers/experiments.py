@@ -6,6 +6,7 @@ from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ExperimentId, ManagerDep, SessionDep, parse_ids
+from quadtune.api.models import READ, WRITE, ComparisonPublic, ExperimentPublic, responses
 from quadtune.api.schemas import ExperimentCreate, ExperimentUpdate
 from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
@@ -26,8 +27,8 @@ def _exp_or_404(s: Session, exp_id: int) -> Experiment:
     return exp
 
 
-@router.post("/experiments", status_code=201)
-def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
+@router.post("/experiments", status_code=201, responses=responses(*WRITE))
+def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> ExperimentPublic:
     jobs = []
     for scen in body.scenarios:  # queued in this order: scenario, algorithm, seed
         name = get_scenario(scen).name
@@ -44,13 +45,13 @@ def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
     return m.submit_batch(body.name, body.preset, body.model_dump(), jobs)
 
 
-@router.get("/experiments")
-def list_experiments(s: SessionDep) -> list[dict]:
+@router.get("/experiments", responses=responses(*READ))
+def list_experiments(s: SessionDep) -> list[ExperimentPublic]:
     return [repo.experiment_dict(s, e) for e in repo.list_experiments(s)]
 
 
-@router.get("/experiments/{exp_id}")
-def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
+@router.get("/experiments/{exp_id}", responses=responses(*READ, 404))
+def get_experiment(exp_id: ExperimentId, s: SessionDep) -> ExperimentPublic:
     exp = _exp_or_404(s, exp_id)
     out = repo.experiment_dict(s, exp)
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000, newest_first=False)
@@ -58,7 +59,7 @@ def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
     return out
 
 
-@router.patch("/experiments/{exp_id}")
+@router.patch("/experiments/{exp_id}", response_model=ExperimentPublic, responses=responses(*WRITE, 404))
 def update_experiment(exp_id: ExperimentId, body: ExperimentUpdate, s: SessionDep) -> dict:
     """Rename an experiment or set its notes."""
     exp = _exp_or_404(s, exp_id)
@@ -67,21 +68,21 @@ def update_experiment(exp_id: ExperimentId, body: ExperimentUpdate, s: SessionDe
     return repo.experiment_dict(s, exp)
 
 
-@router.delete("/experiments/{exp_id}", status_code=204)
+@router.delete("/experiments/{exp_id}", status_code=204, response_class=Response, responses=responses(*WRITE, 404, 409))
 def delete_experiment(exp_id: ExperimentId, m: ManagerDep) -> Response:
     m.delete_experiment(exp_id)
     return Response(status_code=204)
 
 
-@router.get("/experiments/{exp_id}/comparison")
-def experiment_comparison(exp_id: ExperimentId, s: SessionDep) -> dict:
+@router.get("/experiments/{exp_id}/comparison", responses=responses(*READ, 404))
+def experiment_comparison(exp_id: ExperimentId, s: SessionDep) -> ComparisonPublic:
     _exp_or_404(s, exp_id)
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000)
     return compare_jobs(s, [j.id for j in jobs])
 
 
-@router.get("/compare")
-def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> dict:
+@router.get("/compare", responses=responses(*READ, 404))
+def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> ComparisonPublic:
     ids = parse_ids(jobs) or []
     missing = [i for i in ids if repo.get_job(s, i) is None]
     if missing:

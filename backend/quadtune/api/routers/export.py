@@ -11,6 +11,7 @@ from fastapi.responses import JSONResponse, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ExperimentFilter, SessionDep, parse_ids
+from quadtune.api.models import CSV, READ, responses
 from quadtune.control import GAIN_NAMES
 from quadtune.store import repository as repo
 from quadtune.store.serialize import convergence_to_dict
@@ -49,7 +50,7 @@ def _render(rows: list[dict], fmt: str, name: str) -> Response:
                     headers={"Content-Disposition": f'attachment; filename="{name}.csv"'})
 
 
-@router.get("/{kind}.{fmt}")
+@router.get("/{kind}.{fmt}", response_class=Response, responses={**CSV, **responses(*READ)})
 def export(kind: Literal["jobs", "convergence", "metrics"], fmt: Literal["csv", "json"], s: SessionDep,
            experiment_id: ExperimentFilter = None, jobs: str | None = None) -> Response:
     found = _jobs(s, experiment_id, jobs)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Request
 
 from quadtune import defaults
+from quadtune.api.models import READ, InfoPublic, MetaPublic, responses
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.evaluation import METRIC_FIELDS
 from quadtune.jobs import config as jc
@@ -16,8 +17,8 @@ from quadtune.version import __version__, code_version
 router = APIRouter(prefix="/api", tags=["info"])
 
 
-@router.get("/info")
-def info(request: Request) -> dict:
+@router.get("/info", responses=responses(*READ))
+def info(request: Request) -> InfoPublic:
     st = request.app.state
     viewer = getattr(st, "viewer", None)
     ex = st.manager.executor
@@ -37,8 +38,8 @@ def info(request: Request) -> dict:
     }
 
 
-@router.get("/meta")
-def meta(request: Request) -> dict:
+@router.get("/meta", responses=responses(*READ))
+def meta(request: Request) -> MetaPublic:
     return {
         "algorithms": {name: {"defaults": dict(cls.defaults)} for name, cls in OPTIMIZERS.items()},
         "scenarios": list(SCENARIOS),

@@ -9,6 +9,17 @@ from fastapi import APIRouter, Path, Query, Request, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ID_MAX, ExperimentFilter, JobId, ManagerDep, SessionDep
+from quadtune.api.models import (
+    READ,
+    WRITE,
+    AnalysisPublic,
+    ConvergenceRowPublic,
+    EvaluationRowPublic,
+    JobListPublic,
+    JobPublic,
+    TrajectoryPublic,
+    responses,
+)
 from quadtune.api.schemas import AlgorithmName, JobCreate, JobUpdate, RobustnessCreate, ScenarioName
 from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
@@ -31,8 +42,8 @@ def _job_or_404(s: Session, job_id: int):
     return job
 
 
-@router.post("", status_code=201)
-def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> dict:
+@router.post("", status_code=201, responses=responses(*WRITE, 404))
+def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> JobPublic:
     if body.experiment_id is not None and s.get(Experiment, body.experiment_id) is None:
         raise NotFound(f"experiment {body.experiment_id} not found")
     cfg = normalize_config(body.algorithm, body.tuning_scenarios(), body.population, body.iterations, body.seed,
@@ -45,57 +56,57 @@ def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> d
     return m.submit(cfg, experiment_id=body.experiment_id, label=body.label or "")
 
 
-@router.get("")
+@router.get("", responses=responses(*READ))
 def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: AlgorithmName | None = None,
               scenario: ScenarioName | None = None,
               experiment_id: ExperimentFilter = None, limit: int = Query(100, ge=1, le=500),
-              offset: int = Query(0, ge=0)) -> dict:
+              offset: int = Query(0, ge=0, le=ID_MAX)) -> JobListPublic:
     jobs, total = repo.list_jobs(s, status=status, algorithm=algorithm, scenario=scenario,
                                  experiment_id=experiment_id, limit=limit, offset=offset)
     return {"items": repo.jobs_dicts(s, jobs), "total": total, "limit": limit, "offset": offset}
 
 
-@router.get("/{job_id}")
-def get_job(job_id: JobId, s: SessionDep) -> dict:
+@router.get("/{job_id}", responses=responses(*READ, 404))
+def get_job(job_id: JobId, s: SessionDep) -> JobPublic:
     return repo.job_dict(s, _job_or_404(s, job_id))
 
 
-@router.patch("/{job_id}")
+@router.patch("/{job_id}", response_model=JobPublic, responses=responses(*WRITE, 404))
 def annotate(job_id: JobId, body: JobUpdate, m: ManagerDep) -> dict:
     """Label, tags and notes, editable after submission (nothing that decides the result)."""
     return m.annotate(job_id, label=body.label, tags=body.tags, notes=body.notes)
 
 
-@router.post("/{job_id}/cancel")
-def cancel(job_id: JobId, m: ManagerDep) -> dict:
+@router.post("/{job_id}/cancel", responses=responses(*WRITE, 404, 409))
+def cancel(job_id: JobId, m: ManagerDep) -> JobPublic:
     return m.cancel(job_id)
 
 
-@router.post("/{job_id}/retry", status_code=201)
-def retry(job_id: JobId, m: ManagerDep) -> dict:
+@router.post("/{job_id}/retry", status_code=201, responses=responses(*WRITE, 404, 409))
+def retry(job_id: JobId, m: ManagerDep) -> JobPublic:
     return m.retry(job_id)
 
 
-@router.delete("/{job_id}", status_code=204)
+@router.delete("/{job_id}", status_code=204, response_class=Response, responses=responses(*WRITE, 404, 409))
 def delete(job_id: JobId, m: ManagerDep) -> Response:
     m.delete(job_id)
     return Response(status_code=204)
 
 
-@router.get("/{job_id}/convergence")
-def convergence(job_id: JobId, s: SessionDep) -> list[dict]:
+@router.get("/{job_id}/convergence", responses=responses(*READ, 404))
+def convergence(job_id: JobId, s: SessionDep) -> list[ConvergenceRowPublic]:
     _job_or_404(s, job_id)
     return [convergence_to_dict(r) for r in repo.convergence(s, [job_id])]
 
 
-@router.get("/{job_id}/evaluations")
-def evaluations(job_id: JobId, s: SessionDep) -> list[dict]:
+@router.get("/{job_id}/evaluations", responses=responses(*READ, 404))
+def evaluations(job_id: JobId, s: SessionDep) -> list[EvaluationRowPublic]:
     _job_or_404(s, job_id)
     return [r.to_dict() for r in repo.evaluations(s, [job_id])]
 
 
-@router.get("/{job_id}/trajectory")
-def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wind: bool = False) -> dict:
+@router.get("/{job_id}/trajectory", responses=responses(*READ, 404))
+def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wind: bool = False) -> TrajectoryPublic:
     _job_or_404(s, job_id)
     blob = repo.trajectory_blob(s, job_id, scenario, wind)
     if blob is None:
@@ -103,8 +114,8 @@ def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wi
     return {"job_id": job_id, "scenario": scenario, "wind": wind, **Trajectory.from_bytes(blob).to_json()}
 
 
-@router.get("/{job_id}/analysis")
-def analysis(job_id: JobId, s: SessionDep) -> dict:
+@router.get("/{job_id}/analysis", responses=responses(*READ, 404))
+def analysis(job_id: JobId, s: SessionDep) -> AnalysisPublic:
     """The stability summary stored with the job's result (null before it succeeded, or for a job
     from before the analyses existed) and its robustness studies (summaries, no per-sample data)."""
     _job_or_404(s, job_id)
@@ -114,16 +125,16 @@ def analysis(job_id: JobId, s: SessionDep) -> dict:
             "robustness": [repo.analysis_dict(a) for a in rows if a.kind == repo.AnalysisKind.ROBUSTNESS]}
 
 
-@router.post("/{job_id}/robustness", status_code=202)
-def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, request: Request) -> dict:
+@router.post("/{job_id}/robustness", status_code=202, responses=responses(*WRITE, 404, 409))
+def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, request: Request) -> AnalysisPublic:
     """Queue a Monte Carlo study of the job's best gains; progress arrives as ``robustness`` events."""
     _job_or_404(s, job_id)
     s.close()
     return request.app.state.studies.submit(job_id, body.model_dump())
 
 
-@router.get("/{job_id}/robustness/{analysis_id}")
-def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> dict:
+@router.get("/{job_id}/robustness/{analysis_id}", responses=responses(*READ, 404))
+def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> AnalysisPublic:
     """One study with its per-sample metrics, parameters and wind seeds."""
     _job_or_404(s, job_id)
     a = repo.get_analysis(s, job_id, analysis_id)

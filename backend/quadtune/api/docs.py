@@ -1,0 +1,65 @@
+"""``/docs`` (Swagger UI) and ``/redoc`` served from the service itself, never from a CDN.
+
+FastAPI's built-in pages load Swagger UI's script, stylesheet and favicon from a CDN, so they are
+blank offline. This is FastAPI's self-hosting recipe: the same pages, with the files the
+``fastapi-offline`` package ships (Swagger UI 5, which renders OpenAPI 3.1; ReDoc) served under
+``/vendor/docs/``.
+"""
+
+from __future__ import annotations
+
+from importlib.resources import files
+from pathlib import Path
+
+from fastapi import FastAPI, HTTPException
+from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
+from fastapi.responses import FileResponse, HTMLResponse
+
+VENDOR = "/vendor/docs"
+FILES = {"swagger-ui-bundle.js": "application/javascript", "swagger-ui.css": "text/css",
+         "redoc.standalone.js": "application/javascript", "favicon.png": "image/png"}
+
+
+def docs_assets() -> Path | None:
+    """The folder holding Swagger UI's and ReDoc's files (the ``fastapi-offline`` package's)."""
+    try:
+        folder = Path(str(files("fastapi_offline") / "static"))
+    except ModuleNotFoundError:
+        return None
+    return folder if all((folder / name).is_file() for name in FILES) else None
+
+
+def add_docs(app: FastAPI) -> None:
+    """Routes for the pages and their files; without the package, ``/docs`` says how to get it."""
+    folder = docs_assets()
+    title = f"{app.title} API"
+
+    @app.get("/docs", include_in_schema=False)
+    def swagger_ui() -> HTMLResponse:
+        if folder is None:
+            return HTMLResponse("<p>Swagger UI needs the fastapi-offline package; the schema is at "
+                                "<a href='/openapi.json'>/openapi.json</a>.</p>", status_code=503)
+        return get_swagger_ui_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
+                                   swagger_js_url=f"{VENDOR}/swagger-ui-bundle.js",
+                                   swagger_css_url=f"{VENDOR}/swagger-ui.css",
+                                   swagger_favicon_url=f"{VENDOR}/favicon.png",
+                                   oauth2_redirect_url="/docs/oauth2-redirect")
+
+    @app.get("/docs/oauth2-redirect", include_in_schema=False)
+    def swagger_ui_redirect() -> HTMLResponse:
+        return get_swagger_ui_oauth2_redirect_html()
+
+    @app.get("/redoc", include_in_schema=False)
+    def redoc() -> HTMLResponse:
+        if folder is None:
+            return HTMLResponse("<p>ReDoc needs the fastapi-offline package.</p>", status_code=503)
+        return get_redoc_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
+                              redoc_js_url=f"{VENDOR}/redoc.standalone.js", redoc_favicon_url=f"{VENDOR}/favicon.png",
+                              with_google_fonts=False)
+
+    @app.get(VENDOR + "/{name}", include_in_schema=False)
+    def docs_file(name: str) -> FileResponse:
+        if folder is None or name not in FILES:
+            raise HTTPException(404, f"no docs asset {name!r}")
+        return FileResponse(folder / name, media_type=FILES[name],
+                            headers={"Cache-Control": "public, max-age=86400"})

@@ -1,0 +1,55 @@
+"""The OpenAPI contract, machine-checked: schemathesis's coverage and fuzzing phases over every
+operation except the SSE stream, against the real service (uvicorn on loopback, SQLite, a worker).
+
+No server error, no status code or content type the schema does not document, no response that
+violates its schema, no schema-violating request accepted, and ``Allow`` on every 405. The service
+runs with a flight-second cap of 40 (one 4 × 1 step job), so nothing it is made to queue runs for
+more than a moment; whatever is still queued or running at the end is cancelled.
+
+schemathesis runs as its own command line (``schemathesis run``): its pytest plugin does not follow
+the pytest version here, and the CLI is what a user of the contract runs anyway.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import httpx
+import pytest
+
+from tests.support.live_server import live_server
+
+CHECKS = ("not_a_server_error,status_code_conformance,content_type_conformance,response_schema_conformance,"
+          "negative_data_rejection,unsupported_method")
+MAX_EXAMPLES = 10  # per operation in the fuzzing phase; the coverage phase adds its boundary cases
+TIME_BUDGET_S = 75
+
+
+@pytest.fixture(scope="module")
+def service(tmp_path_factory):
+    env = {"QUADTUNE_FLIGHT_SECONDS_MAX": "40"}
+    with live_server(tmp_path_factory.mktemp("schema"), workers=1, env=env) as srv:
+        with httpx.Client(base_url=srv.url, timeout=30) as c:  # a few rows to find by id
+            for seed in (0, 1):
+                assert c.post("/api/jobs", json={"algorithm": "random", "population": 4, "iterations": 1,
+                                                 "seed": seed}).status_code == 201
+        yield srv
+        with httpx.Client(base_url=srv.url, timeout=30) as c:  # cancel whatever it queued
+            for status in ("queued", "running"):
+                for job in c.get("/api/jobs", params={"status": status, "limit": 500}).json()["items"]:
+                    c.post(f"/api/jobs/{job['id']}/cancel")
+
+
+@pytest.mark.slow
+def test_api_contract(service, tmp_path):
+    cmd = [str(Path(sys.executable).with_name("schemathesis")), "run", f"{service.url}/openapi.json",
+           "--phases", "coverage,fuzzing", "--checks", CHECKS, "--max-examples", str(MAX_EXAMPLES),
+           "--exclude-path", "/api/events", "--seed", "1", "--no-shrink", "--generation-database", "none",
+           "--request-timeout", "30", "--max-time", str(TIME_BUDGET_S), "--workers", "1",
+           "--continue-on-failure", "--report-dir", str(tmp_path)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=TIME_BUDGET_S + 120,
+                          env={"NO_COLOR": "1", "SCHEMATHESIS_TELEMETRY": "false", "PATH": "/usr/bin:/bin"})
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-20_000:] + "\n--- server log ---\n" + service.log()[-3000:]
