@@ -170,9 +170,11 @@ def responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
     return {s: ERRORS[s] for s in sorted(set(statuses))}
 
 
-CSV = {200: {"content": {"text/csv": {"schema": {"type": "string"}}, "application/json": {
-    "schema": {"type": "array", "items": {"type": "object"}}}},
+CSV: dict[int | str, dict[str, Any]] = {200: {
+    "content": {"text/csv": {"schema": {"type": "string"}},
+                "application/json": {"schema": {"type": "array", "items": {"type": "object"}}}},
     "description": "rows as CSV (.csv) or as a JSON array of objects (.json)"}}
+
 
 
 def json_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:

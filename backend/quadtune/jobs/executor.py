@@ -44,10 +44,9 @@ class Executor(Protocol):
 
     def info(self) -> dict: ...
 
-    def abandon(self, job_id: int) -> bool:
-        """Give up on a job's worker that no longer reports (the manager's heartbeat found it silent):
-        end it so that ``messages`` reports ``Died(job_id, ...)`` and the job resumes elsewhere."""
-        ...
+    # Optional: ``abandon(job_id) -> bool`` gives up on a job's worker that no longer reports (the
+    # manager's heartbeat found it silent) and ends it, so that ``messages`` reports
+    # ``Died(job_id, ...)`` and the job resumes elsewhere. Without it the manager only logs.
 
 
 def make_executor(workers: int, checkpoint_every_s: float = 2.0, dask_scheduler: str | None = None) -> Executor:

@@ -21,6 +21,7 @@ from quadtune.jobs.executor import Executor, Task
 from quadtune.jobs.journal import SuccessJournal, storage_reason
 from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Idle, Message, Progress, Ready, Stopped, StopReason
 from quadtune.store import repository as repo
+from quadtune.store.models import Checkpoint as CheckpointRow
 from quadtune.store.status import FINISHED, RETRYABLE, JobStatus
 from quadtune.version import code_version
 
@@ -199,7 +200,7 @@ class JobManager:
         job = repo.get_job(s, job_id)
         if job is None or job.status != JobStatus.RUNNING:
             return  # it ended (or was cancelled) before the worker went
-        ckpt = repo.load_checkpoint(s, job_id)
+        ckpt = s.get(CheckpointRow, job_id)
         at = ckpt.iteration if ckpt is not None else 0
         if job.attempts < self.max_attempts:
             repo.set_status(s, job_id, JobStatus.QUEUED, (JobStatus.RUNNING,))
@@ -235,7 +236,7 @@ class JobManager:
     # -- heartbeat ----------------------------------------------------------------------------
     def _heard_from(self, job_id: int, now: float) -> None:
         last = self._last_seen.get(job_id)
-        if job_id in self._longest_gap:
+        if job_id in self._longest_gap and last is not None:
             self._longest_gap[job_id] = max(self._longest_gap[job_id], now - last)
         elif last is not None:
             self._longest_gap[job_id] = 0.0  # the first message: the start-up wait is not a gap

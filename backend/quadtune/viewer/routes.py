@@ -18,7 +18,7 @@ from __future__ import annotations
 import html
 import json
 import re
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, HTTPException, Query, Request
 from fastapi.responses import HTMLResponse, Response
@@ -44,9 +44,9 @@ def embed_url(host: str, viser_port: int, selection: Selection) -> str:
     return f"http://{host}:{viser_port}/?websocket=ws://{host}:{viser_port}{selection.to_path()}"
 
 
-@router.get("/api/viewer/info", responses=responses(*READ))
+@router.get("/api/viewer/info", response_model=ViewerInfoPublic, responses=responses(*READ))
 def viewer_info(request: Request, jobs: str | None = None, job: ViewerJob = None, scenario: str | None = None,
-                wind: str | None = None, tab: str | None = None) -> ViewerInfoPublic:
+                wind: str | None = None, tab: str | None = None) -> dict:
     """Whether playback runs, its port, and the iframe URL for a selection (host as requested);
     with ``tab``, also what that /viewer tab shows now (``selection``, null until it connects) and
     the server's ``instance`` (changes on restart)."""
@@ -182,9 +182,10 @@ def viewer_page(request: Request, jobs: str | None = None, job: ViewerJob = None
     return HTMLResponse(page)
 
 
-EXPORT_TYPES = {200: {"content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
-                                  "text/html": {"schema": {"type": "string"}}},
-                      "description": "a .viser recording, or its standalone HTML page"}}
+EXPORT_TYPES: dict[int | str, dict[str, Any]] = {200: {
+    "content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
+                "text/html": {"schema": {"type": "string"}}},
+    "description": "a .viser recording, or its standalone HTML page"}}
 
 
 @router.get("/api/viewer/export", response_class=Response, responses={**EXPORT_TYPES, **responses(*READ, 404)})

@@ -27,8 +27,8 @@ def _exp_or_404(s: Session, exp_id: int) -> Experiment:
     return exp
 
 
-@router.post("/experiments", status_code=201, responses=responses(*WRITE))
-def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> ExperimentPublic:
+@router.post("/experiments", response_model=ExperimentPublic, status_code=201, responses=responses(*WRITE))
+def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
     jobs = []
     for scen in body.scenarios:  # queued in this order: scenario, algorithm, seed
         name = get_scenario(scen).name
@@ -45,13 +45,13 @@ def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> Experimen
     return m.submit_batch(body.name, body.preset, body.model_dump(), jobs)
 
 
-@router.get("/experiments", responses=responses(*READ))
-def list_experiments(s: SessionDep) -> list[ExperimentPublic]:
+@router.get("/experiments", response_model=list[ExperimentPublic], responses=responses(*READ))
+def list_experiments(s: SessionDep) -> list[dict]:
     return [repo.experiment_dict(s, e) for e in repo.list_experiments(s)]
 
 
-@router.get("/experiments/{exp_id}", responses=responses(*READ, 404))
-def get_experiment(exp_id: ExperimentId, s: SessionDep) -> ExperimentPublic:
+@router.get("/experiments/{exp_id}", response_model=ExperimentPublic, responses=responses(*READ, 404))
+def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
     exp = _exp_or_404(s, exp_id)
     out = repo.experiment_dict(s, exp)
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000, newest_first=False)
@@ -74,15 +74,15 @@ def delete_experiment(exp_id: ExperimentId, m: ManagerDep) -> Response:
     return Response(status_code=204)
 
 
-@router.get("/experiments/{exp_id}/comparison", responses=responses(*READ, 404))
-def experiment_comparison(exp_id: ExperimentId, s: SessionDep) -> ComparisonPublic:
+@router.get("/experiments/{exp_id}/comparison", response_model=ComparisonPublic, responses=responses(*READ, 404))
+def experiment_comparison(exp_id: ExperimentId, s: SessionDep) -> dict:
     _exp_or_404(s, exp_id)
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000)
     return compare_jobs(s, [j.id for j in jobs])
 
 
-@router.get("/compare", responses=responses(*READ, 404))
-def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> ComparisonPublic:
+@router.get("/compare", response_model=ComparisonPublic, responses=responses(*READ, 404))
+def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> dict:
     ids = parse_ids(jobs) or []
     missing = [i for i in ids if repo.get_job(s, i) is None]
     if missing:

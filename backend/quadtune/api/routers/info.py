@@ -17,8 +17,8 @@ from quadtune.version import __version__, code_version
 router = APIRouter(prefix="/api", tags=["info"])
 
 
-@router.get("/info", responses=responses(*READ))
-def info(request: Request) -> InfoPublic:
+@router.get("/info", response_model=InfoPublic, responses=responses(*READ))
+def info(request: Request) -> dict:
     st = request.app.state
     viewer = getattr(st, "viewer", None)
     ex = st.manager.executor
@@ -38,8 +38,8 @@ def info(request: Request) -> InfoPublic:
     }
 
 
-@router.get("/meta", responses=responses(*READ))
-def meta(request: Request) -> MetaPublic:
+@router.get("/meta", response_model=MetaPublic, responses=responses(*READ))
+def meta(request: Request) -> dict:
     return {
         "algorithms": {name: {"defaults": dict(cls.defaults)} for name, cls in OPTIMIZERS.items()},
         "scenarios": list(SCENARIOS),

@@ -42,8 +42,8 @@ def _job_or_404(s: Session, job_id: int):
     return job
 
 
-@router.post("", status_code=201, responses=responses(*WRITE, 404))
-def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> JobPublic:
+@router.post("", response_model=JobPublic, status_code=201, responses=responses(*WRITE, 404))
+def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> dict:
     if body.experiment_id is not None and s.get(Experiment, body.experiment_id) is None:
         raise NotFound(f"experiment {body.experiment_id} not found")
     cfg = normalize_config(body.algorithm, body.tuning_scenarios(), body.population, body.iterations, body.seed,
@@ -56,18 +56,18 @@ def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> J
     return m.submit(cfg, experiment_id=body.experiment_id, label=body.label or "")
 
 
-@router.get("", responses=responses(*READ))
+@router.get("", response_model=JobListPublic, responses=responses(*READ))
 def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: AlgorithmName | None = None,
               scenario: ScenarioName | None = None,
               experiment_id: ExperimentFilter = None, limit: int = Query(100, ge=1, le=500),
-              offset: int = Query(0, ge=0, le=ID_MAX)) -> JobListPublic:
+              offset: int = Query(0, ge=0, le=ID_MAX)) -> dict:
     jobs, total = repo.list_jobs(s, status=status, algorithm=algorithm, scenario=scenario,
                                  experiment_id=experiment_id, limit=limit, offset=offset)
     return {"items": repo.jobs_dicts(s, jobs), "total": total, "limit": limit, "offset": offset}
 
 
-@router.get("/{job_id}", responses=responses(*READ, 404))
-def get_job(job_id: JobId, s: SessionDep) -> JobPublic:
+@router.get("/{job_id}", response_model=JobPublic, responses=responses(*READ, 404))
+def get_job(job_id: JobId, s: SessionDep) -> dict:
     return repo.job_dict(s, _job_or_404(s, job_id))
 
 
@@ -77,13 +77,13 @@ def annotate(job_id: JobId, body: JobUpdate, m: ManagerDep) -> dict:
     return m.annotate(job_id, label=body.label, tags=body.tags, notes=body.notes)
 
 
-@router.post("/{job_id}/cancel", responses=responses(*WRITE, 404, 409))
-def cancel(job_id: JobId, m: ManagerDep) -> JobPublic:
+@router.post("/{job_id}/cancel", response_model=JobPublic, responses=responses(*WRITE, 404, 409))
+def cancel(job_id: JobId, m: ManagerDep) -> dict:
     return m.cancel(job_id)
 
 
-@router.post("/{job_id}/retry", status_code=201, responses=responses(*WRITE, 404, 409))
-def retry(job_id: JobId, m: ManagerDep) -> JobPublic:
+@router.post("/{job_id}/retry", response_model=JobPublic, status_code=201, responses=responses(*WRITE, 404, 409))
+def retry(job_id: JobId, m: ManagerDep) -> dict:
     return m.retry(job_id)
 
 
@@ -93,20 +93,20 @@ def delete(job_id: JobId, m: ManagerDep) -> Response:
     return Response(status_code=204)
 
 
-@router.get("/{job_id}/convergence", responses=responses(*READ, 404))
-def convergence(job_id: JobId, s: SessionDep) -> list[ConvergenceRowPublic]:
+@router.get("/{job_id}/convergence", response_model=list[ConvergenceRowPublic], responses=responses(*READ, 404))
+def convergence(job_id: JobId, s: SessionDep) -> list[dict]:
     _job_or_404(s, job_id)
     return [convergence_to_dict(r) for r in repo.convergence(s, [job_id])]
 
 
-@router.get("/{job_id}/evaluations", responses=responses(*READ, 404))
-def evaluations(job_id: JobId, s: SessionDep) -> list[EvaluationRowPublic]:
+@router.get("/{job_id}/evaluations", response_model=list[EvaluationRowPublic], responses=responses(*READ, 404))
+def evaluations(job_id: JobId, s: SessionDep) -> list[dict]:
     _job_or_404(s, job_id)
     return [r.to_dict() for r in repo.evaluations(s, [job_id])]
 
 
-@router.get("/{job_id}/trajectory", responses=responses(*READ, 404))
-def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wind: bool = False) -> TrajectoryPublic:
+@router.get("/{job_id}/trajectory", response_model=TrajectoryPublic, responses=responses(*READ, 404))
+def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wind: bool = False) -> dict:
     _job_or_404(s, job_id)
     blob = repo.trajectory_blob(s, job_id, scenario, wind)
     if blob is None:
@@ -114,8 +114,8 @@ def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wi
     return {"job_id": job_id, "scenario": scenario, "wind": wind, **Trajectory.from_bytes(blob).to_json()}
 
 
-@router.get("/{job_id}/analysis", responses=responses(*READ, 404))
-def analysis(job_id: JobId, s: SessionDep) -> AnalysisPublic:
+@router.get("/{job_id}/analysis", response_model=AnalysisPublic, responses=responses(*READ, 404))
+def analysis(job_id: JobId, s: SessionDep) -> dict:
     """The stability summary stored with the job's result (null before it succeeded, or for a job
     from before the analyses existed) and its robustness studies (summaries, no per-sample data)."""
     _job_or_404(s, job_id)
@@ -125,16 +125,17 @@ def analysis(job_id: JobId, s: SessionDep) -> AnalysisPublic:
             "robustness": [repo.analysis_dict(a) for a in rows if a.kind == repo.AnalysisKind.ROBUSTNESS]}
 
 
-@router.post("/{job_id}/robustness", status_code=202, responses=responses(*WRITE, 404, 409))
-def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, request: Request) -> AnalysisPublic:
+@router.post("/{job_id}/robustness", response_model=AnalysisPublic, status_code=202,
+             responses=responses(*WRITE, 404, 409))
+def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, request: Request) -> dict:
     """Queue a Monte Carlo study of the job's best gains; progress arrives as ``robustness`` events."""
     _job_or_404(s, job_id)
     s.close()
     return request.app.state.studies.submit(job_id, body.model_dump())
 
 
-@router.get("/{job_id}/robustness/{analysis_id}", responses=responses(*READ, 404))
-def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> AnalysisPublic:
+@router.get("/{job_id}/robustness/{analysis_id}", response_model=AnalysisPublic, responses=responses(*READ, 404))
+def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> dict:
     """One study with its per-sample metrics, parameters and wind seeds."""
     _job_or_404(s, job_id)
     a = repo.get_analysis(s, job_id, analysis_id)
