@@ -49,7 +49,7 @@ def test_api_contract(service, tmp_path):
            "--exclude-path", "/api/events", "--seed", "1", "--no-shrink", "--generation-database", "none",
            "--request-timeout", "30", "--max-time", str(TIME_BUDGET_S), "--workers", "1",
            "--continue-on-failure", "--report-dir", str(tmp_path)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=TIME_BUDGET_S + 120,
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=TIME_BUDGET_S + 120, cwd=tmp_path,  # its cache
                           env={"NO_COLOR": "1", "SCHEMATHESIS_TELEMETRY": "false", "PATH": "/usr/bin:/bin"})
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-20_000:] + "\n--- server log ---\n" + service.log()[-3000:]
