@@ -35,6 +35,7 @@ from quadtune.jobs.config import (
 )
 from quadtune.optim import OPTIMIZERS
 from quadtune.optim.base import validate_hyper
+from quadtune.rules import bounds_errors
 from quadtune.scenarios import SCENARIOS, get_scenario
 from quadtune.scenarios.base import PARAM_ABS_MAX, POINTS_MAX, parameter_shapes
 
@@ -93,9 +94,9 @@ def _check_bounds(lower: list[float] | None, upper: list[float] | None) -> None:
     """lower < upper per gain; a side not given is Table 2's default, so one side alone is checked too."""
     lo = list(LOWER_BOUNDS) if lower is None else lower
     up = list(UPPER_BOUNDS) if upper is None else upper
-    bad = [GAIN_NAMES[i] for i in range(N) if not lo[i] < up[i]]
-    if bad:
-        raise ValueError(f"every lower bound must be below its upper bound (not so for {', '.join(bad)})")
+    problems = bounds_errors(lo, up, GAIN_NAMES)
+    if problems:
+        raise ValueError(problems[0])
 
 
 def _check_budget(population: int | None, iterations: int) -> None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from quadtune import defaults
+from quadtune import defaults, rules
 from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.errors import ConfigError
 from quadtune.evaluation import DEFAULT_WIND_SEED
@@ -15,8 +15,8 @@ from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
 from quadtune.tuning import DEFAULT_ALPHA
 
 # Budget limits (docs/api.md): one request cannot occupy the machine for days.
-POPULATION_MIN, POPULATION_MAX = 4, 1000
-ITERATIONS_MIN, ITERATIONS_MAX = 1, 2000
+POPULATION_MIN, POPULATION_MAX = rules.POPULATION_MIN, 1000
+ITERATIONS_MIN, ITERATIONS_MAX = rules.ITERATIONS_MIN, 2000
 BUDGET_MAX = 600_000  # population × iterations: ten paper-scale runs, about 4 minutes on 2 cores
 # What a job really costs: simulated flight-seconds, population × iterations × Σ scenario durations
 # × wind settings (the kernel's dt is fixed, so steps are this × 100). The default equals BUDGET_MAX

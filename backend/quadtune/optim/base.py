@@ -22,6 +22,7 @@ import numpy as np
 
 from quadtune.defaults import ITERATIONS, POPULATION, SEED
 from quadtune.errors import ConfigError
+from quadtune.rules import bounds_errors, budget_errors
 
 HYPER_ABS_MAX = 1.0e3
 
@@ -60,12 +61,9 @@ class Optimizer:
         self.upper = np.asarray(upper, dtype=float).copy()
         if self.lower.shape != self.upper.shape or self.lower.ndim != 1:
             raise ConfigError("lower and upper must be 1-D arrays of the same length")
-        if np.any(self.lower >= self.upper):
-            raise ConfigError("every lower bound must be below its upper bound")
-        if int(population) < 4:
-            raise ConfigError("population must be at least 4")
-        if int(iterations) < 1:
-            raise ConfigError("iterations must be at least 1")
+        problems = bounds_errors(self.lower.tolist(), self.upper.tolist()) + budget_errors(population, iterations)
+        if problems:
+            raise ConfigError(problems[0])
         validate_hyper(type(self), hyper)
         self.params: dict[str, float] = {**self.defaults, **{k: float(v) for k, v in hyper.items()}}
         self.population = int(population)

@@ -20,6 +20,8 @@ from quadtune.defaults import ITERATIONS, POPULATION
 from quadtune.errors import ConfigError
 from quadtune.jsonfile import read_json_file
 from quadtune.optim import OPTIMIZERS
+from quadtune.optim.base import validate_hyper
+from quadtune.rules import budget_errors
 from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
 from quadtune.tuning import DEFAULT_ALPHA
 
@@ -120,10 +122,7 @@ class ProtocolConfig:
             out.append("a seed is listed twice")
         if any(s < 0 for s in self.seeds):
             out.append("seeds must be non-negative")
-        if self.population < 4:
-            out.append("population must be at least 4")
-        if self.iterations < 1:
-            out.append("iterations must be at least 1")
+        out.extend(budget_errors(self.population, self.iterations))
         if not 0 <= self.analysis_samples <= 5000:
             out.append("analysis_samples must be in [0, 5000]")
         if not self.tuning_scenarios:
@@ -141,9 +140,11 @@ class ProtocolConfig:
             cls = OPTIMIZERS.get(alg)
             if cls is None:
                 out.append(f"hyper-parameters given for unknown algorithm {alg!r}")
-            elif set(hyper) - set(cls.defaults):
-                bad = sorted(set(hyper) - set(cls.defaults))[0]
-                out.append(f"{alg} has no hyper-parameter {bad!r}; known: {', '.join(cls.defaults)}")
+            else:
+                try:
+                    validate_hyper(cls, hyper)
+                except ConfigError as exc:
+                    out.append(str(exc))
         if not (self.workers == "auto" or (isinstance(self.workers, int) and self.workers >= 1)):
             out.append(f"workers must be 'auto' or a positive integer, not {self.workers!r}")
         return out
