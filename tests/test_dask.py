@@ -19,7 +19,8 @@ from tests.support.dask_cluster import dask_cluster
 from tests.support.live_server import live_server, wait_job
 
 pytestmark = pytest.mark.slow
-BODY = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 150, "seed": 11}
+# circle, 30 × 400: a few seconds even with exact pruning, so a checkpoint is seen while the job still runs
+BODY = {"algorithm": "pso", "scenario": "circle", "population": 30, "iterations": 400, "seed": 11}
 
 
 def wait_until(cond, timeout: float, what: str):
