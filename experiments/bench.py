@@ -13,7 +13,9 @@ Prints, in one run:
   6. the threading rule: ``quadtune.simulate`` of one 30-s flight against the single-thread kernel
      (and against the parallel path it no longer takes), and batches of 16–256 on one thread
      against two threads with a static and a dynamic schedule, with and without pruning;
-  7. the full paper protocol's wall time (``quadtune paper --config experiments/paper.json``).
+  7. the paper protocol's wall time: ``experiments/paper-step.json`` (FPA and PSO × 10 seeds tuned on the
+     step, 20 runs of 200 × 300: the speed reference of the pruning work) in the ``paper`` section, and the
+     whole per-scenario protocol ``experiments/paper.json`` (120 runs) only with ``--only paper-full``.
 
 Run: ``.venv/bin/python experiments/bench.py`` (``--quick`` skips the paper-scale tuning runs, the
 pruning runs and the paper protocol; ``--only prune,threads,paper`` runs just those sections).
@@ -303,8 +305,8 @@ def thread_figures() -> None:
             print(f"  {n:<4d} {mode:<8} {cols[0]:8.1f}  {cols[1]:8.1f}  {cols[2]:8.1f}")
 
 
-def paper_protocol_seconds() -> tuple[float, float]:
-    """(wall, CPU) seconds of ``quadtune paper --config experiments/paper.json`` into a temporary
+def paper_protocol_seconds(config: str = "paper-step.json") -> tuple[float, float]:
+    """(wall, CPU) seconds of ``quadtune paper --config experiments/<config>`` into a temporary
     folder. The CPU seconds (user + system of the command and the worker processes it waited for)
     hardly depend on how many other processes share the cores; on an idle machine the wall time is
     about CPU / cores for the parallel part."""
@@ -317,7 +319,7 @@ def paper_protocol_seconds() -> tuple[float, float]:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        subprocess.run([str(exe), "paper", "--config", str(root / "experiments" / "paper.json"), "--out",
+        subprocess.run([str(exe), "paper", "--config", str(root / "experiments" / config), "--out",
                         str(Path(tmp) / "paper")], check=True, capture_output=True, cwd=tmp)
         wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -327,7 +329,7 @@ def paper_protocol_seconds() -> tuple[float, float]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the paper-scale tuning, pruning and paper runs")
-    ap.add_argument("--only", default="", help="comma list of sections: kernel, prune, threads, paper")
+    ap.add_argument("--only", default="", help="comma list of sections: kernel, prune, threads, paper, paper-full")
     args = ap.parse_args(argv)
     only = {s.strip() for s in args.only.split(",") if s.strip()}
     import os
@@ -392,8 +394,12 @@ def _sections(only: set[str], quick: bool) -> int:
         print_prune(prune_runs())
     if "paper" in only and not quick:
         wall, cpu = paper_protocol_seconds()
-        print(f"full paper protocol (experiments/paper.json, 20 runs of 200 × 300, pruning on): {wall:.1f} s wall, "
+        print(f"step protocol (experiments/paper-step.json, 20 runs of 200 × 300, pruning on): {wall:.1f} s wall, "
               f"{cpu:.1f} s CPU (≈ {cpu / (os.cpu_count() or 1):.1f} s wall on an idle {os.cpu_count()}-core machine)")
+    if "paper-full" in only and not quick:
+        wall, cpu = paper_protocol_seconds("paper.json")
+        print(f"per-scenario paper protocol (experiments/paper.json, 120 runs of 200 × 300, pruning on): "
+              f"{wall:.1f} s wall, {cpu:.1f} s CPU")
     print(f"load average at end: {os.getloadavg()[0]:.1f}")
     return 0
 
