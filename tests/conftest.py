@@ -41,6 +41,29 @@ def client(server):
         yield c
 
 
+@pytest.fixture(scope="module")
+def browser():
+    """One headless Chromium (Debian's, driven by Playwright) shared by a test module."""
+    from tests.support.browser import launch_browser
+
+    with launch_browser() as b:
+        yield b
+
+
+@pytest.fixture
+def page(browser, server, request):
+    """A fresh page of the module's ``browser``; after the test no JavaScript error may have been
+    logged in it but those the module lists in ``EXPECTED`` (statuses its tests provoke on purpose).
+    ``PAGE_TIMEOUT_MS`` in the module overrides the 30-s default timeout."""
+    expected = getattr(request.module, "EXPECTED", ())
+    p = browser.new_page()
+    p.set_default_timeout(getattr(request.module, "PAGE_TIMEOUT_MS", 30_000))
+    yield p
+    errors = [e for e in browser.log(p).errors if not any(x in e for x in expected)]
+    browser.close_page(p)
+    assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
+
+
 @pytest.fixture
 def stable_gains() -> np.ndarray:
     return STABLE_GAINS.copy()

@@ -9,9 +9,12 @@ import threading
 import httpx
 import pytest
 
+from tests.support.browser import chromium_available
 from tests.support.live_server import live_server, wait_job
 
 SMALL = {"algorithm": "pso", "scenario": "step", "population": 16, "iterations": 6, "seed": 1}
+EXPECTED = ("the server responded with a status of 422",)  # JS errors the page fixture tolerates
+PAGE_TIMEOUT_MS = 60_000
 STUDY = {"scenario": "circle", "samples": 24, "seed": 5, "spread": 0.2, "wind": True}
 
 
@@ -118,28 +121,8 @@ def test_studies_need_a_succeeded_job(client):
 
 
 # -- the job page's panels in Chromium ----------------------------------------------------------
-@pytest.fixture(scope="module")
-def browser():
-    from tests.support.browser import chromium_available, launch_browser
-
-    if not chromium_available():
-        pytest.skip("Debian's chromium is not installed (make chromium)")
-    with launch_browser() as b:
-        yield b
-
-
-@pytest.fixture
-def page(browser, server):
-    p = browser.new_page()
-    p.set_default_timeout(60_000)
-    yield p
-    expected = "the server responded with a status of 422"
-    errors = [e for e in browser.log(p).errors if expected not in e]
-    browser.close_page(p)
-    assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
-
-
 @pytest.mark.browser
+@pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed (make chromium)")
 def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser, server, client, job):
     stab = client.get(f"/api/jobs/{job['id']}/analysis").json()["stability"]
     page.goto(f"{server.url}/#/jobs/{job['id']}")

@@ -17,7 +17,7 @@ import httpx
 import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
-from tests.support.browser import chromium_available, launch_browser
+from tests.support.browser import chromium_available
 from tests.support.live_server import live_server, wait_job
 
 pytestmark = [
@@ -41,23 +41,6 @@ def pair(client):
     jobs = [wait_job(client, i, timeout=60.0) for i in ids]
     assert [j["status"] for j in jobs] == ["succeeded", "succeeded"], jobs
     return jobs
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with launch_browser() as b:
-        yield b
-
-
-@pytest.fixture
-def page(browser, server):
-    """A fresh page; after the test, no JavaScript error may have been logged in it."""
-    p = browser.new_page()
-    p.set_default_timeout(30_000)
-    yield p
-    errors = [e for e in browser.log(p).errors if not any(x in e for x in EXPECTED)]
-    browser.close_page(p)
-    assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
 
 
 def _narrow(page, browser, name: str) -> None:

@@ -20,7 +20,7 @@ import httpx
 import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
-from tests.support.browser import chromium_available, launch_browser
+from tests.support.browser import chromium_available
 from tests.support.live_server import free_port, live_server, wait_job
 
 pytestmark = [
@@ -60,23 +60,6 @@ def runs(client):
     jobs = [wait_job(client, i, timeout=90.0) for i in [*exp["job_ids"], robust]]
     assert all(j["status"] == "succeeded" for j in jobs), jobs
     return {"experiment": exp["id"], "pair": exp["job_ids"], "robust": robust}
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with launch_browser() as b:
-        yield b
-
-
-@pytest.fixture
-def page(browser, server):
-    """A fresh page; after the test, no unexpected JavaScript error may have been logged in it."""
-    p = browser.new_page()
-    p.set_default_timeout(30_000)
-    yield p
-    errors = [e for e in browser.log(p).errors if not any(x in e for x in EXPECTED)]
-    browser.close_page(p)
-    assert not errors, f"JavaScript errors in the page: {errors}\n--- server log ---\n{server.log()[-3000:]}"
 
 
 def _open(page, url: str, route: str) -> None:

@@ -23,7 +23,7 @@ from quadtune.viewer.routes import router
 from quadtune.viewer.scene import ROOT
 
 from .conftest import STABLE_GAINS
-from .support.browser import chromium_available, launch_browser
+from .support.browser import chromium_available
 
 pytestmark = pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed")
 
@@ -60,12 +60,6 @@ def stack():
         server.should_exit = True
         thread.join(10)
         handle.stop()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with launch_browser() as b:
-        yield b
 
 
 def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, artifacts_dir):
