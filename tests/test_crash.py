@@ -11,18 +11,9 @@ import numpy as np
 
 from quadtune import tune
 from quadtune.jobs import tune_kwargs
-from tests.support.live_server import live_server
+from tests.support.live_server import checkpoint_iteration, live_server
 
 BODY = {"algorithm": "fpa", "scenario": "step", "population": 40, "iterations": 500, "seed": 7}
-
-
-def checkpoint_iteration(db, job_id: int) -> int | None:
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
-    try:
-        row = con.execute("SELECT iteration FROM checkpoints WHERE job_id = ?", (job_id,)).fetchone()
-    finally:
-        con.close()
-    return None if row is None else row[0]
 
 
 def test_sigkill_mid_job_then_resume_is_exact(tmp_path):

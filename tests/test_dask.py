@@ -6,8 +6,6 @@ the paper protocol on the cluster equals the local run."""
 from __future__ import annotations
 
 import json
-import sqlite3
-import time
 
 import httpx
 import numpy as np
@@ -16,30 +14,11 @@ import pytest
 from quadtune import tune
 from quadtune.jobs import tune_kwargs
 from tests.support.dask_cluster import dask_cluster
-from tests.support.live_server import live_server, wait_job
+from tests.support.live_server import checkpoint_iteration, live_server, wait_job, wait_until
 
 pytestmark = pytest.mark.slow
 # circle, 30 × 400: a few seconds even with exact pruning, so a checkpoint is seen while the job still runs
 BODY = {"algorithm": "pso", "scenario": "circle", "population": 30, "iterations": 400, "seed": 11}
-
-
-def wait_until(cond, timeout: float, what: str):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        got = cond()
-        if got:
-            return got
-        time.sleep(0.05)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-
-
-def checkpoint_iteration(db, job_id: int) -> int | None:
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
-    try:
-        row = con.execute("SELECT iteration FROM checkpoints WHERE job_id = ?", (job_id,)).fetchone()
-    finally:
-        con.close()
-    return None if row is None else row[0]
 
 
 def assert_exact(c: httpx.Client, job: dict) -> None:

@@ -25,7 +25,7 @@ from quadtune.jobs.config import normalize_config
 from quadtune.jobs.messages import Checkpoint, Done, Progress
 from quadtune.store import open_store, sqlite_url
 from quadtune.store import repository as repo
-from tests.support.live_server import live_server, wait_job
+from tests.support.live_server import checkpoint_iteration, live_server, wait_job
 
 BODY = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 800, "seed": 5}
 ENV = {"QUADTUNE_CHECKPOINT_S": "0.2"}  # the default heartbeat (120 s) never fires in these tests
@@ -46,15 +46,6 @@ def worker_pids(server_pid: int) -> list[int]:
         if ppid == server_pid and b"spawn_main" in cmd:
             out.append(int(entry.name))
     return out
-
-
-def checkpoint_iteration(db: Path, job_id: int) -> int | None:
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
-    try:
-        row = con.execute("SELECT iteration FROM checkpoints WHERE job_id = ?", (job_id,)).fetchone()
-    finally:
-        con.close()
-    return None if row is None else row[0]
 
 
 def wait_checkpoint(db: Path, job_id: int, at_least: int, timeout: float = 60) -> int:

@@ -10,10 +10,11 @@ import contextlib
 import os
 import signal
 import socket
+import sqlite3
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -136,3 +137,24 @@ def wait_job(client: httpx.Client, job_id: int, statuses=FINISHED, timeout: floa
         if time.monotonic() > deadline:
             raise AssertionError(f"job {job_id} still {job['status']} after {timeout} s")
         time.sleep(0.1)
+
+
+def wait_until(cond: Callable[[], object], timeout: float, what: str, poll_s: float = 0.05) -> object:
+    """Poll ``cond`` until it returns something truthy (returned), or fail naming ``what``."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        got = cond()
+        if got:
+            return got
+        time.sleep(poll_s)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def checkpoint_iteration(db: Path | str, job_id: int) -> int | None:
+    """The iteration of a job's stored checkpoint, read from the service's SQLite file read-only."""
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5)
+    try:
+        row = con.execute("SELECT iteration FROM checkpoints WHERE job_id = ?", (job_id,)).fetchone()
+    finally:
+        con.close()
+    return None if row is None else row[0]
