@@ -9,7 +9,9 @@ from concurrent.futures import ThreadPoolExecutor
 import httpx
 import pytest
 
+from quadtune.api.models import ComparisonPublic
 from quadtune.control import GAIN_NAMES
+from tests.support.contract import assert_described
 from tests.support.live_server import FINISHED
 from tests.support.live_server import wait_job as wait_status
 
@@ -203,6 +205,7 @@ def test_experiment_batch_and_comparison(client):
     assert len(cmp["convergence"]["pso"]) == 2 and len(cmp["convergence"]["pso"][0]["best_cost"]) == 6
     same = client.get("/api/compare", params={"jobs": ",".join(str(j["id"]) for j in exp["jobs"])}).json()
     assert same == cmp
+    assert_described(ComparisonPublic, cmp)  # /openapi.json describes every key of it
     listed = client.get("/api/experiments").json()
     assert any(e["id"] == exp["id"] and e["status_counts"] == {"succeeded": 6} for e in listed)
     upper = [2.0] * 18

@@ -9,7 +9,9 @@ import threading
 import httpx
 import pytest
 
+from quadtune.api.models import AnalysisDataPublic, AnalysisPublic, JobAnalysesPublic
 from tests.support.browser import chromium_available
+from tests.support.contract import assert_described
 from tests.support.live_server import live_server, wait_job
 
 SMALL = {"algorithm": "pso", "scenario": "step", "population": 16, "iterations": 6, "seed": 1}
@@ -64,6 +66,7 @@ def test_succeeded_job_has_its_stability_summary(client, job):
     assert set(stab["margins"]) == {"x", "y", "z", "phi", "theta", "psi"}
     assert len(stab["eigenvalues"]) == len(stab["states"])
     assert doc["robustness"] == []
+    assert_described(JobAnalysesPublic, doc)  # the OpenAPI document describes every key of it
 
 
 def test_robustness_study_runs_in_the_background_and_is_pushed_live(server, client, job):
@@ -76,6 +79,7 @@ def test_robustness_study_runs_in_the_background_and_is_pushed_live(server, clie
     assert r.status_code == 202, r.text
     study = r.json()
     assert study["status"] in ("queued", "running") and study["config"]["samples"] == 24
+    assert_described(AnalysisPublic, study)
     reader.join(timeout=150)
     assert events and events[-1]["analysis"]["status"] == "succeeded", events[-1:] or server.log()[-2000:]
     assert events[-1]["analysis"]["id"] == study["id"]
@@ -86,6 +90,8 @@ def test_robustness_study_runs_in_the_background_and_is_pushed_live(server, clie
     assert len(set(full["data"]["wind_seeds"])) == 24
     listed = client.get(f"/api/jobs/{job['id']}/analysis").json()["robustness"]
     assert [a["id"] for a in listed] == [study["id"]] and "data" not in listed[0]
+    assert_described(AnalysisDataPublic, full)
+    assert_described(JobAnalysesPublic, client.get(f"/api/jobs/{job['id']}/analysis").json())
     # same seed, same numbers: the study is the library's quadtune.robustness
     from quadtune import robustness
 

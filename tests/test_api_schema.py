@@ -19,6 +19,7 @@ from pathlib import Path
 import httpx
 import pytest
 
+from tests.support.contract import assert_described
 from tests.support.live_server import live_server
 
 CHECKS = ("not_a_server_error,status_code_conformance,content_type_conformance,response_schema_conformance,"
@@ -53,3 +54,28 @@ def test_api_contract(service, tmp_path):
                           env={"NO_COLOR": "1", "SCHEMATHESIS_TELEMETRY": "false", "PATH": "/usr/bin:/bin"})
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-20_000:] + "\n--- server log ---\n" + service.log()[-3000:]
+
+
+def test_the_comparison_model_describes_compare():
+    """``ComparisonPublic`` declares every key ``quadtune.comparison.compare`` returns, at every depth,
+    over tuners of two set-ups, undefined metrics (None), a diverged flight (inf) and a NaN mean
+    cost, and writes exactly that result back (non-finite numbers as null)."""
+    from quadtune.api.models import ComparisonPublic
+    from quadtune.comparison import JobOutcome, compare
+    from quadtune.names import METRIC_FIELDS
+
+    def flights(k: int, diverged: bool = False) -> tuple[dict, ...]:
+        return tuple({"scenario": sc, "wind": w, "wind_seed": 1 if w else None, "diverged": diverged,
+                      **{m: (None if "overshoot" in m else float("inf") if diverged else 0.1 * k + i)
+                         for i, m in enumerate(METRIC_FIELDS)}}
+                     for sc in ("step", "circle") for w in (False, True))
+
+    outcomes = [JobOutcome(job_id=10 + k, algorithm=alg, tuning_scenario=setup, seed=k, cost=1.0 + k,
+                           gains=(1.0,) * 18, evaluations=flights(k, diverged=k == 3),
+                           best_history=(3.0, 2.0), mean_history=(float("nan"), 2.5), wall_s=0.5)
+                for k, (alg, setup) in enumerate([("fpa", "step"), ("pso", "step"), ("fpa", "step"),
+                                                  ("pso", "step"), ("fpa", "circle+wind"), ("pso", "circle+wind")])]
+    cmp = compare(outcomes)
+    assert cmp["pvalues"] and cmp["cost_pvalues"] and any(g["paper"] for g in cmp["groups"])
+    assert_described(ComparisonPublic, cmp)
+    assert_described(ComparisonPublic, compare([]))

@@ -1,6 +1,8 @@
 """Response models (``*Public``): what each route answers, as OpenAPI documents it (docs/api.md has
-the prose). They describe the shapes ``quadtune.store.serialize`` and the routers build; every model
-allows extra keys, so a field added to a shape later is passed through (and should be added here).
+the prose). They describe the shapes ``quadtune.store.serialize``, ``quadtune.comparison.compare``,
+the analyses and the routers build. Every model allows extra keys, so a field added to a shape later
+is passed through (and should be added here). Where keys are data (metric names, tuner names, axes) a model is a
+``dict[str, SubModel]``; non-finite floats are written as ``null`` (``float | None``).
 
 ``ERRORS``/``responses(...)`` document every status a route can answer besides its success: the
 front door's (``quadtune.api.guards``: 403, 413, 415, 421), the token's 401, validation's 422, the
@@ -106,12 +108,216 @@ class ExperimentPublic(_Public):
     jobs: list[JobPublic] | None = Field(None, description="with POST and GET /api/experiments/{id}")
 
 
+# -- the comparison (``quadtune.comparison.compare``; docs/api.md "Comparison") ---------------------
+# Non-finite numbers are ``null`` in the JSON (pydantic writes NaN/inf as null), hence ``float | None``.
+
+
+class SampleValuePublic(_Public):
+    job_id: int
+    seed: int
+    value: float | None = Field(description="null where undefined (a diverged flight, a step figure off a step)")
+
+
+class SummaryPublic(_Public):
+    """``quadtune.stats.summarize`` over the finite values, and every value in job order."""
+
+    n: int = Field(description="how many values are finite")
+    mean: float | None
+    std: float | None
+    best: float | None = Field(description="the minimum: every metric is lower-is-better")
+    median: float | None
+    worst: float | None
+    values: list[SampleValuePublic]
+
+
+class BestJobPublic(_Public):
+    job_id: int
+    seed: int
+    gains: list[float]
+
+
+class CostSummaryPublic(SummaryPublic):
+    best_job: BestJobPublic = Field(description="the lowest cost (ties: lowest seed); its gains draw the figures")
+
+
+class TunerInfoPublic(_Public):
+    algorithm: str
+    tuning_setup: str
+
+
+class GroupPublic(_Public):
+    """One tuner × evaluation scenario × wind."""
+
+    tuner: str
+    algorithm: str
+    tuning_scenario: str
+    scenario: str
+    wind: bool
+    job_ids: list[int]
+    seeds: list[int]
+    diverged: int = Field(description="how many of the group's flights diverged")
+    metrics: dict[str, SummaryPublic] = Field(description="metric name (``metrics``) → its summary")
+    paper: dict[str, float] = Field(description="the paper's value per metric ({} where it has none, and under wind)")
+
+
+class MedianDiffPublic(_Public):
+    diff: float | None
+    low: float | None
+    high: float | None
+
+
+class PairStatsPublic(_Public):
+    """``quadtune.stats.compare_samples`` of tuner ``a`` against ``b`` (lower is better)."""
+
+    a: str
+    b: str
+    p: float | None = Field(description="two-sided rank-sum p-value; null when undefined")
+    n: list[int] = Field(description="finite values of a, of b")
+    min_p: float | None = Field(description="the smallest p these sample sizes allow")
+    a_lower: float | None = Field(description="Vargha-Delaney A = P(a lower) + 1/2 P(tie)")
+    magnitude: str
+    median_diff: MedianDiffPublic
+
+
+class MetricPairPublic(PairStatsPublic):
+    scenario: str
+    wind: bool
+    metric: str
+
+
+class CurvePublic(_Public):
+    job_id: int
+    seed: int
+    best_cost: list[float | None]
+    mean_cost: list[float | None]
+
+
 class ComparisonPublic(_Public):
-    """Per-tuner statistics over seeds (docs/api.md, "Comparison")."""
+    """Per-tuner statistics over seeds of the succeeded jobs named (docs/api.md, "Comparison")."""
+
+    job_ids: list[int]
+    tuners: list[str]
+    tuner_info: dict[str, TunerInfoPublic]
+    tuning_setups: list[str]
+    metrics: list[str]
+    groups: list[GroupPublic]
+    pvalues: list[MetricPairPublic]
+    cost: dict[str, CostSummaryPublic] = Field(description="tuner → its final best costs (eq. 6) over seeds")
+    cost_pvalues: list[PairStatsPublic]
+    convergence: dict[str, list[CurvePublic]]
+
+
+# -- analyses (``quadtune.stability``, ``quadtune.robustness``; docs/api.md "Analyses") ------------
+
+
+class ModePublic(_Public):
+    axis: str
+    z: list[float] = Field(description="[re, im] of the discrete-time pole")
+    s: list[float | None] = Field(description="[re, im] of s = ln(z)/dt; null where infinite")
+    natural_frequency_rad_s: float | None
+    damping_ratio: float
+
+
+class MarginsPublic(_Public):
+    """One loop's margins; infinite ones are null."""
+
+    gain_margin: float | None
+    gain_margin_db: float | None
+    gain_margin_upper_db: float | None
+    gain_margin_lower_db: float | None
+    phase_margin_deg: float | None
+    phase_crossover_rad_s: float | None
+    gain_crossover_rad_s: float | None
+    stability_margin: float | None
+
+
+class StabilityPublic(_Public):
+    """The closed loop at hover (``quadtune.stability.StabilityReport.to_dict``)."""
+
+    stable: bool
+    discrete: bool
+    dt: float
+    spectral_radius: float
+    eigenvalues: list[list[float]] = Field(description="[re, im] of each pole z")
+    unstable_axes: list[str]
+    dominant: list[ModePublic]
+    margins: dict[str, MarginsPublic] = Field(description="axis (x, y, z, phi, theta, psi) → its loop margins")
+    states: list[str]
+
+
+class RobustnessConfigPublic(_Public):
+    """The study as asked for (``RobustnessCreate``, defaults filled in)."""
+
+    scenario: str | dict[str, Any] = Field(description="a scenario name or spec")
+    samples: int
+    seed: int
+    spread: float | dict[str, float]
+    wind: bool
+
+
+class WorstSamplePublic(_Public):
+    index: int
+    diverged: bool
+    params: dict[str, float]
+    wind_seed: int | None
+    metrics: dict[str, float | None]
+
+
+class QuantilesPublic(_Public):
+    """``quadtune.robustness.QUANTILES`` of one metric over the samples that define it (null: none does)."""
+
+    q05: float | None
+    q25: float | None
+    q50: float | None
+    q75: float | None
+    q95: float | None
+
+
+class RobustnessSummaryPublic(_Public):
+    scenario: str
+    samples: int
+    seed: int
+    spread: dict[str, float] = Field(description="parameter → half-width of its uniform factor")
+    wind: bool
+    success_rate: float | None
+    quantiles: dict[str, QuantilesPublic] = Field(description="metric (rmse, mae, iae, itae) → its quantiles")
+    worst: WorstSamplePublic
+
+
+class RobustnessDataPublic(_Public):
+    metrics: dict[str, list[float | None]] = Field(description="metric → one value per sample (null where undefined)")
+    diverged: list[bool]
+    params: list[dict[str, float]]
+    wind_seeds: list[int | None]
 
 
 class AnalysisPublic(_Public):
-    """A job's stored analyses, or one robustness study (docs/api.md)."""
+    """One robustness study, without its per-sample data."""
+
+    id: int
+    job_id: int
+    kind: str = Field(description="robustness")
+    status: str = Field(description="queued | running | succeeded | failed")
+    config: RobustnessConfigPublic
+    summary: RobustnessSummaryPublic | None = Field(description="once it succeeded")
+    error: str | None
+    code_version: str | None
+    created_at: str | None
+    finished_at: str | None
+
+
+class AnalysisDataPublic(AnalysisPublic):
+    """One robustness study with every sample's metrics, parameters and wind seed."""
+
+    data: RobustnessDataPublic | None = Field(description="once it succeeded")
+
+
+class JobAnalysesPublic(_Public):
+    """A job's stored analyses: its stability and its robustness studies (without their data)."""
+
+    job_id: int
+    stability: StabilityPublic | None = Field(description="null before the job succeeded")
+    robustness: list[AnalysisPublic]
 
 
 class InfoPublic(_Public):

@@ -12,9 +12,11 @@ from quadtune.api.deps import ID_MAX, ExperimentFilter, JobId, ManagerDep, Sessi
 from quadtune.api.models import (
     READ,
     WRITE,
+    AnalysisDataPublic,
     AnalysisPublic,
     ConvergenceRowPublic,
     EvaluationRowPublic,
+    JobAnalysesPublic,
     JobListPublic,
     JobPublic,
     TrajectoryPublic,
@@ -114,7 +116,7 @@ def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wi
     return {"job_id": job_id, "scenario": scenario, "wind": wind, **Trajectory.from_bytes(blob).to_json()}
 
 
-@router.get("/{job_id}/analysis", response_model=AnalysisPublic, responses=responses(*READ, 404))
+@router.get("/{job_id}/analysis", response_model=JobAnalysesPublic, responses=responses(*READ, 404))
 def analysis(job_id: JobId, s: SessionDep) -> dict:
     """The stability summary stored with the job's result (null before it succeeded, or for a job
     from before the analyses existed) and its robustness studies (summaries, no per-sample data)."""
@@ -134,7 +136,7 @@ def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, reque
     return request.app.state.studies.submit(job_id, body.model_dump())
 
 
-@router.get("/{job_id}/robustness/{analysis_id}", response_model=AnalysisPublic, responses=responses(*READ, 404))
+@router.get("/{job_id}/robustness/{analysis_id}", response_model=AnalysisDataPublic, responses=responses(*READ, 404))
 def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> dict:
     """One study with its per-sample metrics, parameters and wind seeds."""
     _job_or_404(s, job_id)
