@@ -9,24 +9,38 @@ import numpy as np
 import pytest
 
 from quadtune import QuadParams, robustness, simulate
+from quadtune.analysis.robustness import draw_vehicles, spreads
 from quadtune.errors import ConfigError
-from quadtune.evaluation import flat_metrics
+from quadtune.evaluation import accumulated_metrics, flat_metrics
 from quadtune.model.wind import WindConfig, wind_forces, wind_forces_batch
-from quadtune.sim.core import prepare, run_batch
-from quadtune.sim.kernel import OUT_STEPS
+from quadtune.sim.core import flight_result, prepare, run_batch
+from quadtune.sim.kernel import OUT_EXIT, OUT_STEPS
+from quadtune.sim.metrics_kernel import A_Y, M_AXIS, M_EXIT, M_STEPS, N_AXIS, run_metrics_batch
 from tests.test_stability import PSO_STEP
 
+# The integrals (RMSE, MAE, IAE, ITAE, control effort) are running compensated sums in the
+# Monte Carlo kernel and numpy's pairwise sums on the recorded flight: they differ by a few ulps
+# (at most 6.3e-16 relative over 900 perturbed, windy flights of six scenarios). Everything else —
+# the states, the exit, the Euclidean error, every step figure — is bit-identical.
+INTEGRALS = ("rmse", "mae", "iae", "itae", "control_effort")
+RTOL = 1e-14
 
-def _same(sample: float, reference: float | None) -> bool:
-    return math.isnan(sample) if reference is None else sample == reference
+
+def _same(name: str, sample: float, reference: float | None) -> bool:
+    if reference is None:
+        return math.isnan(sample)
+    if name in INTEGRALS:
+        return abs(sample - reference) <= RTOL * abs(reference)
+    return sample == reference
 
 
 @pytest.mark.parametrize("scenario", ["circle", "step"])
-def test_zero_spread_without_wind_is_simulate_exactly(scenario):
+def test_zero_spread_without_wind_is_simulate(scenario):
     res = robustness(PSO_STEP, scenario, samples=5, spread=0.0, wind=None, duration=6.0)
     ref = flat_metrics(simulate(PSO_STEP, scenario, duration=6.0))
+    assert any(v is not None for k, v in ref.items() if k not in INTEGRALS) == (scenario == "step")
     for name, value in ref.items():
-        assert all(_same(v, value) for v in res.metrics[name]), name
+        assert all(_same(name, v, value) for v in res.metrics[name]), name
     assert res.success_rate == 1.0
     assert all(s == {k: getattr(QuadParams(), k) for k in s} for s in res.samples)
 
@@ -36,8 +50,40 @@ def test_each_sample_flies_its_own_wind_seed():
     assert len(set(res.wind_seeds)) == 3
     for i, seed in enumerate(res.wind_seeds):
         ref = flat_metrics(simulate(PSO_STEP, "circle", duration=4.0, wind=seed))
-        assert res.metrics["rmse"][i] == ref["rmse"]
-        assert res.metrics["itae"][i] == ref["itae"]
+        assert _same("rmse", res.metrics["rmse"][i], ref["rmse"])
+        assert _same("itae", res.metrics["itae"][i], ref["itae"])
+
+
+@pytest.mark.parametrize("scenario", ["step", "lissajous"])
+def test_accumulated_metrics_are_the_recorded_flights_metrics(scenario):
+    """Perturbed vehicles under their own winds, some of them diverging: the kernel that accumulates
+    the metrics flies the very states the recording kernel records (same final position, same exit),
+    and its metrics are ``flat_metrics`` of the recorded flight (the integrals to RTOL)."""
+    setup = prepare(scenario, duration=5.0)
+    n = 12
+    rng = np.random.default_rng(7)
+    vehicles = draw_vehicles(setup.params, spreads(0.3), n, rng)
+    rows = np.stack([v.to_array() for v in vehicles])
+    forces = wind_forces_batch(setup.t, [WindConfig(seed=s, scale=2.0) for s in range(n)], setup.dt)
+    gains = PSO_STEP * rng.uniform(0.5, 1.5, (n, 18))
+    gains[:2, 11] = gains[:2, 14] = 0.0  # attitude kd = 0: these two diverge
+    acc = run_metrics_batch(setup, gains, params=rows, forces=forces)
+    metrics, diverged = accumulated_metrics(setup, acc)
+    out, states, controls = run_batch(setup, gains, record=True, params=rows, forces=forces)
+    assert acc[:, M_STEPS].tolist() == out[:, OUT_STEPS].tolist()
+    assert acc[:, M_EXIT].tolist() == out[:, OUT_EXIT].tolist()
+    assert diverged[:2].all() and not diverged[2:].all()
+    for i in range(n):
+        flight = flight_result(setup, gains[i], out[i], states[i], controls[i], forces[i], None, vehicles[i])
+        assert diverged[i] == flight.diverged
+        if flight.diverged:
+            assert all(math.isnan(metrics[name][i]) for name in metrics)
+            continue
+        if scenario == "step":
+            final = [acc[i, M_AXIS + N_AXIS * a + A_Y] for a in range(3)]
+            assert final == flight.position[-1].tolist()
+        for name, value in flat_metrics(flight).items():
+            assert _same(name, metrics[name][i], value), (i, name)
 
 
 def test_batched_wind_equals_one_wind_at_a_time():

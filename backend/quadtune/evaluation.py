@@ -10,11 +10,23 @@ from dataclasses import dataclass
 import numpy as np
 
 from quadtune.defaults import DT, WIND_SEED
-from quadtune.metrics import control_effort, step_metrics, tracking_metrics
+from quadtune.metrics import (
+    RISE_LEVELS,
+    control_effort,
+    crossing_time,
+    mean_from,
+    overshoot_from_max,
+    rmse_from,
+    settling_from_last,
+    step_metrics,
+    tracking_metrics,
+)
 from quadtune.model.params import QuadParams
-from quadtune.names import METRIC_FIELDS
+from quadtune.names import AXIS_NAMES, METRIC_FIELDS
 from quadtune.scenarios import PAPER_SCENARIOS, Scenario, get_scenario
-from quadtune.sim.core import SimResult, simulate
+from quadtune.sim import metrics_kernel as mk
+from quadtune.sim.core import SimResult, SimSetup, simulate
+from quadtune.sim.exits import ExitReason
 from quadtune.sim.trajectory import Trajectory
 
 DEFAULT_WIND_SEED = WIND_SEED  # the name callers know; the value lives in quadtune.defaults
@@ -48,6 +60,47 @@ def flat_metrics(result: SimResult) -> dict[str, float | None]:
             for f, v in figs.items():
                 row[f"{f}_{axis}"] = v
     return {k: _finite_or_none(v) for k, v in row.items()}
+
+
+def accumulated_metrics(setup: SimSetup, out: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """``flat_metrics`` of each flight of a ``metrics_kernel.run_metrics_batch`` batch, finished
+    from its accumulators ``out`` (n, N_METRIC_OUT) with the same ``quadtune.metrics`` helpers:
+    (metrics[name] (n,), NaN where undefined or the flight diverged; diverged (n,) bool). The step
+    figures are bit-identical to ``flat_metrics`` of the recorded flight, the integrals equal to a
+    few ulps (the order of summation differs; docs/engine.md, "Monte Carlo robustness")."""
+    n = len(out)
+    metrics = {name: np.full(n, np.nan) for name in METRIC_FIELDS}
+    diverged = np.array([ExitReason(int(code)).diverged for code in out[:, mk.M_EXIT]], dtype=bool)
+    t = setup.t
+    duration = t[-1]
+    final = setup.reference[-1]
+    for i in np.flatnonzero(~diverged):
+        row = out[i]
+        e2, e1, te1, effort = (row[c] + row[c + 1] for c in (mk.M_E2, mk.M_E1, mk.M_TE1, mk.M_EFFORT))
+        values: dict[str, float] = {
+            "rmse": rmse_from(e2, duration), "mae": mean_from(e1, duration), "iae": float(e1), "itae": float(te1),
+            "control_effort": float(effort * setup.dt),
+        }
+        if setup.scenario.kind == "step":
+            for a, axis in enumerate(AXIS_NAMES):
+                size = float(final[a]) - 0.0  # y0 = 0: the zero initial state
+                if size == 0.0:
+                    continue
+                c = mk.M_AXIS + mk.N_AXIS * a
+                rise = []
+                for j, level in enumerate(RISE_LEVELS):
+                    first, f0, f1 = row[c + mk.A_RISE + 3 * j: c + mk.A_RISE + 3 * j + 3]
+                    k = int(first)
+                    rise.append(math.nan if k < 0 else float(t[0]) if k == 0 else
+                                crossing_time(t[k - 1], t[k], f0, f1, level))
+                values[f"overshoot_pct_{axis}"] = overshoot_from_max(row[c + mk.A_OS])
+                values[f"settling_time_s_{axis}"] = settling_from_last(t, int(row[c + mk.A_LAST_2]))
+                values[f"settling_time_5pct_s_{axis}"] = settling_from_last(t, int(row[c + mk.A_LAST_5]))
+                values[f"rise_time_s_{axis}"] = rise[1] - rise[0]
+                values[f"steady_state_error_{axis}"] = float(abs(float(final[a]) - row[c + mk.A_Y]))
+        for name, v in values.items():
+            metrics[name][i] = v if math.isfinite(v) else math.nan
+    return metrics, diverged
 
 
 def evaluate_gains(

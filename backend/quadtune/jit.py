@@ -23,6 +23,8 @@ KERNEL_SOURCES = (
     "control/pid.py",
     "sim/exits.py",
     "sim/kernel.py",
+    "sim/metrics_kernel.py",
+    "metrics.py",  # the Table 3 definitions metrics_kernel compiles in
 )
 
 

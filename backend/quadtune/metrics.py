@@ -13,6 +13,10 @@ import numpy as np
 from quadtune.names import AXIS_NAMES
 from quadtune.sim.core import SimResult
 
+# The Table 3 figures' definitions, shared with the Monte Carlo kernel (quadtune.sim.metrics_kernel).
+SETTLING_BANDS = (0.02, 0.05)  # settling_time_s, settling_time_5pct_s: bands in fractions of |size|
+RISE_LEVELS = (0.1, 0.9)  # rise_time_s: from the first 10 % to the first 90 % crossing
+
 
 def _trapz(y: np.ndarray, t: np.ndarray) -> float:
     return float(np.trapezoid(y, t)) if len(t) > 1 else 0.0
@@ -23,14 +27,24 @@ def euclidean_error(result: SimResult) -> np.ndarray:
     return np.linalg.norm(result.error, axis=1)
 
 
+def rmse_from(integral_e2: float, duration: float) -> float:
+    """eq. 14 from its integral: sqrt(1/T ∫ e² dt)."""
+    return math.sqrt(integral_e2 / duration) if duration > 0 else 0.0
+
+
+def mean_from(integral: float, duration: float) -> float:
+    """1/T ∫ y dt from the integral (eq. 15's MAE from eq. 16's IAE)."""
+    return integral / float(duration) if duration > 0 else 0.0
+
+
 def rmse(e: np.ndarray, t: np.ndarray) -> float:
     """eq. 14: sqrt(1/T ∫ e² dt)."""
-    return math.sqrt(_trapz(e * e, t) / t[-1]) if t[-1] > 0 else 0.0
+    return rmse_from(_trapz(e * e, t), t[-1])
 
 
 def mae(e: np.ndarray, t: np.ndarray) -> float:
     """eq. 15: 1/T ∫ |e| dt."""
-    return _trapz(np.abs(e), t) / float(t[-1]) if t[-1] > 0 else 0.0
+    return mean_from(_trapz(np.abs(e), t), t[-1])
 
 
 def iae(e: np.ndarray, t: np.ndarray) -> float:
@@ -61,15 +75,27 @@ def settling_time(t: np.ndarray, y: np.ndarray, final: float, size: float, band:
     """First time after which |y − final| stays within ``band``·|size| until the end; NaN if the
     response is still outside the band at the end. Times count from t = 0 (docs/engine.md, "Table 3 figures")."""
     outside = np.abs(y - final) > band * abs(size)
-    if not outside.any():
+    return settling_from_last(t, int(np.nonzero(outside)[0][-1]) if outside.any() else -1)
+
+
+def settling_from_last(t: np.ndarray, last: int) -> float:
+    """The settling time from the last grid index outside the band (−1: never outside): the next
+    grid time, or NaN when the response is outside at the end."""
+    if last < 0:
         return 0.0
-    last = int(np.nonzero(outside)[0][-1])
     if last == len(t) - 1:
         return math.nan
     return float(t[last + 1])
 
 
-def rise_time(t: np.ndarray, y: np.ndarray, y0: float, size: float, low: float = 0.1, high: float = 0.9) -> float:
+def crossing_time(t0: float, t1: float, f0: float, f1: float, level: float) -> float:
+    """When the linear interpolation between (t0, f0) and (t1, f1) reaches ``level``."""
+    return float(t0 + (level - f0) / (f1 - f0) * (t1 - t0))
+
+
+def rise_time(
+    t: np.ndarray, y: np.ndarray, y0: float, size: float, low: float = RISE_LEVELS[0], high: float = RISE_LEVELS[1]
+) -> float:
     """Time from first reaching ``low`` to first reaching ``high`` of the step, linearly
     interpolated between samples; NaN if the response never reaches ``high``."""
     frac = (y - y0) / size
@@ -81,15 +107,19 @@ def rise_time(t: np.ndarray, y: np.ndarray, y0: float, size: float, low: float =
         i = int(idx[0])
         if i == 0:
             return float(t[0])
-        f0, f1 = frac[i - 1], frac[i]
-        return float(t[i - 1] + (level - f0) / (f1 - f0) * (t[i] - t[i - 1]))
+        return crossing_time(t[i - 1], t[i], frac[i - 1], frac[i], level)
 
     return crossing(high) - crossing(low)
 
 
 def overshoot_pct(y: np.ndarray, final: float, size: float) -> float:
     """Largest excursion past the set-point in the step's direction, in % of the step size."""
-    return float(max(0.0, np.max((y - final) / size)) * 100.0)
+    return overshoot_from_max(np.max((y - final) / size))
+
+
+def overshoot_from_max(largest: float) -> float:
+    """Overshoot (%) from the largest (y − final)/size of the response."""
+    return float(max(0.0, largest) * 100.0)
 
 
 def step_metrics(result: SimResult) -> dict[str, dict[str, float]]:
@@ -107,8 +137,8 @@ def step_metrics(result: SimResult) -> dict[str, dict[str, float]]:
             continue
         out[name] = {
             "overshoot_pct": overshoot_pct(y, final, size),
-            "settling_time_s": settling_time(t, y, final, size, 0.02),
-            "settling_time_5pct_s": settling_time(t, y, final, size, 0.05),
+            "settling_time_s": settling_time(t, y, final, size, SETTLING_BANDS[0]),
+            "settling_time_5pct_s": settling_time(t, y, final, size, SETTLING_BANDS[1]),
             "rise_time_s": rise_time(t, y, y0, size),
             "steady_state_error": float(abs(final - y[-1])),
         }

@@ -5,8 +5,9 @@ inertias, drag coefficients) by its own draw from U(1 − spread, 1 + spread), a
 under its own wind realisation. The controller keeps assuming the nominal vehicle (its m·g
 feed-forward and eq. 4's g are not re-tuned to the sample): that is the question — do the gains
 still work when the vehicle is not the model? All samples go through the simulator's kernel as
-one batch with per-flight parameter rows and force arrays (``run_batch(..., params=, forces=)``).
-docs/engine.md ("Monte Carlo robustness") states the design.
+batches with per-flight parameter rows and force arrays, on the kernel entry point that accumulates
+the metrics instead of recording the flights (``quadtune.sim.metrics_kernel``). docs/engine.md
+("Monte Carlo robustness") states the design.
 """
 
 from __future__ import annotations
@@ -20,20 +21,22 @@ import numpy as np
 from quadtune.control.pid import gains_from_any
 from quadtune.defaults import DT
 from quadtune.errors import ConfigError
-from quadtune.evaluation import METRIC_FIELDS, flat_metrics
+from quadtune.evaluation import METRIC_FIELDS, accumulated_metrics
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig, wind_forces_batch
 from quadtune.scenarios import Scenario
-from quadtune.sim.core import SimSetup, flight_result, prepare, run_batch
+from quadtune.sim.core import prepare
+from quadtune.sim.metrics_kernel import run_metrics_batch
 
 # The vehicle's physical parameters (Table 1). Not perturbed: gravity (not a property of the
 # vehicle) and c_min (a constant of the thrust law, not of the airframe).
 PERTURBED = ("m", "L", "Ix", "Iy", "Iz", "Kx", "Ky", "Kz")
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 MAX_SAMPLES = 5000
-# Flights recorded per kernel call: bounds memory (a 30-s flight records ~0.4 MB) while keeping
-# batches large enough for every numba thread.
-CHUNK = 200
+# Flights per kernel call: bounds the memory of the wind forces (72 kB per sample of a 30-s flight;
+# nothing else is per flight but a row of accumulators) while keeping batches large enough for
+# every numba thread (quadtune.sim.core.PARALLEL_MIN_BATCH).
+CHUNK = 500
 # The metric that ranks samples for the worst case; diverged samples rank worse than any.
 WORST_BY = "itae"
 
@@ -182,13 +185,18 @@ def robustness(
         winds = [replace(template, seed=int(s)) for s in seeds]
     metrics = {name: np.full(samples, np.nan) for name in METRIC_FIELDS}
     diverged = np.zeros(samples, dtype=bool)
-    if template is None:
-        forces = np.broadcast_to(setup.force, (samples, *setup.force.shape))
-    else:
-        forces = wind_forces_batch(setup.t, [w for w in winds if w is not None], setup.dt)
+    rows = np.stack([v.to_array() for v in vehicles])
+    gain_rows = np.broadcast_to(g, (samples, g.size))
     for start in range(0, samples, CHUNK):
         idx = slice(start, min(start + CHUNK, samples))
-        _fly_chunk(setup, g, vehicles[idx], winds[idx], forces[idx], metrics, diverged, start)
+        if template is None:
+            forces = None  # the setup's (zero) force, shared
+        else:
+            forces = wind_forces_batch(setup.t, [w for w in winds[idx] if w is not None], setup.dt)
+        out = run_metrics_batch(setup, gain_rows[idx], params=rows[idx], forces=forces)
+        chunk_metrics, diverged[idx] = accumulated_metrics(setup, out)
+        for name, values in chunk_metrics.items():
+            metrics[name][idx] = values
     return RobustnessResult(
         scenario=setup.scenario.name,
         samples=[{k: getattr(v, k) for k in PERTURBED} for v in vehicles],
@@ -200,28 +208,6 @@ def robustness(
         wind=template,
         gains=g,
     )
-
-
-def _fly_chunk(
-    setup: SimSetup,
-    gains: np.ndarray,
-    vehicles: list[QuadParams],
-    winds: list[WindConfig | None],
-    forces: np.ndarray,
-    metrics: dict[str, np.ndarray],
-    diverged: np.ndarray,
-    start: int,
-) -> None:
-    n = len(vehicles)
-    rows = np.stack([v.to_array() for v in vehicles])
-    out, states, controls = run_batch(setup, np.tile(gains, (n, 1)), record=True, params=rows, forces=forces)
-    for j in range(n):
-        flight = flight_result(setup, gains, out[j], states[j], controls[j], forces[j], winds[j], vehicles[j])
-        diverged[start + j] = flight.diverged
-        if flight.diverged:
-            continue  # every metric stays NaN: the flight never finished
-        for name, value in flat_metrics(flight).items():
-            metrics[name][start + j] = math.nan if value is None else value
 
 
 __all__ = ["PERTURBED", "RobustnessResult", "draw_vehicles", "robustness", "spreads"]
