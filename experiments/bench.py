@@ -13,12 +13,15 @@ Prints, in one run:
   6. the threading rule: ``quadtune.simulate`` of one 30-s flight against the single-thread kernel
      (and against the parallel path it no longer takes), and batches of 16–256 on one thread
      against two threads with a static and a dynamic schedule, with and without pruning;
-  7. the paper protocol's wall time: ``experiments/paper-step.json`` (FPA and PSO × 10 seeds tuned on the
+  7. Monte Carlo robustness (issue 12): 400 perturbed vehicles under their own winds against a
+     400-candidate objective evaluation on the circle with wind, and their ratio, on one numba
+     thread and on all (``--only robustness``);
+  8. the paper protocol's wall time: ``experiments/paper-step.json`` (FPA and PSO × 10 seeds tuned on the
      step, 20 runs of 200 × 300: the speed reference of the pruning work) in the ``paper`` section, and the
      whole per-scenario protocol ``experiments/paper.json`` (120 runs) only with ``--only paper-full``.
 
 Run: ``.venv/bin/python experiments/bench.py`` (``--quick`` skips the paper-scale tuning runs, the
-pruning runs and the paper protocol; ``--only prune,threads,paper`` runs just those sections).
+pruning runs and the paper protocol; ``--only robustness,prune,threads,paper`` runs just those sections).
 """
 
 from __future__ import annotations
@@ -176,25 +179,48 @@ def sims_per_second(gains: np.ndarray, repeats: int = 5) -> float:
     return len(gains) / best
 
 
-def robustness_vs_objective(samples: int = 400, repeats: int = 3) -> tuple[float, float]:
-    """Best-of wall time of ``quadtune.robustness`` (``samples`` vehicles, ±20 %, wind) and of
-    one objective evaluation of as many candidates, on the circle, measured in the same run."""
+def robustness_vs_objective(samples: int = 400, repeats: int = 5) -> tuple[float, float]:
+    """Best-of wall time of ``quadtune.robustness`` (``samples`` vehicles, ±20 %, each under its own
+    wind) and of one evaluation of the tuning objective on as many candidates (±10 % around a tuned
+    vector) on the same scenario with the evaluation wind, in the same run, after warm-up."""
     from quadtune import robustness
+    from quadtune.defaults import WIND_SEED
     from quadtune.tuning import Objective
 
-    objective = Objective(scenarios=[SCENARIO])
+    objective = Objective(scenarios=[SCENARIO], winds=[WIND_SEED])
     population = STABLE_GAINS * np.random.default_rng(1).uniform(0.9, 1.1, (samples, 18))
-    objective(population[:70])
-    robustness(STABLE_GAINS, SCENARIO, samples=70)
+    objective(population)  # compile / load the caches outside the timing
+    robustness(STABLE_GAINS, SCENARIO, samples=samples, wind=True)
     times: dict[str, list[float]] = {"robust": [], "objective": []}
-    for _ in range(repeats):
+    for _ in range(repeats):  # interleaved, so that a burst of load hits both
         t0 = time.perf_counter()
-        robustness(STABLE_GAINS, SCENARIO, samples=samples)
+        robustness(STABLE_GAINS, SCENARIO, samples=samples, wind=True)
         times["robust"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         objective(population)
         times["objective"].append(time.perf_counter() - t0)
     return min(times["robust"]), min(times["objective"])
+
+
+def robustness_figures() -> None:
+    """Issue 12's target — 400 Monte Carlo samples cost ≤ about 3× a 400-candidate objective
+    evaluation — on one numba thread and on all of them (both sides follow the same threading
+    rule, ``quadtune.sim.core.threads_for``: on a saturated machine both run on one thread)."""
+    import os
+
+    import numba
+
+    threads = numba.get_num_threads()
+    for n in sorted({1, threads}):
+        numba.set_num_threads(n)
+        try:
+            load = os.getloadavg()[0]
+            robust_s, objective_s = robustness_vs_objective()
+        finally:
+            numba.set_num_threads(threads)
+        print(f"Monte Carlo robustness on the 30-s circle with wind, numba threads {n} (load {load:.1f}): "
+              f"400 perturbed vehicles {robust_s:.3f} s; a 400-candidate objective evaluation {objective_s:.3f} s; "
+              f"ratio {robust_s / objective_s:.2f}× (target ≤ 3×)")
 
 
 def startup_seconds() -> tuple[float, float]:
@@ -329,7 +355,8 @@ def paper_protocol_seconds(config: str = "paper-step.json") -> tuple[float, floa
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the paper-scale tuning, pruning and paper runs")
-    ap.add_argument("--only", default="", help="comma list of sections: kernel, prune, threads, paper, paper-full")
+    ap.add_argument("--only", default="",
+                    help="comma list of sections: kernel, robustness, prune, threads, paper, paper-full")
     args = ap.parse_args(argv)
     only = {s.strip() for s in args.only.split(",") if s.strip()}
     import os
@@ -376,18 +403,16 @@ def main(argv: list[str] | None = None) -> int:
                   f"({r.evaluations / r.elapsed_s:,.0f} sims/s); the plain loops would take "
                   f"{plain_total / 3600:.1f} h (numpy state, {plain_total / r.elapsed_s:,.0f}×) and "
                   f"{floats_total / 3600:.1f} h (floats, {floats_total / r.elapsed_s:,.0f}×)")
-    robust_s, objective_s = robustness_vs_objective()
-    print(f"Monte Carlo robustness, 400 perturbed vehicles under wind on the 30-s circle: {robust_s:.2f} s; "
-          f"a 400-candidate objective evaluation there: {objective_s:.2f} s ({robust_s / objective_s:.1f}×, "
-          f"target ≤ 3×)")
     wall, inside = startup_seconds()
     print(f"second process start-up (warm numba cache): {wall:.2f} s wall, {inside:.2f} s import + first simulate")
-    return _sections(only or {"prune", "threads", "paper"}, args.quick)
+    return _sections(only or {"robustness", "prune", "threads", "paper"}, args.quick)
 
 
 def _sections(only: set[str], quick: bool) -> int:
     import os
 
+    if "robustness" in only:
+        robustness_figures()
     if "threads" in only:
         thread_figures()
     if "prune" in only and not quick:
