@@ -97,6 +97,22 @@ def test_submit_progress_results(server, client):
     assert len(client.get("/api/export/convergence.csv", params={"jobs": str(job["id"])}).text.splitlines()) == 13
 
 
+def test_robust_jobs_are_evaluated_under_a_wind_they_were_not_tuned_on(client):
+    """A job and an experiment tuned under wind seeds 0 and 1 fly their "with wind" evaluations
+    under seed 2 (``unseen_wind_seed``), not under the first tuning seed."""
+    tiny = {"population": 8, "iterations": 2, "wind_seeds": [0, 1]}
+    job = client.post("/api/jobs", json={**tiny, "algorithm": "random", "scenario": "step"})
+    assert job.status_code == 201, job.text
+    exp = client.post("/api/experiments", json={**tiny, "algorithms": ["random"], "seeds": [0]})
+    assert exp.status_code == 201, exp.text
+    for job_id in (job.json()["id"], exp.json()["jobs"][0]["id"]):
+        done = wait_status(client, job_id)
+        assert done["status"] == "succeeded", done["error"]
+        assert done["config"]["wind_seeds"] == [0, 1] and done["config"]["eval_wind_seed"] == 2
+        evals = client.get(f"/api/jobs/{job_id}/evaluations").json()
+        assert {e["wind_seed"] for e in evals if e["wind"]} == {2}
+
+
 @pytest.mark.parametrize("body,field", [
     ({"population": 2}, "population"),
     ({"population": 1001}, "population"),

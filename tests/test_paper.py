@@ -200,6 +200,18 @@ def test_experiment_files_load():
     assert legacy.tuning_scenarios == ("step",) and legacy.robust is None
 
 
+def test_a_job_is_never_evaluated_under_a_wind_it_was_tuned_on():
+    from quadtune.errors import ConfigError
+    from quadtune.jobs import normalize_config
+
+    def seed(wind, **kw):
+        return normalize_config("random", ["step"], 4, 1, 0, wind_seeds=wind, **kw)["eval_wind_seed"]
+
+    assert seed([]) == 0 and seed([1, 2, 3]) == 0 and seed([0, 1, 3]) == 2 and seed([0], eval_wind_seed=7) == 7
+    with pytest.raises(ConfigError, match="eval_wind_seed 1 is one of the tuning wind_seeds"):
+        seed([1, 2], eval_wind_seed=1)
+
+
 def test_protocol_jobs_tune_each_scenario_and_the_robust_row():
     from quadtune.paper import protocol_jobs
 

@@ -35,6 +35,18 @@ PAPER_PRESET = {"algorithms": ["fpa", "pso", "cmaes"], "scenarios": ["step", "ci
                 "seeds": list(range(defaults.PAPER_SEEDS))}
 
 
+def unseen_wind_seed(wind_seeds: Sequence[int]) -> int:
+    """The evaluation wind of a job tuned under ``wind_seeds``: the library's default realisation
+    (``defaults.WIND_SEED``), or where tuning used it the next seed above it that tuning did not
+    use. A robust job evaluated under a wind it was tuned on would measure its fit to that wind,
+    not its robustness (the paper protocol's rule, docs/paper.md)."""
+    used = set(wind_seeds)
+    seed = DEFAULT_WIND_SEED
+    while seed in used:
+        seed += 1
+    return seed
+
+
 def normalize_config(
     algorithm: str,
     scenarios: Sequence[str | dict],
@@ -54,12 +66,16 @@ def normalize_config(
     """The full, explicit JSON config of one job (defaults filled in, scenarios as specs).
 
     After tuning, the runner flies the gains on ``eval_scenarios`` without and with wind
-    (``eval_wind_seed``; default: the first tuning wind seed, else the library's default realisation)."""
+    ``eval_wind_seed`` — never one of ``wind_seeds`` (a ``ConfigError``); default
+    ``unseen_wind_seed(wind_seeds)``: seed 0 unless tuning used it."""
     if algorithm not in OPTIMIZERS:
         raise ConfigError(f"unknown algorithm {algorithm!r}")
     hyper_defaults = OPTIMIZERS[algorithm].defaults
     full_hyper = {**hyper_defaults, **{k: float(v) for k, v in (hyper or {}).items()}}
     wind = [int(w) for w in wind_seeds]
+    if eval_wind_seed is not None and int(eval_wind_seed) in wind:
+        raise ConfigError(f"eval_wind_seed {int(eval_wind_seed)} is one of the tuning wind_seeds {wind}: a job "
+                          "is evaluated under a wind it was not tuned on")
     return {
         "algorithm": algorithm,
         "scenarios": [get_scenario(s).to_dict() for s in scenarios],
@@ -73,8 +89,7 @@ def normalize_config(
         "lower": [float(v) for v in (LOWER_BOUNDS if lower is None else lower)],
         "upper": [float(v) for v in (UPPER_BOUNDS if upper is None else upper)],
         "eval_scenarios": [get_scenario(s).to_dict() for s in eval_scenarios],
-        "eval_wind_seed": int(eval_wind_seed) if eval_wind_seed is not None
-        else (wind[0] if wind else DEFAULT_WIND_SEED),
+        "eval_wind_seed": int(eval_wind_seed) if eval_wind_seed is not None else unseen_wind_seed(wind),
     }
 
 
