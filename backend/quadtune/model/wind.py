@@ -1,7 +1,9 @@
 """Synthetic wind (eq. 18–20): sinusoidal mean wind plus Ornstein–Uhlenbeck turbulence.
 
 Wind forces depend only on time (eq. 20 uses wind speed, not airspeed), so a whole run's forces
-are computed up front with numpy and handed to the kernel as an array.
+are computed up front and handed to the kernel as an array: numpy for the elementwise parts, one
+small compiled loop for eq. 19's recurrence (sequential in time, so numpy would need a Python loop
+over the steps).
 """
 
 from __future__ import annotations
@@ -9,6 +11,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
+
+from quadtune.jit import jit
 
 
 @dataclass(frozen=True)
@@ -62,20 +66,43 @@ def ou_turbulence(n: int, dt: float, sigma: np.ndarray, tau: float, rng: np.rand
 
 
 def ou_recurrence(eta: np.ndarray, dt: float, sigma: np.ndarray, tau: float) -> np.ndarray:
-    """eq. 19's update driven by the normal draws ``eta`` (n, ...) along the first axis; ``sigma``
-    broadcasts against one step ``eta[k]`` (many winds at once: ``wind_forces_batch``, with the same
-    operations per element as one wind)."""
-    a = np.exp(-dt / tau)
-    out = np.zeros(eta.shape)
-    gain = np.asarray(sigma) * np.sqrt(1.0 - a * a)
-    for k in range(1, eta.shape[0]):
-        out[k] = a * out[k - 1] + gain * eta[k]
+    """eq. 19's update driven by the normal draws ``eta`` (n, m) along the first axis; ``sigma``
+    broadcasts against one step ``eta[k]`` (m,)."""
+    out = np.array(eta, dtype=np.float64)  # a copy: the recurrence runs in place
+    a, gain = ou_coefficients(dt, sigma, tau, out.shape[1])
+    ou_in_place(out[None], a, gain)
     return out
 
 
-def drag_force(v: np.ndarray, rho: float, cd: float, area: float) -> np.ndarray:
-    """eq. 20, signed: F = 1/2 rho C_d A V |V| so that the force points along the wind."""
-    return 0.5 * rho * cd * area * v * np.abs(v)
+def ou_coefficients(dt: float, sigma: np.ndarray, tau: float, m: int) -> tuple[float, np.ndarray]:
+    """eq. 19's a = exp(−dt/tau) and the per-component gain sigma·sqrt(1 − a²), (m,)."""
+    a = np.exp(-dt / tau)
+    gain = np.broadcast_to(np.asarray(sigma, dtype=np.float64) * np.sqrt(1.0 - a * a), (m,))
+    return float(a), np.ascontiguousarray(gain)
+
+
+@jit(fastmath=False)
+def ou_in_place(x, a, gain):  # pragma: no cover - jitted
+    """Overwrite the normal draws ``x`` (S, n, m) with S OU sequences along axis 1: X_0 = 0,
+    X_k = a·X_{k−1} + gain·eta_k, each operation the IEEE one numpy would do (no fast-math)."""
+    for i in range(x.shape[0]):
+        for j in range(x.shape[2]):
+            x[i, 0, j] = 0.0
+        for k in range(1, x.shape[1]):
+            for j in range(x.shape[2]):
+                x[i, k, j] = a * x[i, k - 1, j] + gain[j] * x[i, k, j]
+
+
+def drag_force(v: np.ndarray, rho: float, cd: float, area: float, out: np.ndarray | None = None) -> np.ndarray:
+    """eq. 20, signed: F = 1/2 rho C_d A V |V| so that the force points along the wind. ``out=v``
+    computes it in place (the same operations: (c·V)·|V| with c = 1/2 rho C_d A)."""
+    c = 0.5 * rho * cd * area
+    if out is None:
+        return c * v * np.abs(v)
+    magnitude = np.abs(v)
+    np.multiply(v, c, out=out)
+    out *= magnitude
+    return out
 
 
 def wind_speed(t: np.ndarray, config: WindConfig, dt: float) -> np.ndarray:
@@ -100,12 +127,14 @@ def wind_forces_batch(t: np.ndarray, configs: list[WindConfig], dt: float) -> np
     first = configs[0]
     if any(replace(c, seed=first.seed) != first for c in configs):
         raise ValueError("wind_forces_batch: the winds may differ in their seed only")
-    # Time-major (N, samples, 3) so that each step of the recurrence works on one contiguous block.
-    eta = np.empty((len(t), len(configs), 3))
+    # Sample-major (samples, N, 3), the kernel's layout: each wind's draws fill its own contiguous
+    # block (the same numbers as drawing (N, 3) at once), the recurrence and eq. 18/20 run in place.
+    out = np.empty((len(configs), len(t), 3))
     for i, c in enumerate(configs):
-        eta[:, i] = np.random.default_rng(c.seed).standard_normal((len(t), 3))
+        np.random.default_rng(c.seed).standard_normal(out=out[i])
     sigma = np.array([first.sigma_x, first.sigma_y, first.sigma_z])
-    ou = ou_recurrence(eta.reshape(len(t), 1, -1), dt, np.tile(sigma, len(configs)), first.tau)
-    ou = np.ascontiguousarray(ou.reshape(len(t), len(configs), 3).transpose(1, 0, 2))
-    speed = first.scale * (mean_wind(t) + ou)
-    return drag_force(speed, first.rho, first.cd, first.area)
+    a, gain = ou_coefficients(dt, sigma, first.tau, 3)
+    ou_in_place(out, a, gain)
+    out += mean_wind(t)  # mean + OU, per element (as wind_speed)
+    out *= first.scale
+    return drag_force(out, first.rho, first.cd, first.area, out=out)

@@ -11,7 +11,7 @@ It flies with the same compiled helpers as the tuning kernel (``attitude_trig``,
 ``rk4_step``, ``divergence``) under the same fast-math flags, so each flight's states are the
 bit-identical states ``simulate_one`` records (tests/test_robustness.py compares final positions);
 ``simulate_one`` itself is untouched and the tuning path pays nothing. The accumulation
-(``sample_point``, ``add_effort``) is compiled without fast-math and not inlined at numba level, so
+(``track_point``, ``step_point``, ``add_effort``) is compiled without fast-math and not inlined at numba level, so
 each operation is the IEEE operation numpy performs on the recorded arrays: every step figure and
 the Euclidean error itself are bit-identical. Only the order of the sums differs (numpy's pairwise
 summation against a running sum here), which the Neumaier-compensated running sums make nearly
@@ -42,9 +42,7 @@ M_E2 = 2  # ∫ e² dt (trapezoid of the squared Euclidean error), compensated: 
 M_E1 = 4  # ∫ |e| dt, compensated: 2 columns
 M_TE1 = 6  # ∫ t |e| dt, compensated: 2 columns
 M_EFFORT = 8  # Σ over steps of (U_z − m g)² + U_phi² + U_theta² + U_psi², compensated: 2 columns
-M_PREV_E = 10  # e at the previous grid point (the trapezoid's left end)
-M_PREV_TE = 11  # t·e at the previous grid point
-M_AXIS = 12  # 3 × N_AXIS columns: the step quantities of axis x, y, z (offsets below)
+M_AXIS = 10  # 3 × N_AXIS columns: the step quantities of axis x, y, z (offsets below)
 A_LAST_2 = 0  # last grid index with |y − final| > 2 % of |size| (−1: never)
 A_LAST_5 = 1  # the same for the 5 % band
 A_OS = 2  # max over the flight of (y − final) / size
@@ -57,27 +55,25 @@ N_METRIC_OUT = M_AXIS + 3 * N_AXIS
 
 
 @jit(fastmath=False)
-def compensated_add(out, i, x):  # pragma: no cover - jitted
-    """Neumaier's compensated summation: add ``x`` to the sum in ``out[i]`` (running compensation
-    in ``out[i + 1]``). Plain IEEE operations (no fast-math: reassociation would cancel the
-    compensation)."""
-    s = out[i]
-    t = s + x
-    if abs(s) >= abs(x):
-        out[i + 1] += (s - t) + x
+def compensated_add(total, comp, x):  # pragma: no cover - jitted
+    """Neumaier's compensated summation: (total, comp) + x, the sum being total + comp. Plain IEEE
+    operations (no fast-math: reassociation would cancel the compensation)."""
+    t = total + x
+    if abs(total) >= abs(x):
+        comp += (total - t) + x
     else:
-        out[i + 1] += (x - t) + s
-    out[i] = t
+        comp += (x - t) + total
+    return t, comp
 
 
 @jit(fastmath=False)
-def sample_point(out, s, ref, k, dt, final, size, step):  # pragma: no cover - jitted
-    """Add grid point ``k`` (state ``s``) to the accumulators, with numpy's operations on the
-    recorded arrays: e = √((e_x² + e_y²) + e_z²) (``np.linalg.norm``), the trapezoid term
-    d·(y_k + y_{k−1})/2.0 with d = t_k − t_{k−1} (``np.trapezoid``), t_k = k·dt (``setup.t``). With
-    ``step``: per axis, the last grid index outside each settling band, the overshoot maximum and
-    the samples around the first 10 %/90 % crossings, from which ``quadtune.metrics`` finishes
-    the Table 3 figures (y0 = 0: every flight starts from the zero state)."""
+def track_point(acc, s, ref, k, dt):  # pragma: no cover - jitted
+    """Add grid point ``k`` (state ``s``) to the tracking accumulators ``acc`` = (∫e², its
+    compensation, ∫|e|, …, ∫t|e|, …, e and t·e at the previous point) and return them, with numpy's
+    operations on the recorded arrays: e = √((e_x² + e_y²) + e_z²) (``np.linalg.norm``), the
+    trapezoid term d·(y_k + y_{k−1})/2.0 with d = t_k − t_{k−1} (``np.trapezoid``), t_k = k·dt
+    (``setup.t``). A tuple, not the output row: the accumulators stay in registers."""
+    e2, c2, e1, c1, te1, cte1, prev_e, prev_te = acc
     t = k * dt
     ex = ref[k, 0] - s[X]
     ey = ref[k, 1] - s[X + 2]
@@ -86,14 +82,17 @@ def sample_point(out, s, ref, k, dt, final, size, step):  # pragma: no cover - j
     te = t * e
     if k > 0:
         d = t - (k - 1) * dt
-        prev_e = out[M_PREV_E]
-        compensated_add(out, M_E2, d * (e * e + prev_e * prev_e) / 2.0)
-        compensated_add(out, M_E1, d * (e + prev_e) / 2.0)
-        compensated_add(out, M_TE1, d * (te + out[M_PREV_TE]) / 2.0)
-    out[M_PREV_E] = e
-    out[M_PREV_TE] = te
-    if not step:
-        return
+        e2, c2 = compensated_add(e2, c2, d * (e * e + prev_e * prev_e) / 2.0)
+        e1, c1 = compensated_add(e1, c1, d * (e + prev_e) / 2.0)
+        te1, cte1 = compensated_add(te1, cte1, d * (te + prev_te) / 2.0)
+    return e2, c2, e1, c1, te1, cte1, e, te
+
+
+@jit(fastmath=False)
+def step_point(out, s, k, final, size):  # pragma: no cover - jitted
+    """Per axis with a step: the last grid index outside each settling band, the overshoot maximum
+    and the samples around the first 10 %/90 % crossings, from which ``quadtune.metrics`` finishes
+    the Table 3 figures (y0 = 0: every flight starts from the zero state), with its operations."""
     for a in range(3):
         if size[a] == 0.0:
             continue  # no step on this axis (step_metrics skips it; numba would raise on the division)
@@ -118,13 +117,12 @@ def sample_point(out, s, ref, k, dt, final, size, step):  # pragma: no cover - j
 
 
 @jit(fastmath=False)
-def add_effort(out, u, mg):  # pragma: no cover - jitted
-    """Add one step's (U_z − m g)² + U_phi² + U_theta² + U_psi² (``quadtune.metrics.control_effort``,
-    m g of the vehicle that flies) to the effort sum."""
+def add_effort(effort, comp, u, mg):  # pragma: no cover - jitted
+    """Add one step's ((U_z − m g)² + U_phi²) + U_theta²) + U_psi² (``quadtune.metrics.control_effort``,
+    m g of the vehicle that flies) to the compensated effort sum (each step's four terms are summed
+    plainly first: positive terms, so that costs at most an ulp or two of the total)."""
     uz = u[0] - mg
-    compensated_add(out, M_EFFORT, uz * uz)
-    for i in range(1, 4):
-        compensated_add(out, M_EFFORT, u[i] * u[i])
+    return compensated_add(effort, comp, ((uz * uz + u[1] * u[1]) + u[2] * u[2]) + u[3] * u[3])
 
 
 @jit
@@ -154,22 +152,30 @@ def simulate_metrics_one(
         out[col + A_RISE + 3] = -1.0
     s = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     integ = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    effort, effort_comp = 0.0, 0.0
     steps = n_steps
     for k in range(n_steps):
-        sample_point(out, s, ref, k, dt, final, size, step)
+        acc = track_point(acc, s, ref, k, dt)
+        if step:
+            step_point(out, s, k, final, size)
         trig = attitude_trig(s)
         u, integ = cascaded_pid(
             s, trig, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]), g, integ, c, dt
         )
         s = rk4_step(s, trig, u, (force[k, 0], force[k, 1], force[k, 2]), p, dt)
-        add_effort(out, u, mg)
+        effort, effort_comp = add_effort(effort, effort_comp, u, mg)
         reason = divergence(s, ref, k + 1, max_distance)
         if reason != EXIT_COMPLETED:
             steps = k
             out[M_EXIT] = reason
             break
     if out[M_EXIT] == EXIT_COMPLETED:
-        sample_point(out, s, ref, n_steps, dt, final, size, step)
+        acc = track_point(acc, s, ref, n_steps, dt)
+        if step:
+            step_point(out, s, n_steps, final, size)
+    out[M_E2], out[M_E2 + 1], out[M_E1], out[M_E1 + 1], out[M_TE1], out[M_TE1 + 1] = acc[:6]
+    out[M_EFFORT], out[M_EFFORT + 1] = effort, effort_comp
     out[M_STEPS] = steps
 
 
