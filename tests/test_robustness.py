@@ -96,6 +96,18 @@ def test_batched_wind_equals_one_wind_at_a_time():
         wind_forces_batch(t, [WindConfig(seed=1), WindConfig(seed=2, tau=3.0)], 0.01)
 
 
+def test_the_evaluation_wind_is_the_numbers_it_always_was():
+    """The evaluation wind (seed 0, 30 s) as the all-numpy implementation computed it before the
+    recurrence was compiled: stored results and the paper's figures depend on these numbers."""
+    forces = wind_forces(np.arange(3001) * 0.01, WindConfig(seed=0), 0.01)
+    assert forces[[1, 1500, 3000]].tolist() == [
+        [0.03176173763211061, 0.12225618630884827, 1.1967805353233569e-05],
+        [0.015706460711936338, -2.290139029661792e-05, -0.005269520549300898],
+        [0.6430747038273427, 0.0019505633815652226, 0.10590284680826458],
+    ]
+    assert float(forces.sum()) == float.fromhex("0x1.771085eb22ce0p+8")
+
+
 def test_same_seed_same_numbers_and_seeds_matter():
     a = robustness(PSO_STEP, "circle", samples=6, seed=3, spread=0.2, wind=True, duration=3.0)
     b = robustness(PSO_STEP, "circle", samples=6, seed=3, spread=0.2, wind=True, duration=3.0)
