@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -122,6 +123,20 @@ def test_same_seed_same_numbers_and_seeds_matter():
     q = a.summary()["quantiles"]["rmse"]
     assert q["q05"] <= q["q50"] <= q["q95"]
     assert a.metrics["itae"][a.worst] == np.nanmax(a.metrics["itae"])
+
+
+def test_batches_and_threads_do_not_change_the_numbers(monkeypatch):
+    """Batches of 2 (a wind per batch) and the parallel entry point give the same numbers as one
+    batch on one thread: nothing depends on how the samples are split."""
+    one = robustness(PSO_STEP, "step", samples=5, seed=2, spread=0.2, wind=True, duration=2.0)
+    monkeypatch.setattr(sys.modules["quadtune.analysis.robustness"], "CHUNK", 2)
+    split = robustness(PSO_STEP, "step", samples=5, seed=2, spread=0.2, wind=True, duration=2.0)
+    for name in one.metrics:
+        assert np.array_equal(one.metrics[name], split.metrics[name], equal_nan=True), name
+    setup = prepare("step", duration=2.0)
+    gains = PSO_STEP * np.random.default_rng(0).uniform(0.8, 1.2, (9, 18))
+    serial = run_metrics_batch(setup, gains, threads=1)
+    assert np.array_equal(serial, run_metrics_batch(setup, gains, threads=2), equal_nan=True)
 
 
 def test_per_parameter_spreads_leave_the_others_nominal():
