@@ -11,14 +11,13 @@ from __future__ import annotations
 import contextlib
 import math
 import re
-import time
 
 import httpx
 import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from tests.support.browser import chromium_available
-from tests.support.live_server import live_server, wait_job
+from tests.support.live_server import live_server, wait_job, wait_until
 
 pytestmark = [
     pytest.mark.browser,
@@ -180,10 +179,9 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
     assert stored["status"] == "cancelled" and stored["iteration"] < 2000
     # once the job has ended, the plot shows exactly what the store holds
     rows = [row["best_cost"] for row in client.get(f"/api/jobs/{job_id}/convergence").json()]
-    deadline = time.monotonic() + 10
-    while (live := page.evaluate("document.getElementById('convergence-plot').data[0].y")) != rows:
-        assert time.monotonic() < deadline, (len(live), len(rows), live[-3:], rows[-3:])
-        time.sleep(0.2)
+    plotted = "document.getElementById('convergence-plot').data[0].y"
+    wait_until(lambda: page.evaluate(plotted) == rows, 10,
+               f"the plot to show the {len(rows)} stored rows (it has {len(page.evaluate(plotted))})", poll_s=0.2)
     browser.screenshot(page, "dashboard-job-cancelled")
 
     # retry makes a new job with the same configuration and opens it

@@ -21,7 +21,7 @@ import pytest
 from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from tests.support.browser import chromium_available
-from tests.support.live_server import free_port, live_server, wait_job
+from tests.support.live_server import free_port, live_server, wait_job, wait_until
 
 pytestmark = [
     pytest.mark.browser,
@@ -332,12 +332,9 @@ def _wait_new_viewer_tab(viewer, old: str) -> str:
 
 
 def _wait_tab_connected(url: str, tab: str, timeout: float = 60.0) -> None:
-    import time
-
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
+    def connected() -> bool:
         with contextlib.suppress(httpx.HTTPError):
-            if httpx.get(f"{url}/api/viewer/info", params={"tab": tab}, timeout=5).json().get("selection"):
-                return
-        time.sleep(0.2)
-    raise AssertionError(f"viewer tab {tab} never connected to {url}")
+            return bool(httpx.get(f"{url}/api/viewer/info", params={"tab": tab}, timeout=5).json().get("selection"))
+        return False
+
+    wait_until(connected, timeout, f"viewer tab {tab} to connect to {url}", poll_s=0.2)

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import socket
 import threading
-import time
-from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -24,18 +22,33 @@ from quadtune.viewer.scene import ROOT
 
 from .conftest import STABLE_GAINS
 from .support.browser import chromium_available
+from .support.live_server import wait_until
 
 pytestmark = pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed")
 
 
-def wait_for(cond: Callable[[], object], timeout: float, what: str) -> object:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = cond()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+def _canvas_pixels(frame, path) -> np.ndarray:
+    """The viser canvas as an RGB array (a screenshot of the element, as composited by Chromium)."""
+    from PIL import Image
+
+    frame.locator("canvas").first.screenshot(path=str(path))
+    return np.asarray(Image.open(path).convert("RGB"), dtype=float)
+
+
+def _drawn(pixels: np.ndarray) -> bool:
+    """Not a blank frame: varied colours, as a drawn scene has and a cleared canvas has not."""
+    return bool(pixels.std() > 15.0 and len(np.unique(pixels.reshape(-1, 3), axis=0)) > 200)
+
+
+def _canvas_if_drawn(frame, path, unlike: np.ndarray | None = None) -> tuple[np.ndarray] | None:
+    """The canvas pixels (in a 1-tuple, so wait_until can test it) once the scene is drawn and, given
+    ``unlike``, differs from that earlier frame; None until then."""
+    pixels = _canvas_pixels(frame, path)
+    if not _drawn(pixels):
+        return None
+    if unlike is not None and pixels.shape == unlike.shape and not np.any(pixels != unlike):
+        return None
+    return (pixels,)
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +66,7 @@ def stack():
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
-    wait_for(lambda: server.started, 20, "uvicorn")
+    wait_until(lambda: server.started, 20, "uvicorn")
     try:
         yield handle, f"http://127.0.0.1:{port}"
     finally:
@@ -69,49 +82,53 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
     page = browser.new_page(width=1200, height=800)
     try:
         page.goto(f"{url}/viewer?jobs=1,2&scenario=circle&wind=1", timeout=30_000)
-        session = wait_for(lambda: next(iter(handle.sessions.values()), None), 60, "the tab's viser session")
+        session = wait_until(lambda: next(iter(handle.sessions.values()), None), 60, "the tab's viser session")
         assert session.selection == Selection((1, 2), "circle", True)
         frame = page.frame_locator("#viser")
         frame.locator("canvas").first.wait_for(timeout=60_000)
         frame.get_by_text("t = 0.00 s").wait_for(timeout=60_000)
-        wait_for(lambda: session.scene is not None and f"{ROOT}/runs/1/wind" in session.scene.names, 30, "the scene")
+        wait_until(lambda: session.scene is not None and f"{ROOT}/runs/1/wind" in session.scene.names, 30, "the scene")
+
+        canvas_shot = artifacts_dir / "viewer-canvas.png"
+        before = wait_until(lambda: _canvas_if_drawn(frame, canvas_shot), 60, "the scene drawn at t = 0")[0]
 
         # Move the time slider with the mouse, at about 60 % of its track.
         track = frame.locator(".mantine-Slider-root").first
         box = track.bounding_box()
         page.mouse.click(box["x"] + 0.6 * box["width"], box["y"] + box["height"] / 2)
-        t = wait_for(lambda: (v := float(session._gui["time"].value)) > 5.0 and v, 30, "the slider to move")
+        t = wait_until(lambda: (v := float(session._gui["time"].value)) > 5.0 and v, 30, "the slider to move")
         assert 10.0 < t < 25.0
         body = session.scene.nodes[f"{ROOT}/runs/0/body"]
         expected = pose_at(session.scene.runs[0].trajectory, t)
-        wait_for(lambda: np.allclose(body.position, expected.position, atol=1e-9)
-                 and np.allclose(body.wxyz, expected.wxyz, atol=1e-9), 10, "the body posed at the slider's time")
+        wait_until(lambda: np.allclose(body.position, expected.position, atol=1e-9)
+                   and np.allclose(body.wxyz, expected.wxyz, atol=1e-9), 10, "the body posed at the slider's time")
         frame.get_by_text(f"t = {t:.2f} s").first.wait_for(timeout=30_000)
-        time.sleep(1.0)  # let software WebGL draw the new poses
+        # software WebGL draws the new poses a few frames later: wait until the canvas shows them
+        wait_until(lambda: _canvas_if_drawn(frame, canvas_shot, unlike=before), 30, "the canvas redrawn at t")
         shot = artifacts_dir / "viewer.png"
         page.screenshot(path=str(shot))
         pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
-        assert pixels.std() > 15.0 and len(np.unique(pixels.reshape(-1, 3), axis=0)) > 200, "blank screenshot"
+        assert _drawn(pixels), "blank screenshot"
 
         # Play: this tab's clock runs in its own thread and advances the slider.
         frame.get_by_role("button", name="Play").click()
-        wait_for(lambda: session.thread_alive and float(session._gui["time"].value) > t + 0.3, 20, "playback")
+        wait_until(lambda: session.thread_alive and float(session._gui["time"].value) > t + 0.3, 20, "playback")
 
         # A second tab with another selection is independent; closing it removes only its session.
         other = browser.new_page(width=800, height=600)
         try:
             other.goto(f"{handle.url}/?websocket=ws://127.0.0.1:{handle.port}/select/2/circle/0", timeout=30_000)
-            wait_for(lambda: len(handle.sessions) == 2, 60, "the second session")
+            wait_until(lambda: len(handle.sessions) == 2, 60, "the second session")
             second = next(s for s in handle.sessions.values() if s is not session)
             assert second.selection == Selection((2,), "circle", False) and not second.playing
         finally:
             browser.close_page(other)
-        wait_for(lambda: list(handle.sessions.values()) == [session], 20, "the second tab's session to end")
+        wait_until(lambda: list(handle.sessions.values()) == [session], 20, "the second tab's session to end")
         assert session.thread_alive
     finally:
         browser.close_page(page)
-    wait_for(lambda: not handle.sessions, 20, "the first tab's session to end")
-    wait_for(lambda: not session.thread_alive, 5, "the playback thread to stop")
+    wait_until(lambda: not handle.sessions, 20, "the first tab's session to end")
+    wait_until(lambda: not session.thread_alive, 5, "the playback thread to stop")
 
 
 def test_exported_page_plays_from_disk(stack, browser, tmp_path, artifacts_dir):
@@ -130,10 +147,9 @@ def test_exported_page_plays_from_disk(stack, browser, tmp_path, artifacts_dir):
 
         def drawn() -> bool:  # the embedded client fades the scene in: poll until it shows
             page.screenshot(path=str(shot))
-            pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
-            return pixels.std() > 15.0 and len(np.unique(pixels.reshape(-1, 3), axis=0)) > 200
+            return _drawn(np.asarray(Image.open(shot).convert("RGB"), dtype=float))
 
-        wait_for(drawn, 40, "the offline playback to draw (blank screenshot)")
+        wait_until(drawn, 40, "the offline playback to draw (blank screenshot)")
         assert not browser.log(page).page_errors
     finally:
         browser.close_page(page)

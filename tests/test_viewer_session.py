@@ -4,7 +4,6 @@ job selection, and no thread left once the tab is gone."""
 from __future__ import annotations
 
 import contextlib
-import time
 from types import SimpleNamespace
 
 import pytest
@@ -12,6 +11,7 @@ import pytest
 from quadtune.viewer import ClientSession, MemoryViewerSource, Selection
 
 from .conftest import STABLE_GAINS
+from .support.live_server import wait_until
 from .test_viewer_scene import FakeScene
 
 
@@ -104,15 +104,6 @@ def source() -> MemoryViewerSource:
     return src
 
 
-def _wait(cond, timeout=5.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if cond():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 def test_session_controls_and_clock(source):
     client = FakeClient()
     session = ClientSession(client, source, Selection((1,), "circle", False))
@@ -130,24 +121,25 @@ def test_session_controls_and_clock(source):
     w["Speed"].value = "4x"
     w["Play"].click()
     assert session.playing and w["Play"].label == "Pause"
-    assert _wait(lambda: slider.value > 1.0, 3.0)  # about 4 s of flight per second
+    wait_until(lambda: slider.value > 1.0, 3.0, "playback at 4x")  # about 4 s of flight per second
     w["Play"].click()
-    assert _wait(lambda: not session.thread_alive) and w["Play"].label == "Play"
-    paused_at = slider.value
-    time.sleep(0.2)
-    assert slider.value == paused_at
+    wait_until(lambda: not session.thread_alive, 5.0, "the clock thread to stop on pause")
+    assert w["Play"].label == "Play"
+    paused_at = slider.value  # the clock's thread has ended, so nothing can move the slider now
+    assert not session.playing and slider.value == paused_at
 
     w["Loop"].value = False
     slider.value = 29.8
     session.set_playing(True)
-    assert _wait(lambda: not session.playing) and slider.value == pytest.approx(30.0)
-    assert _wait(lambda: not session.thread_alive)
+    wait_until(lambda: not session.playing, 5.0, "playback to stop at the end without loop")
+    assert slider.value == pytest.approx(30.0)
+    wait_until(lambda: not session.thread_alive, 5.0, "the clock thread to end")
 
     w["Loop"].value = True
     w["Speed"].value = "1x"
     slider.value = 29.8
     session.set_playing(True)
-    assert _wait(lambda: slider.value < 5.0, 3.0)  # wrapped to the start, still playing
+    wait_until(lambda: slider.value < 5.0, 3.0, "the loop to wrap to the start")  # still playing
     assert session.playing
 
     # Ticking job 2 overlays it; asking for wind greys job 2 out (it has no windy flight).
