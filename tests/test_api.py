@@ -46,6 +46,7 @@ def test_info_and_meta(client):
     assert meta["defaults"]["population"] == 200 and meta["limits"]["budget_max"] == 600_000
     assert meta["job_statuses"]["all"] == ["queued", "running", "succeeded", "failed", "cancelled"]
     assert set(meta["job_statuses"]["finished"]) == {"succeeded", "failed", "cancelled"}
+    assert meta["job_statuses"]["retryable"] == ["cancelled", "failed"]
     assert meta["limits"]["flight_seconds_max"] == 6_000_000
 
 

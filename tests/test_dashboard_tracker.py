@@ -162,6 +162,41 @@ def test_filters_and_sort_come_from_the_url_and_go_back_into_it(page, server, ru
     assert "algorithm=pso" in page.url and "sort=best_cost" in page.url
 
 
+def test_job_statuses_come_from_the_server(page, server, runs):
+    """The status filter, sort order and actions follow /api/meta's job_statuses (the JobStatus enum);
+    a status the dashboard has no symbol for shows the fallback symbol and a console warning."""
+    warnings: list[str] = []
+    page.on("console", lambda m: warnings.append(m.text) if m.type == "warning" else None)
+    job_id = runs["pair"][0]
+
+    def newer_server(route, *, meta: bool) -> None:  # a server with a status this dashboard predates
+        response = route.fetch()
+        body = response.json()
+        if meta:
+            body["job_statuses"]["all"].append("archived")
+            body["job_statuses"]["finished"].append("archived")
+        else:
+            for job in body["items"]:
+                if job["id"] == job_id:
+                    job["status"] = "archived"
+        route.fulfill(response=response, json=body)
+
+    page.route("**/api/meta", lambda route: newer_server(route, meta=True))
+    page.route(re.compile(r".*/api/jobs\?.*"), lambda route: newer_server(route, meta=False))
+    _open(page, server.url, "#/jobs")
+    badge = page.locator(f"#jobs-table tr[data-job-id='{job_id}'] .status[data-status='archived']")
+    badge.wait_for()
+    assert badge.inner_text().split() == ["?", "archived"]
+    options = page.locator("#filter-status option").evaluate_all("os => os.map(o => o.value)")
+    assert options == ["", "queued", "running", "succeeded", "failed", "cancelled", "archived"]
+    row = page.locator(f"#jobs-table tr[data-job-id='{job_id}']")
+    assert row.locator("button[data-action='delete']").count() == 1  # finished, so deletable
+    assert row.locator("button[data-action='retry'], button[data-action='cancel']").count() == 0
+    got = page.evaluate("import('/js/format.js').then(m => [m.statusSymbol('succeeded'), [...m.RETRYABLE].sort()])")
+    assert got == ["✓", ["cancelled", "failed"]]
+    assert any("archived" in w for w in warnings), warnings
+
+
 def test_bulk_cancel_of_selected_jobs(page, server, client):
     long = {"algorithm": "fpa", "population": 10, "iterations": 2000}  # still running when cancelled
     ids = [client.post("/api/jobs", json={**long, "seed": s}).json()["id"] for s in (11, 12)]

@@ -1,11 +1,34 @@
 /** Number, time and status formatting shared by the pages. */
 
-export const STATUS_SYMBOLS = {
-  queued: "○", running: "◐", succeeded: "✓", failed: "✗", cancelled: "⊘",
-};
-export const STATUSES = Object.keys(STATUS_SYMBOLS);
-export const FINISHED = new Set(["succeeded", "failed", "cancelled"]);
-export const ACTIVE = new Set(["queued", "running"]);
+/**
+ * Job statuses. Which statuses exist, their order and which are finished, active or retryable are
+ * the server's (quadtune.store.status.JobStatus through /api/meta `job_statuses`): `useStatuses`
+ * fills these in place before the router mounts a page, so importers always see the server's list.
+ * The dashboard keeps only the presentation: a symbol per status name.
+ */
+export const STATUSES = [];
+export const FINISHED = new Set();
+export const ACTIVE = new Set();
+export const RETRYABLE = new Set();
+
+const STATUS_SYMBOLS = { queued: "○", running: "◐", succeeded: "✓", failed: "✗", cancelled: "⊘" };
+/** Shown for a status the server has and this dashboard has no symbol for (a newer server). */
+export const UNKNOWN_STATUS_SYMBOL = "?";
+
+/** Take the status list and groups from /api/meta's `job_statuses`; warn about any without a symbol. */
+export function useStatuses(statuses) {
+  STATUSES.splice(0, STATUSES.length, ...statuses.all);
+  for (const [set, names] of [[FINISHED, statuses.finished], [ACTIVE, statuses.active], [RETRYABLE, statuses.retryable]]) {
+    set.clear();
+    for (const name of names) set.add(name);
+  }
+  const unknown = STATUSES.filter((s) => !(s in STATUS_SYMBOLS));
+  if (unknown.length) console.warn(`quadtune dashboard: no symbol for job status(es) ${unknown.join(", ")}; showing "${UNKNOWN_STATUS_SYMBOL}"`);
+}
+
+export function statusSymbol(status) {
+  return STATUS_SYMBOLS[status] ?? UNKNOWN_STATUS_SYMBOL;
+}
 
 /** A number with `digits` significant digits; "—" for null/undefined/NaN. */
 export function num(value, digits = 4) {

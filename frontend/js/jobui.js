@@ -2,11 +2,11 @@
 
 import { api } from "./api.js";
 import { h, toast } from "./dom.js";
-import { ACTIVE, duration, STATUS_SYMBOLS } from "./format.js";
+import { ACTIVE, duration, RETRYABLE, statusSymbol } from "./format.js";
 
 export function statusBadge(status) {
   return h("span", { class: "status", dataset: { status } },
-    h("span", { "aria-hidden": "true" }, STATUS_SYMBOLS[status] || "?"), status);
+    h("span", { "aria-hidden": "true" }, statusSymbol(status)), status);
 }
 
 /** The progress of a job as {value, max, text, time}, from a job object or a progress event. */
@@ -59,7 +59,7 @@ export function actionButtons(job, onChange = () => {}, { small = true } = {}) {
       onclick: () => run("cancel", async () => { const r = await api.cancel(job.id); toast(`Job ${job.id} cancelled`); return r; }) },
     "Cancel"));
   }
-  if (job.status === "failed" || job.status === "cancelled") {
+  if (RETRYABLE.has(job.status)) {
     buttons.push(h("button", { type: "button", class: cls, "aria-label": `Retry job ${job.id}`, dataset: { action: "retry" },
       onclick: () => run("retry", async () => { const r = await api.retry(job.id); toast(`Job ${job.id} retried as job ${r.id}`); return r; }) },
     "Retry"));

@@ -6,6 +6,7 @@
 import { getToken, info, meta, setToken } from "./api.js";
 import { fill, h } from "./dom.js";
 import { onEvent, startEvents } from "./events.js";
+import { useStatuses } from "./format.js";
 import * as comparePage from "./pages/compare.js";
 import * as experimentsPage from "./pages/experiments.js";
 import * as jobPage from "./pages/job.js";
@@ -43,6 +44,14 @@ function waitForService(then) {
   }, PROBE_MS);
   armed = true;
   stopWaiting = () => { off(); clearInterval(timer); armed = false; stopWaiting = null; };
+}
+
+let metaDone = null;
+/** Load /api/meta once and hand its job statuses and palette to the modules that read them. */
+function metaApplied() {
+  metaDone ??= meta().then((m) => { useStatuses(m.job_statuses); usePalette(m.palette); })
+    .catch((err) => { metaDone = null; throw err; });
+  return metaDone;
 }
 
 function showUnreachable(main, err) {
@@ -86,6 +95,8 @@ async function route() {
   (match.r.keys || []).forEach((k, i) => { params[k] = match.m[i + 1]; });
   const isStale = () => mine !== generation;
   try {
+    await metaApplied(); // the status list and palette every page reads (cached after the first answer)
+    if (isStale()) return;
     const result = await match.r.page.mount(main, params, query, { isStale });
     if (isStale()) { if (typeof result === "function") result(); return; }
     cleanup = typeof result === "function" ? result : null;
@@ -131,5 +142,4 @@ setupThemeToggle(document.getElementById("theme-button"));
 setupLiveStatus();
 setupToken();
 startEvents();
-meta().then((m) => usePalette(m.palette)).catch(() => {}); // the fallback palette is the same one
 route();

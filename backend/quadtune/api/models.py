@@ -330,6 +330,15 @@ class InfoPublic(_Public):
     token_required: bool
 
 
+class JobStatusesPublic(_Public):
+    """quadtune.store.status.JobStatus and its groups: the dashboard takes its status list from here."""
+
+    all: list[str] = Field(description="every job status, in life-cycle order")
+    finished: list[str] = Field(description="statuses a job does not leave (unless deleted)")
+    active: list[str] = Field(description="waiting for or holding a worker (cancel applies)")
+    retryable: list[str] = Field(description="statuses that retry accepts")
+
+
 class MetaPublic(_Public):
     algorithms: dict[str, Any]
     scenarios: list[str]
@@ -338,6 +347,7 @@ class MetaPublic(_Public):
     lower_bounds: list[float]
     upper_bounds: list[float]
     metric_fields: list[str]
+    job_statuses: JobStatusesPublic
     limits: dict[str, float | int]
     defaults: dict[str, Any]
     presets: dict[str, Any]

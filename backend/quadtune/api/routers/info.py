@@ -11,7 +11,7 @@ from quadtune.evaluation import METRIC_FIELDS
 from quadtune.jobs import config as jc
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import PAPER_SCENARIOS, SCENARIOS
-from quadtune.store.status import ACTIVE, FINISHED, JobStatus
+from quadtune.store.status import ACTIVE, FINISHED, RETRYABLE, JobStatus
 from quadtune.version import __version__, code_version
 
 router = APIRouter(prefix="/api", tags=["info"])
@@ -49,7 +49,7 @@ def meta(request: Request) -> dict:
         "upper_bounds": [float(v) for v in UPPER_BOUNDS],
         "metric_fields": list(METRIC_FIELDS),
         "job_statuses": {"all": [s.value for s in JobStatus], "finished": sorted(s.value for s in FINISHED),
-                         "active": sorted(s.value for s in ACTIVE)},
+                         "active": sorted(s.value for s in ACTIVE), "retryable": sorted(s.value for s in RETRYABLE)},
         "limits": {
             "population_min": jc.POPULATION_MIN, "population_max": jc.POPULATION_MAX,
             "iterations_min": jc.ITERATIONS_MIN, "iterations_max": jc.ITERATIONS_MAX,
