@@ -133,7 +133,16 @@ def test_paper_protocol_on_the_cluster_equals_the_local_run(cluster, tmp_path):
 
 def test_split_population_over_workers_is_identical(cluster):
     from quadtune.jobs import normalize_config
-    from quadtune.jobs.dask_split import tune_split
+
+    def tune_split(config: dict, chunks: int) -> dict:
+        """A Dask task (pickled by value, being local): the tuning with each population split into
+        ``chunks`` tasks, as the Dask executor runs a split job."""
+        from quadtune.jobs.config import tune_kwargs
+        from quadtune.jobs.dask_split import split_evaluator
+        from quadtune.tuning import tune
+
+        r = tune(**tune_kwargs(config), evaluate=split_evaluator(config, chunks))
+        return {**r.to_dict(), "steps_simulated": int(r.steps_simulated)}
 
     config = normalize_config("fpa", ["step", "circle"], 24, 3, 5, wind_seeds=[0, 1], duration=4.0)
     with cluster.client() as c:

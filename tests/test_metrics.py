@@ -8,11 +8,13 @@ import numpy as np
 import pytest
 
 from quadtune import simulate, step_metrics, tracking_metrics
-from quadtune.metrics import axis_overshoot_m, overshoot_pct, rise_time, settling_time
+from quadtune.metrics import overshoot_pct, rise_time, settling_time
 from quadtune.model import QuadParams
 from quadtune.scenarios import Step
 from quadtune.sim import SimResult
 from quadtune.sim.exits import ExitReason
+
+from .support.reference import axis_overshoot_m
 
 
 def _fake(t, pos, ref, scenario=None) -> SimResult:

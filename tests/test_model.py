@@ -10,10 +10,12 @@ import pytest
 
 from quadtune import simulate
 from quadtune.model import QuadParams, WindConfig, wind_forces
-from quadtune.model.dynamics import derivative, integrate_constant
+from quadtune.model.dynamics import derivative
 from quadtune.model.params import DZ, Z
 from quadtune.model.wind import drag_force, mean_wind, ou_turbulence
 from quadtune.scenarios import Circle, Step
+
+from .support.reference import integrate_constant
 
 P = QuadParams()
 

@@ -9,7 +9,6 @@ from quadtune.stats import (
     compare_samples,
     median_difference_ci,
     min_ranksum_pvalue,
-    ranksum_can_reach,
     ranksum_pvalue,
     vargha_delaney_a,
 )
@@ -22,7 +21,7 @@ def test_smallest_exact_ranksum_pvalue():
     assert min_ranksum_pvalue(10) == pytest.approx(2 / 184756)
     assert min_ranksum_pvalue(2, 3) == pytest.approx(0.2)
     assert min_ranksum_pvalue(1) == 1.0  # 2 / C(2, 1) = 1: one value a side says nothing
-    assert not ranksum_can_reach(0.05, 3) and ranksum_can_reach(0.05, 4)  # 2/70 = 0.029
+    assert min_ranksum_pvalue(3) >= 0.05 > min_ranksum_pvalue(4)  # 2/70 = 0.029: four seeds a side can reach 0.05
     with pytest.raises(ValueError):
         min_ranksum_pvalue(0)
 

@@ -9,13 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from quadtune.viewer import MemoryViewerSource, RunSpec, Selection, build_scene, pose_at, rotation_matrix
-from quadtune.viewer.pose import euler_to_wxyz, wxyz_to_matrix
+from quadtune.viewer import MemoryViewerSource, RunSpec, Selection, build_scene, pose_at
+from quadtune.viewer.pose import euler_to_wxyz
 from quadtune.viewer.scene import ROOT, camera_framing, stable_colours
 from quadtune.viewer.server import load_runs
 from quadtune.viewer.source import resolve, tab_from_path
 
 from .conftest import STABLE_GAINS
+from .support.reference import rotation_matrix, wxyz_to_matrix
 
 
 class FakeHandle:

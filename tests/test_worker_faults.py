@@ -197,7 +197,7 @@ def test_disk_full_ends_the_job_failed_saying_so(tmp_path):
         pages = con.exec_driver_sql("PRAGMA page_count").scalar()
 
     @event.listens_for(engine, "connect")
-    def _cap(dbapi_conn, _record):  # noqa: ANN001
+    def _cap(dbapi_conn, _record):
         dbapi_conn.execute(f"PRAGMA max_page_count = {pages}")
 
     engine.dispose()  # new connections get the cap
@@ -222,7 +222,7 @@ def test_disk_full_on_submission_is_a_503_saying_so(tmp_path):
         pages = con.exec_driver_sql("PRAGMA page_count").scalar()
 
     @event.listens_for(engine, "connect")
-    def _cap(dbapi_conn, _record):  # noqa: ANN001
+    def _cap(dbapi_conn, _record):
         dbapi_conn.execute(f"PRAGMA max_page_count = {pages}")
 
     engine.dispose()

@@ -172,11 +172,6 @@ def pvalue(cmp: dict, scenario: str, wind: bool, metric: str, a: str, b: str) ->
     return None if entry is None else entry["p"]
 
 
-def cost_pvalue(cmp: dict, a: str, b: str) -> float | None:
-    entry = cost_pair_stats(cmp, a, b)
-    return None if entry is None else entry["p"]
-
-
 def tuner_for(cmp: dict, algorithm: str, setup: str) -> str | None:
     """The tuner name of ``algorithm`` tuned on ``setup`` in this comparison (None when absent)."""
     return next((t for t, info in cmp["tuner_info"].items()

@@ -143,12 +143,3 @@ def step_metrics(result: SimResult) -> dict[str, dict[str, float]]:
             "steady_state_error": float(abs(final - y[-1])),
         }
     return out
-
-
-def axis_overshoot_m(result: SimResult) -> np.ndarray:
-    """Overshoot in metres per axis as eq. 6 uses it (docs/engine.md, "objective"): for a step, the largest excursion
-    past the set-point in the step's direction (≥ 0); for a trajectory, max |e_i|."""
-    d = result.scenario.step_direction()
-    e = result.error
-    directional = np.max(-d * e, axis=0, initial=0.0)
-    return np.where(d == 0, np.max(np.abs(e), axis=0), np.maximum(directional, 0.0))

@@ -52,11 +52,6 @@ def min_ranksum_pvalue(n: int, m: int | None = None) -> float:
     return min(1.0, 2.0 / math.comb(n + m, n))
 
 
-def ranksum_can_reach(alpha: float, n: int, m: int | None = None) -> bool:
-    """Whether any outcome of the exact rank-sum test with n and m values has p < ``alpha``."""
-    return min_ranksum_pvalue(n, m) < alpha
-
-
 def vargha_delaney_a(a: Sequence[float | None], b: Sequence[float | None]) -> float | None:
     """Vargha–Delaney A₁₂ = P(X > Y) + ½ P(X = Y) for X from ``a`` and Y from ``b``, over all pairs
     of finite values (Vargha & Delaney 2000). 0.5: no effect; 1 or 0: every a above (below) every b.

@@ -231,14 +231,6 @@ def axis_loop(full: np.ndarray, opened: np.ndarray, dt: float) -> control.StateS
     return control.ss(opened, b, -c, np.zeros((1, 1)), dt)
 
 
-def axis_loops(gains, params: QuadParams | dict | None = None, dt: float = DT) -> dict[str, control.StateSpace]:
-    """``axis_loop`` of each axis, on the minimal realisation's states."""
-    g = gains_from_any(gains)
-    keep = _kept_states(g)
-    full = closed_loop_jacobian(g, params, dt)[np.ix_(keep, keep)]
-    return {axis: axis_loop(full, _opened_jacobian(g, axis, params, dt)[np.ix_(keep, keep)], dt) for axis in AXES}
-
-
 def _opened_jacobian(g: np.ndarray, axis: str, params, dt: float) -> np.ndarray:
     a = AXES.index(axis)
     g0 = g.copy()

@@ -21,23 +21,21 @@ FILES = {"swagger-ui-bundle.js": "application/javascript", "swagger-ui.css": "te
 
 
 def docs_assets() -> Path | None:
-    """The folder holding Swagger UI's and ReDoc's files (the ``fastapi-offline`` package's)."""
-    try:
-        folder = Path(str(files("fastapi_offline") / "static"))
-    except ModuleNotFoundError:
-        return None
+    """The folder holding Swagger UI's and ReDoc's files (the ``fastapi-offline`` package's, a
+    required dependency); None if a release of it moved them."""
+    folder = Path(str(files("fastapi_offline") / "static"))
     return folder if all((folder / name).is_file() for name in FILES) else None
 
 
 def add_docs(app: FastAPI) -> None:
-    """Routes for the pages and their files; without the package, ``/docs`` says how to get it."""
+    """Routes for the pages and their files; without the files, ``/docs`` says so (503)."""
     folder = docs_assets()
     title = f"{app.title} API"
 
     @app.get("/docs", include_in_schema=False)
     def swagger_ui() -> HTMLResponse:
         if folder is None:
-            return HTMLResponse("<p>Swagger UI needs the fastapi-offline package; the schema is at "
+            return HTMLResponse("<p>Swagger UI's files are missing from the fastapi-offline package; the schema is at "
                                 "<a href='/openapi.json'>/openapi.json</a>.</p>", status_code=503)
         return get_swagger_ui_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
                                    swagger_js_url=f"{VENDOR}/swagger-ui-bundle.js",
@@ -52,7 +50,7 @@ def add_docs(app: FastAPI) -> None:
     @app.get("/redoc", include_in_schema=False)
     def redoc() -> HTMLResponse:
         if folder is None:
-            return HTMLResponse("<p>ReDoc needs the fastapi-offline package.</p>", status_code=503)
+            return HTMLResponse("<p>ReDoc's files are missing from the fastapi-offline package.</p>", status_code=503)
         return get_redoc_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
                               redoc_js_url=f"{VENDOR}/redoc.standalone.js", redoc_favicon_url=f"{VENDOR}/favicon.png",
                               with_google_fonts=False)

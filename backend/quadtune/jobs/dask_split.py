@@ -98,13 +98,3 @@ def split_evaluator(config: dict, chunks: int) -> Callable[[np.ndarray, np.ndarr
                               int(sum(r.steps for r in results)))
 
     return evaluate
-
-
-def tune_split(config: dict, chunks: int) -> dict:
-    """Run as a Dask task: a job's tuning (``tune_kwargs(config)``) with each population split into
-    ``chunks`` tasks; the result as ``TuneResult.to_dict()`` plus ``steps_simulated``."""
-    from quadtune.jobs.config import tune_kwargs
-    from quadtune.tuning import tune
-
-    r = tune(**tune_kwargs(config), evaluate=split_evaluator(config, chunks))
-    return {**r.to_dict(), "steps_simulated": int(r.steps_simulated)}

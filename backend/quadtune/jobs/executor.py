@@ -104,7 +104,7 @@ def _drain(q, limit: int | None) -> list[Message]:
             out.append(q.get_nowait())
         except queue.Empty:
             break
-        except Exception:  # noqa: BLE001 - a torn message from a killed writer
+        except Exception:  # a torn message from a killed writer
             break
     return out
 

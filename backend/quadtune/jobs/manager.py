@@ -148,14 +148,14 @@ class JobManager:
         its state changed (it ended, or went back to the queue), else None."""
         try:
             return self._write(job_id, msgs)
-        except Exception as exc:  # noqa: BLE001 - any failed write: isolate it to this job
+        except Exception as exc:  # any failed write: isolate it to this job
             log.warning("job %d: storing %d message(s) failed (%s); retrying them one by one",
                         job_id, len(msgs), storage_reason(exc))
         changed = None
         for msg in msgs:
             try:
                 changed = self._write(job_id, [msg]) or changed
-            except Exception as exc:  # noqa: BLE001
+            except Exception as exc:
                 reason = storage_reason(exc)
                 log.error("job %d: could not store its %s message: %s", job_id, type(msg).__name__, reason)
                 if not isinstance(msg, Progress | Checkpoint):  # its end: the job must not stay running
@@ -219,7 +219,7 @@ class JobManager:
                 repo.finish_job(s, job_id, JobStatus.FAILED, error=reason[:10_000])
                 job = repo.get_job(s, job_id)
                 data = repo.job_dict(s, job) if job is not None else None
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             log.error("job %d: could not even mark it failed (%s); will retry", job_id, storage_reason(exc))
             self._unstorable[job_id] = reason
             return None

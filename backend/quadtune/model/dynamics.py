@@ -134,25 +134,6 @@ def _derivative_array(s, u, f, p):  # pragma: no cover - jitted
     return out
 
 
-@jit
-def _rk4_array(s, u, f, p, dt, n):  # pragma: no cover - jitted
-    x = (s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10], s[11])
-    uu, ff = (u[0], u[1], u[2], u[3]), (f[0], f[1], f[2])
-    for _ in range(n):
-        x = rk4_step(x, attitude_trig(x), uu, ff, p, dt)
-    out = np.empty(12)
-    for i in range(12):
-        out[i] = x[i]
-    return out
-
-
 def derivative(state, controls, force, params: np.ndarray) -> np.ndarray:
     """eq. 1 on plain arrays (tests, notebooks)."""
     return _derivative_array(np.asarray(state, float), np.asarray(controls, float), np.asarray(force, float), params)
-
-
-def integrate_constant(state, controls, force, params: np.ndarray, dt: float, n_steps: int) -> np.ndarray:
-    """RK4 with the controls and force held for ``n_steps`` steps of ``dt`` (tests: convergence order)."""
-    return _rk4_array(
-        np.asarray(state, float), np.asarray(controls, float), np.asarray(force, float), params, float(dt), int(n_steps)
-    )
