@@ -18,7 +18,7 @@ from fastapi import FastAPI
 
 from quadtune.viewer import MemoryViewerSource, Selection, export_playback, pose_at, start_viewer
 from quadtune.viewer.routes import router
-from quadtune.viewer.scene import ROOT
+from quadtune.viewer.scene import ROOT, wind_text
 
 from .conftest import STABLE_GAINS
 from .support.browser import chromium_available
@@ -103,6 +103,9 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
         wait_until(lambda: np.allclose(body.position, expected.position, atol=1e-9)
                    and np.allclose(body.wxyz, expected.wxyz, atol=1e-9), 10, "the body posed at the slider's time")
         frame.get_by_text(f"t = {t:.2f} s").first.wait_for(timeout=30_000)
+        # the wind arrow's label (viser's LabelHandle; drawn in WebGL) says the force at this time
+        force = wind_text(float(np.linalg.norm(session.scene.poses[0].wind_force)))
+        assert session.scene.nodes[f"{ROOT}/runs/0/wind_label"].text == force
         # software WebGL draws the new poses a few frames later: wait until the canvas shows them
         wait_until(lambda: _canvas_if_drawn(frame, canvas_shot, unlike=before), 30, "the canvas redrawn at t")
         shot = artifacts_dir / "viewer.png"

@@ -11,7 +11,7 @@ import pytest
 
 from quadtune.viewer import MemoryViewerSource, RunSpec, Selection, build_scene, pose_at
 from quadtune.viewer.pose import euler_to_wxyz
-from quadtune.viewer.scene import ROOT, camera_framing, stable_colours
+from quadtune.viewer.scene import ROOT, camera_framing, stable_colours, wind_arrow_length, wind_text
 from quadtune.viewer.server import load_runs
 from quadtune.viewer.source import resolve, tab_from_path
 
@@ -91,14 +91,36 @@ def test_wind_arrow_only_with_wind(source):
     build_scene(calm, _runs(source, [1], wind=False))
     built = build_scene(windy, _runs(source, [1], wind=True))
     assert f"{ROOT}/runs/0/wind" not in calm.nodes
-    arrow = windy.nodes[f"{ROOT}/runs/0/wind"]
+    assert f"{ROOT}/runs/0/wind_label" not in calm.nodes
+    arrow, label = windy.nodes[f"{ROOT}/runs/0/wind"], windy.nodes[f"{ROOT}/runs/0/wind_label"]
     t = 7.3
     pose = built.set_time(t)[0]
-    assert np.linalg.norm(pose.wind_force) > 0  # eq. 18-20: the mean wind alone is about 1 m/s
+    force = np.linalg.norm(pose.wind_force)
+    assert force > 0  # eq. 18-20: the mean wind alone is about 1 m/s
     np.testing.assert_allclose(arrow.points[0, 0], pose.position, atol=1e-5)
-    np.testing.assert_allclose(arrow.points[0, 1] - arrow.points[0, 0], pose.wind_force * built.wind_scale, atol=1e-5)
+    shaft = arrow.points[0, 1] - arrow.points[0, 0]
+    np.testing.assert_allclose(shaft / np.linalg.norm(shaft), pose.wind_force / force, atol=1e-5)  # along the force
+    assert np.linalg.norm(shaft) == pytest.approx(wind_arrow_length(force, built.arm), rel=1e-5)
+    assert label.text == f"{force:.2f} N" and np.allclose(label.position, arrow.points[0, 1], atol=1e-5)
+    built.set_time(20.0)  # the label follows the force during playback
+    assert label.text == f"{np.linalg.norm(built.poses[0].wind_force):.2f} N" != f"{force:.2f} N"
     k = int(np.searchsorted(built.runs[0].trajectory.t, t, side="right") - 1)
     np.testing.assert_allclose(pose.wind_force, built.runs[0].trajectory.wind_force[k])
+
+
+def test_wind_arrow_scale_shows_every_force():
+    """Log scale in arm lengths: 2 at 0.01 N and below (clear of the body's 1.45-arm rotors), +2 per
+    decade, 6 at 1 N and above; nothing for no force. A 0.04-N breeze gets 3.2 arm lengths."""
+    arm = 0.5
+    assert wind_arrow_length(0.0, arm) == 0.0
+    assert wind_arrow_length(0.001, arm) == wind_arrow_length(0.01, arm) == pytest.approx(2.0 * arm)
+    assert wind_arrow_length(0.04, arm) == pytest.approx(arm * (2.0 + 2.0 * np.log10(4.0)))
+    assert wind_arrow_length(0.1, arm) == pytest.approx(4.0 * arm)
+    assert wind_arrow_length(1.0, arm) == wind_arrow_length(50.0, arm) == pytest.approx(6.0 * arm)
+    forces = np.geomspace(1e-4, 10.0, 50)
+    lengths = [wind_arrow_length(f, arm) for f in forces]
+    assert all(b >= a for a, b in zip(lengths, lengths[1:])) and min(lengths) > 1.45 * arm
+    assert (wind_text(0.04), wind_text(0.8), wind_text(0.003)) == ("0.04 N", "0.80 N", "0.003 N")
 
 
 @pytest.mark.parametrize("wind", [False, True])

@@ -14,7 +14,9 @@ Node names (``/qt`` is the root so a rebuild removes one subtree):
   quadrotor, posed from the stored position and attitude (eq. 2's roll, pitch, yaw; R = Rz Ry Rx)
 - ``/qt/runs/<i>/label``: the run's label, riding above the body
 - ``/qt/runs/<i>/error``: segment from the body to r(t), the current position error
-- ``/qt/runs/<i>/wind``: the wind force on the body as an arrow (only for runs flown with wind)
+- ``/qt/runs/<i>/wind``: the wind force on the body as an arrow, and ``/qt/runs/<i>/wind_label`` its
+  magnitude in newtons at the arrow's tip (stacked per run; only for runs flown with wind; the
+  arrow's length: ``wind_arrow_length``)
 """
 
 from __future__ import annotations
@@ -35,6 +37,12 @@ PALETTE: tuple[tuple[int, int, int], ...] = tuple(rgb(c) for c in defaults.PALET
 REFERENCE_COLOR = (60, 60, 60)
 HEADING_COLOR = (230, 30, 30)
 WIND_COLOR = (0, 150, 255)
+# The wind arrow's length, in arm lengths, on a log scale of the force (``wind_arrow_length``): the
+# paper's winds push with 0.003–0.8 N, and a linear arrow for 0.04 N would hide inside the body.
+WIND_ARROW_MIN_ARMS = 2.0  # at WIND_FORCE_LOW_N and below: clear of the rotors (which reach 1.45 arms)
+WIND_ARROW_ARMS_PER_DECADE = 2.0
+WIND_FORCE_LOW_N = 0.01
+WIND_FORCE_HIGH_N = 1.0  # 6 arm lengths here and above
 
 
 class SceneTarget(Protocol):
@@ -94,6 +102,22 @@ def _polyline(points: np.ndarray, max_points: int = MAX_PATH_POINTS) -> np.ndarr
     return np.stack([pts[:-1], pts[1:]], axis=1)
 
 
+def wind_arrow_length(force_n: float, arm: float) -> float:
+    """The wind arrow's length in metres for a force of ``force_n`` newtons: ``arm`` × (2 + 2 ·
+    log10(F / 0.01 N)), clamped to 2–6 arm lengths (0.01 N and below: 2; 0.1 N: 4; 1 N and above: 6),
+    and 0 for no force at all. Logarithmic so that a 0.04-N breeze and a 0.8-N gust both show; the
+    label beside it gives the magnitude itself."""
+    if not force_n > 0.0:
+        return 0.0
+    decades = np.log10(np.clip(force_n, WIND_FORCE_LOW_N, WIND_FORCE_HIGH_N) / WIND_FORCE_LOW_N)
+    return float(arm * (WIND_ARROW_MIN_ARMS + WIND_ARROW_ARMS_PER_DECADE * decades))
+
+
+def wind_text(force_n: float) -> str:
+    """The wind label: the force's magnitude in newtons ("0.04 N"; three decimals under 0.01 N)."""
+    return f"{force_n:.3f} N" if force_n < 0.01 else f"{force_n:.2f} N"
+
+
 def scene_extent(runs: list[RunSpec]) -> tuple[np.ndarray, float]:
     """Centre and size (largest side of the bounding box, at least 1 m) of paths and references."""
     if not runs:
@@ -118,7 +142,6 @@ class Scene:
     runs: list[RunSpec]
     nodes: dict[str, Any]
     arm: float
-    wind_scale: float  # metres of arrow per newton
     t0: float
     t1: float
     poses: list[BodyPose] = field(default_factory=list)
@@ -143,8 +166,13 @@ class Scene:
             self.nodes[f"{base}/error"].points = np.array([[pose.position, pose.reference]], np.float32)
             wind = self.nodes.get(f"{base}/wind")
             if wind is not None:
-                tip = pose.position + pose.wind_force * self.wind_scale
+                force = float(np.linalg.norm(pose.wind_force))
+                direction = pose.wind_force / force if force > 0.0 else np.zeros(3)
+                tip = pose.position + direction * wind_arrow_length(force, self.arm)
                 wind.points = np.array([[pose.position, tip]], np.float32)
+                label = self.nodes[f"{base}/wind_label"]
+                label.position = tip + np.array([0.0, 0.0, 0.9 * i * self.arm])  # stacked, as the run labels
+                label.text = wind_text(force)
             if i == 0:
                 self.nodes[f"{ROOT}/reference_marker"].position = pose.reference
         return self.poses
@@ -201,9 +229,6 @@ def build_scene(target: SceneTarget, runs: list[RunSpec], *, grid: bool = True) 
         nodes[f"{ROOT}/reference_marker"] = target.add_icosphere(
             f"{ROOT}/reference_marker", radius=0.25 * arm, color=REFERENCE_COLOR,
         )
-    max_force = max((float(np.max(np.linalg.norm(r.trajectory.wind_force, axis=1)))
-                     for r in runs if r.wind and len(r.trajectory.wind_force)), default=0.0)
-    wind_scale = 4.0 * arm / max_force if max_force > 0 else 0.0
     for i, run in enumerate(runs):
         base = f"{ROOT}/runs/{i}"
         color = run_colour(run, i)
@@ -222,8 +247,9 @@ def build_scene(target: SceneTarget, runs: list[RunSpec], *, grid: bool = True) 
                 f"{base}/wind", np.zeros((1, 2, 3), np.float32), WIND_COLOR,
                 shaft_radius=0.05 * arm, head_radius=0.14 * arm, head_length=0.3 * arm,
             )
+            nodes[f"{base}/wind_label"] = target.add_label(f"{base}/wind_label", wind_text(0.0), anchor="bottom-left")
     t0, t1 = time_range([r.trajectory for r in runs])
-    scene = Scene(runs, nodes, arm, wind_scale, t0, t1)
+    scene = Scene(runs, nodes, arm, t0, t1)
     if runs:
         scene.set_time(t0)
     return scene

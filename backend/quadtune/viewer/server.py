@@ -27,9 +27,10 @@ import uuid
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 import viser
 
-from quadtune.viewer.scene import RunSpec, Scene, build_scene, camera_framing, run_colour, stable_colours
+from quadtune.viewer.scene import RunSpec, Scene, build_scene, camera_framing, run_colour, stable_colours, wind_text
 from quadtune.viewer.source import Selection, ViewerSource, available, has_trajectory, resolve, tab_from_path
 
 FPS = 20.0  # playback frame rate: smooth enough, light enough for software WebGL
@@ -199,7 +200,7 @@ class ClientSession:
             for i, (run, pose) in enumerate(zip(self.scene.runs, poses)):
                 r, gr, b = run_colour(run, i)
                 swatch = f"<span style='color:rgb({r},{gr},{b})'>■</span>"
-                wind = f", wind {float((pose.wind_force ** 2).sum() ** 0.5):.2f} N" if run.wind else ""
+                wind = f", wind {wind_text(float(np.linalg.norm(pose.wind_force)))}" if run.wind else ""
                 lines.append(f"{swatch} {run.label}: error {pose.error_norm:.3f} m{wind}")
             if not self.scene.runs:
                 lines.append("No stored trajectory for this selection.")
