@@ -5,7 +5,10 @@ the paper protocol on the cluster equals the local run."""
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import signal
 
 import httpx
 import numpy as np
@@ -87,6 +90,42 @@ def test_sigkill_worker_and_nanny_mid_job_resumes_exactly(service, cluster):
     assert f"quadtune job {job['id']} resumed on" in log  # from the checkpoint, not from iteration 0
     cluster.start_worker(f"{victim}-again")
     cluster.wait_workers(2)
+
+
+def test_stopped_worker_is_abandoned_and_the_job_resumes_exactly(cluster, tmp_path):
+    """SIGSTOP the worker process running a job: the manager's heartbeat (3 s here) notices the
+    silence, the executor cancels the task and restarts that worker through its nanny, and the job
+    resumes from its checkpoint as a second attempt on the other worker, ending exactly as an
+    uninterrupted run."""
+    env = {"QUADTUNE_DASK_SCHEDULER": cluster.address, "QUADTUNE_CHECKPOINT_S": "0.2", "QUADTUNE_HEARTBEAT_S": "3"}
+    with live_server(tmp_path, env=env) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
+        job = c.post("/api/jobs", json={**BODY, "population": 20, "iterations": 300, "seed": 12}).json()
+        wait_until(lambda: (checkpoint_iteration(srv.data_dir / "quadtune.sqlite3", job["id"]) or 0) >= 5, 90,
+                   "a checkpoint")
+        victim = wait_until(lambda: cluster.worker_running(f"-job-{job['id']}-"), 10, "the job's worker")
+        pid = cluster.worker_pid(victim)
+        os.kill(pid, signal.SIGSTOP)
+        try:
+            done = wait_job(c, job["id"], timeout=120)
+            assert done["status"] == "succeeded", done["error"]
+            assert done["attempts"] >= 2  # under load an early stall may be taken for a hang too
+            log = srv.log()
+            assert f"job {job['id']}: no word from its worker" in log and "abandoning its silent Dask worker" in log
+            assert_exact(c, done)
+            wait_until(lambda: _gone(pid), 30, "the nanny to kill the stopped worker process")
+        except BaseException:
+            with contextlib.suppress(ProcessLookupError):  # leave the cluster usable for the next tests
+                os.kill(pid, signal.SIGCONT)
+            raise
+    cluster.wait_workers(2, timeout=90)  # the nanny started a fresh worker in its place
+
+
+def _gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
 
 
 def test_scheduler_gone_requeues_and_reconnects(service, cluster):
@@ -188,3 +227,39 @@ def test_executor_with_split_populations_gives_the_tune_result(cluster):
     assert done.result["gains"] == ref.gains.tolist() and done.result["cost"] == ref.cost
     assert [m.best_cost for m in got if isinstance(m, Progress)] == ref.best_history
     assert len(done.evaluations) == 2
+
+
+def _on_scheduler(cluster) -> tuple[list[str], list[str]]:
+    """The names of the Queues and Variables the scheduler holds."""
+    def names(dask_scheduler):
+        ext = dask_scheduler.extensions
+        return sorted(ext["queues"].queues), sorted(ext["variables"].variables)
+
+    with cluster.client() as c:
+        return c.run_on_scheduler(names)
+
+
+def test_abandoned_attempt_is_silenced_and_nothing_is_left_on_the_scheduler(cluster):
+    """``abandon`` on a running job: ``Died`` comes next, and nothing more of that attempt, although
+    its worker keeps running for seconds until its nanny kills it; after ``shutdown`` the scheduler
+    holds none of the executor's Queues or Variables."""
+    from quadtune.jobs import Task, normalize_config
+    from quadtune.jobs.dask_executor import DaskExecutor
+    from quadtune.jobs.messages import Died, Progress
+
+    config = normalize_config("pso", ["step"], 8, 5000, 4, duration=2.0, eval_scenarios=["step"])
+    ex = DaskExecutor(cluster.address, checkpoint_every_s=0.0, split=1)
+    ex.start()
+    try:
+        ex.submit(Task(1, config, None))
+        wait_until(lambda: any(isinstance(m, Progress) for m in ex.messages(0.2)), 90, "the job's first progress")
+        assert ex.abandon(1) is True and ex.abandon(1) is False  # once: it is no longer running here
+        assert ex.messages(0.2)[0] == Died(1, None)
+        late = [m for _ in range(25) for m in ex.messages(0.2)]  # ~5 s: its worker is killed after 4
+        assert late == []
+        prefix = ex._prefix
+    finally:
+        ex.shutdown()
+    queues, variables = _on_scheduler(cluster)
+    assert not [n for n in queues + variables if n.startswith(prefix)], (queues, variables)
+    cluster.wait_workers(2, timeout=90)

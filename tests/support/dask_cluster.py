@@ -96,6 +96,12 @@ class DaskCluster:
                     return str(names.get(addr))
         return None
 
+    def worker_pid(self, name: str) -> int:
+        """The process id of worker ``name``'s worker process (the child of its nanny)."""
+        with self.client() as c:
+            address = next(a for a, w in c.scheduler_info(n_workers=-1)["workers"].items() if w["name"] == name)
+            return int(c.run(os.getpid, workers=[address])[address])
+
     def close(self) -> None:
         for name in list(self.workers):
             self.kill_worker(name)

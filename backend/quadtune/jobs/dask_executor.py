@@ -15,6 +15,13 @@ The same ``Executor`` contract as the local pool, and the same worker-side ``run
   checkpoint, which the worker also keeps in a per-job ``Variable`` on the scheduler; iterations
   after it are replayed and give the very same rows (the store keeps one row per iteration), so the
   job ends with exactly the gains and cost of an uninterrupted run.
+- **A worker that goes silent** (SIGSTOPped, hung): the manager's heartbeat calls ``abandon``. The
+  task is cancelled on the scheduler, the worker is restarted through its nanny (killed and
+  replaced; without a nanny the scheduler just drops it) and the job is reported ``Died``: the
+  manager resumes it from its stored checkpoint as a new attempt (a new task key), bounded by
+  ``max_attempts``. Every message carries its attempt's key, and a message from an attempt that
+  is no longer the job's current one (a worker that wakes up late) is dropped: the service stays
+  the only writer, and only of the current attempt.
 - **The scheduler goes away**: Dask cancels the client's futures; every job that was running is
   reported ``stopped``/``shutdown`` (the manager puts it back in the queue with its stored
   checkpoint), ``free_slots`` is 0, ``info()`` says ``connected: false``, and the executor tries to
@@ -42,17 +49,22 @@ STOP_POLL_S = 0.25  # how often a task asks the scheduler whether it should stop
 FLUSH_S = 0.2  # progress rows are sent in batches at most this old (checkpoints and results at once)
 CONNECT_TIMEOUT_S = 5.0
 RECONNECT_S = 2.0
+RESTART_S = 30.0  # how long an abandoned worker's restart (nanny kill, then a fresh worker) may take
 TERMINAL = (Done, Stopped, Failed)
 
 
-def _names(prefix: str, job_id: int) -> tuple[str, str]:
-    return f"{prefix}-stop-{job_id}", f"{prefix}-ckpt-{job_id}"
+def _names(prefix: str, job_id: int, attempt: str) -> tuple[str, str]:
+    """The stop and checkpoint Variables of one attempt at a job (an abandoned attempt's cannot
+    touch its successor's)."""
+    return f"{prefix}-stop-{job_id}-{attempt}", f"{prefix}-ckpt-{job_id}-{attempt}"
 
 
 def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: float,
-                  split: int | None = None) -> int:
+                  split: int | None = None, attempt: str = "") -> int:
     """The task body on a Dask worker: ``run_job`` with a Queue as ``emit`` and a Variable as the
-    stop flag; resumes from the newest checkpoint this job left on the cluster (a rescheduled task).
+    stop flag; resumes from the newest checkpoint this attempt left on the cluster (a rescheduled
+    task). Each message goes out as ``(attempt, message)``: the executor drops those of an attempt
+    it has abandoned.
 
     ``split``: cut each iteration's population into this many chunk tasks (None: by the rule of
     ``dask_split.split_chunks`` on the cluster's threads; 1: never)."""
@@ -65,7 +77,7 @@ def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: 
     worker = get_worker()
     workers = worker.client.scheduler_info(n_workers=-1)["workers"]  # one round trip for both uses
     _limit_numba_threads(worker.address, workers)
-    stop_name, ckpt_name = _names(prefix, task.job_id)
+    stop_name, ckpt_name = _names(prefix, task.job_id, attempt)
     queue, stop_var, ckpt_var = Queue(queue_name), Variable(stop_name), Variable(ckpt_name)
     state = task.state
     with contextlib.suppress(Exception):  # "" (set at submission): no newer checkpoint than the dispatch's
@@ -80,7 +92,7 @@ def run_dask_task(task: Task, queue_name: str, prefix: str, checkpoint_every_s: 
     def flush() -> None:
         nonlocal last_flush
         for msg in pending:
-            queue.put(msg)
+            queue.put((attempt, msg))
         pending.clear()
         last_flush = time.monotonic()
 
@@ -131,9 +143,28 @@ def _limit_numba_threads(address: str, workers: dict) -> None:
         numba.set_num_threads(max(1, min(cores // threads_here, numba.config.NUMBA_NUM_THREADS)))
 
 
+def _forgetter(prefix: str):
+    """A function for ``run_on_scheduler`` that drops this executor's message Queue and Variables
+    (``prefix``...) from the scheduler. A Queue lives as long as one handle to it is open, and each
+    task opens one (an abandoned or killed task never closes it); an abandoned attempt may also
+    write its Variables again after they were deleted. Defined inside a function so that it travels
+    by value: the scheduler need not have quadtune installed."""
+
+    async def forget(dask_scheduler=None) -> None:
+        queues, variables = dask_scheduler.extensions["queues"], dask_scheduler.extensions["variables"]
+        for name in [n for n in queues.queues if n.startswith(prefix)]:
+            while name in queues.queues:
+                queues.release(name=name)
+        for name in [n for n in variables.variables if n.startswith(prefix)]:
+            await variables.delete(name=name)
+
+    return forget
+
+
 @dataclass
 class _Running:
     future: Any  # a distributed.Future
+    attempt: str  # its task key: the tag on this attempt's messages
     stop_name: str
     ckpt_name: str
     finished: bool = False  # its terminal message has arrived
@@ -154,6 +185,8 @@ class DaskExecutor:
         self._client: Any = None  # a distributed.Client once started
         self._queue: Any = None  # its distributed.Queue of runner messages
         self._running: dict[int, _Running] = {}
+        self._abandoned: list[int] = []  # jobs given up by ``abandon``: the next ``messages`` reports them Died
+        self._retiring: dict[str, float] = {}  # abandoned worker address → until when its threads do not count
         self._lock = threading.Lock()
         self._last_try = 0.0
         self._closing = False
@@ -194,7 +227,10 @@ class DaskExecutor:
             workers = self._client.scheduler_info(n_workers=-1)["workers"]
         except Exception:  # a dropping connection reads as no workers
             return 0, 0
-        return len(workers), sum(int(w.get("nthreads", 1)) for w in workers.values())
+        now = time.monotonic()
+        self._retiring = {a: t for a, t in self._retiring.items() if a in workers and t > now}
+        live = [w for a, w in workers.items() if a not in self._retiring]  # an abandoned one is on its way out
+        return len(live), sum(int(w.get("nthreads", 1)) for w in live)
 
     def free_slots(self) -> int:
         if self._closing or not self.connected():
@@ -204,16 +240,17 @@ class DaskExecutor:
     def submit(self, task: Task) -> None:
         from distributed import Variable
 
-        stop_name, ckpt_name = _names(self._prefix, task.job_id)
+        attempt = uuid.uuid4().hex[:8]
+        stop_name, ckpt_name = _names(self._prefix, task.job_id, attempt)
         Variable(stop_name, client=self._client).set(int(StopReason.NONE))
         # set, not deleted: reading an unset Variable waits for its timeout. "" = start from the
         # store's checkpoint that travels in the task
         Variable(ckpt_name, client=self._client).set("")
         future = self._client.submit(
-            run_dask_task, task, self._queue_name, self._prefix, self.checkpoint_every_s, self.split,
-            key=f"{self._prefix}-job-{task.job_id}-{uuid.uuid4().hex[:8]}", pure=False,
+            run_dask_task, task, self._queue_name, self._prefix, self.checkpoint_every_s, self.split, attempt,
+            key=f"{self._prefix}-job-{task.job_id}-{attempt}", pure=False,
         )
-        self._running[task.job_id] = _Running(future, stop_name, ckpt_name)
+        self._running[task.job_id] = _Running(future, attempt, stop_name, ckpt_name)
 
     def stop_job(self, job_id: int, reason: int) -> bool:
         from distributed import Variable
@@ -229,16 +266,19 @@ class DaskExecutor:
         if self._client is None or self._client.status in ("closed", "closing", "connecting"):
             return self._disconnected(timeout)
         statuses = {job_id: run.future.status for job_id, run in self._running.items()}
-        out: list[Message] = []
+        out: list[Message] = [Died(job_id, None) for job_id in self._abandoned]
+        self._abandoned.clear()
+        tagged: list[tuple[str, RunnerMessage]] = []
         try:
-            out.append(self._queue.get(timeout=timeout))
-            out.extend(self._queue.get(batch=True))
+            tagged.append(self._queue.get(timeout=0 if out else timeout))
+            tagged.extend(self._queue.get(batch=True))
         except TimeoutError:
             pass
         except Exception:  # the scheduler went away mid-call
             if not self.connected():
-                return out + self._disconnected(0)
+                return out + self._current(tagged) + self._disconnected(0)
             raise
+        out.extend(self._current(tagged))
         for msg in out:
             if isinstance(msg, TERMINAL) and msg.job_id in self._running:
                 self._running[msg.job_id].finished = True
@@ -259,10 +299,63 @@ class DaskExecutor:
                 self._release(job_id)
         return out
 
+    def _current(self, tagged: list[tuple[str, RunnerMessage]]) -> list[Message]:
+        """The messages of each job's current attempt; a late one from an abandoned attempt (or of
+        a job no longer running here) is dropped."""
+        out: list[Message] = []
+        for attempt, msg in tagged:
+            run = self._running.get(msg.job_id)
+            if run is not None and run.attempt == attempt:
+                out.append(msg)
+            else:
+                log.info("dropped a %s of job %d from an abandoned attempt", type(msg).__name__, msg.job_id)
+        return out
+
+    def abandon(self, job_id: int) -> bool:
+        """Give up on the attempt at ``job_id`` whose worker has gone silent (the manager's
+        heartbeat): cancel its task, restart that worker (its nanny kills the stopped process and
+        starts a fresh one; the scheduler drops a worker without a nanny), and report the job
+        ``Died`` in the next ``messages`` so that the manager resumes it from its checkpoint."""
+        run = self._running.get(job_id)
+        if run is None or not self.connected():
+            return False
+        address = self._worker_of(run.future.key)
+        self.stop_job(job_id, StopReason.CANCEL)  # should it wake up before its kill, it stops at once
+        with contextlib.suppress(Exception):
+            self._client.cancel([run.future], force=True)
+        self._running.pop(job_id)  # its Variables stay (a waking worker reads "cancel"); shutdown drops them
+        self._abandoned.append(job_id)
+        if address is not None:
+            log.warning("job %d: abandoning its silent Dask worker %s (restarting it)", job_id, address)
+            self._retiring[address] = time.monotonic() + RESTART_S
+            threading.Thread(target=self._restart_worker, args=(address,), name="quadtune-dask-restart",
+                             daemon=True).start()
+        return True
+
+    def _worker_of(self, key: str) -> str | None:
+        """The address of the worker processing task ``key`` (None when none is)."""
+        with contextlib.suppress(Exception):
+            for address, keys in self._client.processing().items():
+                if key in keys:
+                    return str(address)
+        return None
+
+    def _restart_worker(self, address: str) -> None:
+        """In a thread: the nanny's kill takes seconds and the manager's loop must not wait for it."""
+        client = self._client
+        if client is None:
+            return
+        try:
+            client.restart_workers([address], timeout=RESTART_S, raise_for_error=False)
+        except Exception as exc:  # the scheduler may drop it anyway; nothing to undo
+            (log.info if self._closing else log.warning)("restarting the Dask worker %s failed: %s", address, exc)
+
     def _disconnected(self, timeout: float) -> list[Message]:
         """Every running job back to the queue; try to reconnect now and then."""
         out: list[Message] = [Stopped(job_id, StopReason.SHUTDOWN) for job_id in list(self._running)]
+        out += [Died(job_id, None) for job_id in self._abandoned]
         self._running.clear()
+        self._abandoned.clear()
         if self._closing:
             return out
         if time.monotonic() - self._last_try >= RECONNECT_S:
@@ -307,6 +400,11 @@ class DaskExecutor:
             with contextlib.suppress(Exception):
                 self._running[job_id].future.cancel()
         self._running.clear()
+        if self.connected():
+            try:
+                self._client.run_on_scheduler(_forgetter(self._prefix))
+            except Exception as exc:  # a scheduler going away forgets them anyway
+                log.info("could not clear this executor's Queue and Variables on the scheduler: %s", exc)
         self._drop_client()
 
     def info(self) -> dict:

@@ -46,7 +46,9 @@ class Executor(Protocol):
 
     # Optional: ``abandon(job_id) -> bool`` gives up on a job's worker that no longer reports (the
     # manager's heartbeat found it silent) and ends it, so that ``messages`` reports
-    # ``Died(job_id, ...)`` and the job resumes elsewhere. Without it the manager only logs.
+    # ``Died(job_id, ...)`` and the job resumes elsewhere. Both executors here have it (the local
+    # pool SIGKILLs the process; ``DaskExecutor`` cancels the task and restarts the worker through
+    # its nanny); without it the manager only logs.
 
 
 def make_executor(workers: int, checkpoint_every_s: float = 2.0, dask_scheduler: str | None = None) -> Executor:
