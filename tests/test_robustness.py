@@ -93,6 +93,7 @@ def test_batched_wind_equals_one_wind_at_a_time():
     batch = wind_forces_batch(t, winds, 0.01)
     for w, forces in zip(winds, batch):
         assert np.array_equal(forces, wind_forces(t, w, 0.01))
+    assert np.array_equal(batch, wind_forces_batch(t, winds, 0.01, threads=2))
     with pytest.raises(ValueError):
         wind_forces_batch(t, [WindConfig(seed=1), WindConfig(seed=2, tau=3.0)], 0.01)
 

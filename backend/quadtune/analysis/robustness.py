@@ -25,7 +25,7 @@ from quadtune.evaluation import METRIC_FIELDS, accumulated_metrics
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig, wind_forces_batch
 from quadtune.scenarios import Scenario
-from quadtune.sim.core import prepare
+from quadtune.sim.core import prepare, threads_for
 from quadtune.sim.metrics_kernel import run_metrics_batch
 
 # The vehicle's physical parameters (Table 1). Not perturbed: gravity (not a property of the
@@ -192,7 +192,8 @@ def robustness(
         if template is None:
             forces = None  # the setup's (zero) force, shared
         else:
-            forces = wind_forces_batch(setup.t, [w for w in winds[idx] if w is not None], setup.dt)
+            chunk = [w for w in winds[idx] if w is not None]
+            forces = wind_forces_batch(setup.t, chunk, setup.dt, threads=threads_for(len(chunk)))
         out = run_metrics_batch(setup, gain_rows[idx], params=rows[idx], forces=forces)
         chunk_metrics, diverged[idx] = accumulated_metrics(setup, out)
         for name, values in chunk_metrics.items():

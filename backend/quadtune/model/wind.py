@@ -8,6 +8,7 @@ over the steps).
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -119,9 +120,12 @@ def wind_forces(t: np.ndarray, config: WindConfig | None, dt: float) -> np.ndarr
     return drag_force(wind_speed(t, config, dt), config.rho, config.cd, config.area)
 
 
-def wind_forces_batch(t: np.ndarray, configs: list[WindConfig], dt: float) -> np.ndarray:
+def wind_forces_batch(t: np.ndarray, configs: list[WindConfig], dt: float, threads: int = 1) -> np.ndarray:
     """``wind_forces`` of many winds that differ only in their seed, (len(configs), N, 3), equal
-    element for element to calling ``wind_forces`` on each (Monte Carlo studies)."""
+    element for element to calling ``wind_forces`` on each (Monte Carlo studies). ``threads`` > 1
+    draws the normals on that many threads (numpy releases the GIL while it fills an ``out=``
+    array: its documented "Multithreaded generation" pattern); each wind has its own generator
+    and block, so the numbers do not depend on it."""
     if not configs:
         return np.zeros((0, len(t), 3))
     first = configs[0]
@@ -130,8 +134,16 @@ def wind_forces_batch(t: np.ndarray, configs: list[WindConfig], dt: float) -> np
     # Sample-major (samples, N, 3), the kernel's layout: each wind's draws fill its own contiguous
     # block (the same numbers as drawing (N, 3) at once), the recurrence and eq. 18/20 run in place.
     out = np.empty((len(configs), len(t), 3))
-    for i, c in enumerate(configs):
-        np.random.default_rng(c.seed).standard_normal(out=out[i])
+
+    def draw(i: int) -> None:
+        np.random.default_rng(configs[i].seed).standard_normal(out=out[i])
+
+    if threads > 1 and len(configs) > 1:
+        with ThreadPoolExecutor(min(threads, len(configs))) as pool:
+            list(pool.map(draw, range(len(configs))))
+    else:
+        for i in range(len(configs)):
+            draw(i)
     sigma = np.array([first.sigma_x, first.sigma_y, first.sigma_z])
     a, gain = ou_coefficients(dt, sigma, first.tau, 3)
     ou_in_place(out, a, gain)
