@@ -239,6 +239,19 @@ def test_compare_page_draws_the_gain_analysis_and_the_config_diff(page, browser,
     assert "tuner" in open(dl.value.path()).read()
 
 
+def test_an_algorithm_keeps_its_colour_on_the_compare_page(page, server, client, runs):
+    """PSO is drawn in PSO's colour of /api/meta's algorithm_colours (the reports' too), even where it is
+    the only algorithm and so the first series."""
+    pso = client.get("/api/meta").json()["algorithm_colours"]["pso"]
+    _open(page, server.url, f"#/compare?jobs={runs['pair'][1]},{runs['robust']}")
+    page.wait_for_function("document.querySelector('#gains-slice')?.data?.length > 0")
+    page.wait_for_function("document.querySelector('#compare-convergence')?.data?.length > 0")
+    slice_colours = page.evaluate("[...new Set(document.querySelector('#gains-slice').data.map(t => t.marker.color))]")
+    medians = page.evaluate("document.querySelector('#compare-convergence').data"
+                            ".filter(t => t.name?.includes('median')).map(t => t.line.color)")
+    assert slice_colours == [pso] and medians and set(medians) == {pso}, (slice_colours, medians)
+
+
 def test_experiments_page_renames_notes_and_deletes_with_its_jobs(page, browser, server, client):
     r = client.post("/api/experiments", json={"name": "to delete", "algorithms": ["random"], "seeds": [0, 1],
                                                "scenarios": ["step"], **TINY})

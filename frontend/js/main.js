@@ -49,7 +49,7 @@ function waitForService(then) {
 let metaDone = null;
 /** Load /api/meta once and hand its job statuses and palette to the modules that read them. */
 function metaApplied() {
-  metaDone ??= meta().then((m) => { useStatuses(m.job_statuses); usePalette(m.palette); })
+  metaDone ??= meta().then((m) => { useStatuses(m.job_statuses); usePalette(m.palette, m.algorithm_colours); })
     .catch((err) => { metaDone = null; throw err; });
   return metaDone;
 }

@@ -3,19 +3,29 @@
  * by dash and marker as well as colour so every plot reads in greyscale.
  */
 
-/** The service's one palette (quadtune.defaults.PALETTE via /api/meta `palette`; `usePalette` fills it
- * in at start-up). The literal is only the fallback while /api/meta has not answered. */
-export const COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"];
+/** The service's one palette and each algorithm's colour in it (quadtune.defaults.PALETTE and
+ * ALGORITHM_COLOURS via /api/meta `palette` and `algorithm_colours`): `usePalette` fills them in
+ * place (importers hold the same objects) before the router mounts a page. */
+export const COLORS = [];
+const ALGORITHM_COLOURS = {};
 
-/** Replace the palette's entries in place (importers hold the same array). */
-export function usePalette(colours) {
-  if (Array.isArray(colours) && colours.length) COLORS.splice(0, COLORS.length, ...colours);
+export function usePalette(colours, algorithmColours = {}) {
+  COLORS.splice(0, COLORS.length, ...colours);
+  Object.assign(ALGORITHM_COLOURS, algorithmColours);
+}
+
+/** The colour of a series named after an algorithm ("pso", "pso@circle"): the algorithm's own, as in
+ * the reports and quadtune.defaults.algorithm_colour; any other name gets the palette entry at `i`. */
+export function colourOf(name, i) {
+  return ALGORITHM_COLOURS[String(name ?? "").split("@")[0].toLowerCase()] ?? COLORS[i % COLORS.length];
 }
 export const DASHES = ["solid", "dash", "dot", "dashdot", "longdash", "longdashdot"];
 export const SYMBOLS = ["circle", "square", "diamond", "triangle-up", "x", "cross", "star", "triangle-down"];
 
-export function styleOf(i) {
-  return { color: COLORS[i % COLORS.length], dash: DASHES[i % DASHES.length], symbol: SYMBOLS[i % SYMBOLS.length] };
+/** Colour, dash and marker of series `i`; given its `name`, an algorithm's series keeps its colour. */
+export function styleOf(i, name) {
+  const color = name === undefined ? COLORS[i % COLORS.length] : colourOf(name, i);
+  return { color, dash: DASHES[i % DASHES.length], symbol: SYMBOLS[i % SYMBOLS.length] };
 }
 
 import { isDark, onThemeChange } from "./theme.js";

@@ -6,7 +6,7 @@
 import { api } from "../../api.js";
 import { fill, h, toast } from "../../dom.js";
 import { metricLabel, metricParts, metricUnit, windLabel } from "../../format.js";
-import { COLORS, DASHES, column, draw, ink, logAxis, purgeAll, relayout, styleOf } from "../../plots.js";
+import { colourOf, column, DASHES, draw, ink, logAxis, purgeAll, relayout, styleOf } from "../../plots.js";
 import { TABLE3, TABLE4 } from "./tables.js";
 
 const STEP_JOBS_MAX = 16; // step responses drawn at most (each is a trajectory download)
@@ -68,7 +68,7 @@ function drawConvergence(cmp, el, log) {
       const n = vals.length;
       mid.push(n % 2 ? vals[(n - 1) / 2] : (vals[n / 2 - 1] + vals[n / 2]) / 2); // median: a diverged seed's 1e6 penalty would swamp a mean
     }
-    const st = styleOf(i);
+    const st = styleOf(i, tuner);
     traces.push({ x, y: lo, mode: "lines", line: { width: 0 }, hoverinfo: "skip", showlegend: false, legendgroup: tuner });
     traces.push({ x, y: hi, mode: "lines", line: { width: 0 }, fill: "tonexty", fillcolor: `${st.color}33`, name: `${tuner} min–max`, legendgroup: tuner, hoverinfo: "skip" });
     traces.push({ x, y: mid, mode: "lines", name: `${tuner} median of ${curves.length} seed(s)`, line: { color: st.color, dash: st.dash, width: 2.5 }, legendgroup: tuner });
@@ -91,7 +91,7 @@ function drawBoxes(cmp, grid, key) {
     const traces = groups.map((g, i) => ({
       type: "box", name: g.tuner, y: (g.metrics?.[m]?.values || []).map((v) => v.value),
       text: (g.metrics?.[m]?.values || []).map((v) => `job ${v.job_id}, seed ${v.seed}`),
-      boxpoints: "all", jitter: 0.4, pointpos: 0, marker: { color: COLORS[i % COLORS.length], symbol: styleOf(i).symbol }, line: { color: COLORS[i % COLORS.length] },
+      boxpoints: "all", jitter: 0.4, pointpos: 0, marker: { color: colourOf(g.tuner, i), symbol: styleOf(i).symbol }, line: { color: colourOf(g.tuner, i) },
     }));
     draw(el, traces, { title: { text: metricParts(m)[0], font: { size: 13 } }, showlegend: false, height: 260,
       margin: { l: 56, r: 10, t: 36, b: 40 }, yaxis: { zeroline: false, title: { text: metricUnit(m) || "value" } } });
@@ -111,7 +111,7 @@ async function drawSteps(cmp, el, note) {
   shown.forEach((j, n) => {
     const traj = trajs[n];
     if (!traj) return;
-    const st = styleOf(tunerIndex[j.tuner] ?? n);
+    const st = styleOf(tunerIndex[j.tuner] ?? n, j.tuner);
     for (let k = 0; k < 3; k++) {
       const axis = k === 0 ? "" : String(k + 1);
       if (!refDone[k]) {

@@ -8,7 +8,7 @@
 import { api, meta } from "../../api.js";
 import { download, fill, h, labelCells, toast } from "../../dom.js";
 import { num, tableCsv } from "../../format.js";
-import { COLORS, draw, styleOf } from "../../plots.js";
+import { draw, styleOf } from "../../plots.js";
 
 const DIFF_JOBS_MAX = 12; // columns of the config diff
 
@@ -50,10 +50,10 @@ export function gainsAnalysisPanel(ctx) {
         const axis = i === 0 ? "" : String(i + 1);
         algorithms.forEach((alg, k) => {
           const mine = runs.filter((j) => j.algorithm === alg);
-          const st = styleOf(k);
+          const st = styleOf(k, alg);
           traces.push({ type: "scatter", mode: "markers", name: alg, legendgroup: alg, showlegend: i === 0,
             x: mine.map((j) => j.gains[i]), y: mine.map((j) => j.best_cost), text: mine.map((j) => `job ${j.id}, seed ${j.seed}`),
-            xaxis: `x${axis}`, yaxis: `y${axis}`, marker: { color: COLORS[k % COLORS.length], symbol: st.symbol, size: 7 } });
+            xaxis: `x${axis}`, yaxis: `y${axis}`, marker: { color: st.color, symbol: st.symbol, size: 7 } });
         });
       });
       const layout = { grid: { rows: 6, columns: 3, pattern: "independent", xgap: 0.12, ygap: 0.35 }, height: 1150, margin: { l: 50, r: 10, t: 40, b: 30 } };
