@@ -29,8 +29,6 @@ import { runPanel } from "./new/run.js";
 
 export const FORM_PANELS = [runPanel, budgetPanel, objectivePanel, hyperPanel, boundsPanel];
 
-const FALLBACK_PRESET = { algorithms: ["fpa", "pso", "cmaes"], scenarios: ["step", "circle", "lemniscate"], population: 200, iterations: 300, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9] };
-
 export async function mount(root, _params, query) {
   const m = await meta();
   const fromId = query.get("from");
@@ -76,7 +74,7 @@ export async function mount(root, _params, query) {
   sync();
 
   function applyPaperPreset() {
-    const p = (m.presets && m.presets.paper) || FALLBACK_PRESET;
+    const p = m.presets.paper; // quadtune.jobs.config.PAPER_PRESET
     for (const panel of page.panels) panel.preset?.(p);
     form.dataset.preset = "paper";
     sync();
