@@ -239,6 +239,19 @@ def test_compare_page_draws_the_gain_analysis_and_the_config_diff(page, browser,
     assert "tuner" in open(dl.value.path()).read()
 
 
+def test_form_says_when_the_job_to_copy_is_gone_and_never_shows_minus_zero(page, server):
+    """Issue 13 item 12: ``#/new?from=9999`` says there is no such job (the form shows the defaults), and
+    a negative population gets a sentence, not "-0 simulations"."""
+    _open(page, server.url, "#/new?from=9999")
+    assert "No job 9999" in page.locator("#from-missing").inner_text()
+    page.fill("#f-population", "-5")
+    page.wait_for_function("document.getElementById('budget-hint').textContent.includes('positive whole numbers')")
+    assert "-0" not in page.locator("#budget-hint").inner_text()
+    page.fill("#f-population", "20")
+    page.wait_for_function("/^[0-9,.\\s]+ simulations per job/"
+                           ".test(document.getElementById('budget-hint').textContent)")
+
+
 def test_an_algorithm_keeps_its_colour_on_the_compare_page(page, server, client, runs):
     """PSO is drawn in PSO's colour of /api/meta's algorithm_colours (the reports' too), even where it is
     the only algorithm and so the first series."""
