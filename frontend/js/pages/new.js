@@ -3,7 +3,7 @@
  * scenarios), built from panels (frontend/js/panels.js), one per fieldset. Defaults, bounds
  * (Table 2), limits and the paper preset come from /api/meta. The browser checks what meta
  * documents; the server has the last word, and each 422 message is shown beside the field its
- * `loc` names.
+ * `loc` names (pages/new/errors.js).
  *
  * Adding a panel: write `pages/new/<name>.js` exporting `<name>Panel(ctx) → {el, ...hooks}` and put
  * it in FORM_PANELS (`wide: true` places it under the grid of fieldsets). `ctx` holds `m`
@@ -22,6 +22,7 @@ import { fill, h, toast } from "../dom.js";
 import { mountPanels } from "../panels.js";
 import { boundsPanel } from "./new/bounds.js";
 import { budgetPanel } from "./new/budget.js";
+import { errorPlacer } from "./new/errors.js";
 import { fieldKit } from "./new/fields.js";
 import { hyperPanel } from "./new/hyper.js";
 import { objectivePanel } from "./new/objective.js";
@@ -42,6 +43,7 @@ export async function mount(root, _params, query) {
   const { limits } = ctx;
 
   const formErrors = h("div", { class: "form-errors", id: "form-errors", role: "alert", tabindex: "-1" });
+  const showErrors = errorPlacer(ctx, formErrors);
   const submit = h("button", { type: "submit", class: "primary", id: "submit" }, "Submit job");
   const presetButton = h("button", { type: "button", id: "preset-paper", onclick: applyPaperPreset }, "Reproduce the paper (preset)");
   const resetButton = h("button", { type: "button", id: "reset-form", onclick: () => {
@@ -94,54 +96,6 @@ export async function mount(root, _params, query) {
       if (limits.batch_jobs_max && nJobs > limits.batch_jobs_max) errors.push({ field: "seeds", msg: `${nJobs} jobs exceed the batch limit of ${limits.batch_jobs_max}` });
     }
     return { body, errors };
-  }
-
-  // ---- errors beside their fields ----------------------------------------------------------------
-  function target(path) {
-    // The longest known prefix of the error's path: "lower.3", then "lower"; a job's "hyper.gamma"
-    // is the selected algorithm's field.
-    let parts = path.map(String);
-    if (parts[0] === "hyper" && ctx.mode() === "job" && parts.length === 2) parts = ["hyper", ctx.selectedAlgorithm(), parts[1]];
-    if (parts[0] === "scenarios" || parts[0] === "scenario") parts = ["scenarios"];
-    for (let n = parts.length; n > 0; n--) {
-      const f = fields.get(parts.slice(0, n).join("."));
-      if (f && !isHidden(f.error)) return f;
-    }
-    return null;
-  }
-  const isHidden = (el) => Boolean(el.closest("[hidden]"));
-
-  function showErrors(errors, heading = "The request was refused:") {
-    for (const { input, error, group } of fields.values()) {
-      error.textContent = "";
-      if (input) input.removeAttribute("aria-invalid");
-      if (group) group.removeAttribute("aria-invalid");
-    }
-    fill(formErrors);
-    const unplaced = [];
-    let first = null;
-    for (const e of errors) {
-      const path = e.path || e.field.split(".");
-      const f = target(path.length ? path : guessFromMessage(e.msg));
-      if (!f) { unplaced.push(e); continue; }
-      f.error.textContent = f.error.textContent ? `${f.error.textContent}; ${e.msg}` : e.msg;
-      if (f.input) f.input.setAttribute("aria-invalid", "true");
-      if (f.group) f.group.setAttribute("aria-invalid", "true");
-      if (f.reveal) f.reveal.open = true;
-      first ??= f.input;
-    }
-    if (unplaced.length) {
-      fill(formErrors, h("strong", {}, heading),
-        h("ul", {}, unplaced.map((e) => h("li", {}, e.field ? `${e.field}: ${e.msg}` : e.msg))));
-    }
-    if (errors.length) (first || formErrors).focus();
-  }
-
-  function guessFromMessage(msg) {
-    // Model-level validators have no field in `loc`; place the message by what it talks about.
-    if (/iterations/.test(msg) && /population/.test(msg)) return ["iterations"];
-    if (/lower|upper|bound/.test(msg)) return ["lower"];
-    return [];
   }
 
   async function onSubmit(event) {
