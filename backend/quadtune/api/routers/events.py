@@ -11,6 +11,7 @@ from fastapi import APIRouter, Query, Request
 from fastapi.responses import StreamingResponse
 
 from quadtune.api.deps import ID_MAX
+from quadtune.api.models import READ, responses
 
 router = APIRouter(prefix="/api", tags=["events"])
 KEEPALIVE_S = 15.0
@@ -32,7 +33,12 @@ def sse_json(data) -> str:
     return json.dumps(_finite(data), allow_nan=False)
 
 
-@router.get("/events")
+EVENT_STREAM: dict[int | str, dict] = {200: {
+    "content": {"text/event-stream": {"schema": {"type": "string"}}},
+    "description": "server-sent events: `job`, `progress`, `deleted`, `robustness` (docs/api.md)"}}
+
+
+@router.get("/events", response_class=StreamingResponse, responses={**EVENT_STREAM, **responses(*READ)})
 async def events(request: Request, job_id: Annotated[int | None, Query(ge=1, le=ID_MAX)] = None) -> StreamingResponse:
     bus = request.app.state.manager.events
     sub = bus.subscribe(job_id)
