@@ -17,11 +17,13 @@ from tests.support.live_server import live_server
 TINY = {"algorithm": "random", "scenario": "step", "population": 4, "iterations": 1, "seed": 0}
 JSON = {"content-type": "application/json"}
 N18 = 18
+CONNECTIONS = 16  # the module's server's connection cap (the smallest the service allows)
 
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    with live_server(tmp_path_factory.mktemp("hardening"), workers=1, env={"QUADTUNE_HEADER_TIMEOUT_S": "2"}) as srv:
+    env = {"QUADTUNE_HEADER_TIMEOUT_S": "2", "QUADTUNE_LIMIT_CONCURRENCY": str(CONNECTIONS)}
+    with live_server(tmp_path_factory.mktemp("hardening"), workers=1, env=env) as srv:
         yield srv
 
 
@@ -152,6 +154,40 @@ def test_ids_beyond_sqlite_integers(client):
     assert client.delete(f"/api/experiments/{big}").status_code in (404, 422)
 
 
+VIEWER = ("/api/viewer", "/viewer")  # selections are only names there: an unknown id shows nothing
+
+
+def _int_params(op: dict) -> list[tuple[str, str]]:
+    """(name, where) of an operation's integer parameters and its id-list strings (``jobs``)."""
+    out = []
+    for prm in op.get("parameters", []):
+        schema = prm["schema"]
+        types = {schema.get("type"), *(a.get("type") for a in schema.get("anyOf", []))}
+        if "integer" in types or prm["name"] == "jobs":
+            out.append((prm["name"], prm["in"]))
+    return out
+
+
+def test_every_id_parameter_refuses_beyond_sqlite_integers(client):
+    """Every operation of /openapi.json, each integer (or id-list) parameter in turn set to 2^63
+    (one past SQLite's INTEGER): a 404 or 422, never a 500 — new routes are covered as they come."""
+    big = 2**63
+    fill = {"kind": "jobs", "fmt": "json"}  # the export's string path parameters
+    tried = 0
+    for path, ops in client.get("/openapi.json").json()["paths"].items():
+        for method, op in ops.items():
+            for name, where in _int_params(op):
+                values = {n: (big if n == name else 1) for n, w in _int_params(op) if w == "path"}
+                url = path.format(**{**fill, **values})
+                params = {name: str(big)} if where == "query" else {}
+                body = {"json": {}} if "requestBody" in op else {}
+                with client.stream(method.upper(), url, params=params, **body) as r:  # /api/events streams
+                    ok = (404, 422) if not path.startswith(VIEWER) else (200, 404, 422)
+                    assert r.status_code in ok, (method, url, params, r.status_code, r.read())
+                tried += 1
+    assert tried >= 25, tried
+
+
 def test_huge_inputs_are_refused_and_not_echoed(client):
     r = client.post("/api/jobs", json={**TINY, "label": "x" * 100_000})
     assert r.status_code == 422 and len(r.content) < 2_000, len(r.content)
@@ -218,6 +254,33 @@ def test_idle_connections_are_closed(server):
         start = time.monotonic()
         assert sock.recv(1024) == b""  # closed by the server, without an answer
         assert 1.5 < time.monotonic() - start < 20
+
+
+def test_connection_cap(server):
+    """Past ``limit_concurrency`` open connections a request is answered 503 at once (not queued,
+    not left hanging), and the service answers again once they close."""
+    socks = [socket.create_connection(("127.0.0.1", server.port), timeout=30) for _ in range(CONNECTIONS)]
+    try:
+        r = httpx.get(f"{server.url}/api/info", timeout=10)
+        assert r.status_code == 503, r.status_code
+    finally:
+        for sock in socks:
+            sock.close()
+    deadline = time.monotonic() + 20
+    while httpx.get(f"{server.url}/api/info", timeout=10).status_code != 200:
+        assert time.monotonic() < deadline, "the service did not answer again after the connections closed"
+        time.sleep(0.05)
+
+
+def test_405_names_the_allowed_methods_and_csv_is_documented(client):
+    for method, path, allow in (("PUT", "/api/jobs", "GET, HEAD, POST"), ("POST", "/api/meta", "GET, HEAD"),
+                                ("DELETE", "/api/jobs/1/cancel", "POST"),
+                                ("PUT", "/api/jobs/1", "DELETE, GET, HEAD, PATCH")):
+        r = client.request(method, path)
+        assert r.status_code == 405 and r.headers.get("allow") == allow, (method, path, r.headers)
+    export = client.get("/openapi.json").json()["paths"]["/api/export/{kind}.{fmt}"]["get"]
+    assert set(export["responses"]["200"]["content"]) == {"text/csv", "application/json"}
+    assert client.get("/api/export/jobs.csv").headers["content-type"].startswith("text/csv")
 
 
 def test_sse_data_is_strict_json():

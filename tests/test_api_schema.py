@@ -37,10 +37,15 @@ def service(tmp_path_factory):
                 assert c.post("/api/jobs", json={"algorithm": "random", "population": 4, "iterations": 1,
                                                  "seed": seed}).status_code == 201
         yield srv
-        with httpx.Client(base_url=srv.url, timeout=30) as c:  # cancel whatever it queued
-            for status in ("queued", "running"):
-                for job in c.get("/api/jobs", params={"status": status, "limit": 500}).json()["items"]:
+        with httpx.Client(base_url=srv.url, timeout=30) as c:  # cancel whatever it queued, page by page
+            for _ in range(100):
+                pending = [j for status in ("queued", "running")
+                           for j in c.get("/api/jobs", params={"status": status, "limit": 500}).json()["items"]]
+                if not pending:
+                    break
+                for job in pending:
                     c.post(f"/api/jobs/{job['id']}/cancel")
+            assert not pending, f"{len(pending)} jobs still queued or running"
 
 
 @pytest.mark.slow
