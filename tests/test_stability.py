@@ -152,3 +152,20 @@ def test_summary_is_json_and_rejects_bad_gains():
         stability([1.0] * 17)
     with pytest.raises(ValueError):
         stability([float("nan")] * 18)
+
+
+def test_disturbance_gain_predicts_the_simulated_sinusoidal_error():
+    """The linearised |E/F| at 0.7 rad/s times the deterministic wind's harmonic equals the 0.7 rad/s
+    component of the error in a long simulated hover under that wind (no turbulence)."""
+    from quadtune import simulate
+    from quadtune.analysis.stability import disturbance_gain
+    from quadtune.model.wind import WindConfig, deterministic_harmonic
+    from tests.conftest import STABLE_GAINS
+
+    predicted = disturbance_gain(STABLE_GAINS, 0.7) * deterministic_harmonic(0.7)
+    res = simulate(STABLE_GAINS, "step", duration=120.0, wind=WindConfig(sigma_x=0.0, sigma_y=0.0, sigma_z=0.0))
+    late = res.t >= 57.0  # the step's transient gone; 63 s ≈ the deterministic wind's 62.8-s period
+    e = res.reference[late] - res.position[late]
+    measured = np.abs(2 * np.mean(e * np.exp(-0.7j * res.t[late])[:, None], axis=0))
+    assert measured == pytest.approx(predicted, rel=0.1)
+    assert deterministic_harmonic(0.7)[1] == pytest.approx(0.5 * 1.225 * 0.05 * 2 * 1.2, rel=0.02)  # ρC_dA·V̄·1.2

@@ -58,6 +58,21 @@ def _closed_loop_map(xs, gains, p, dt, out):  # pragma: no cover - jitted
             out[r, N_STATE + i] = integ2[i]
 
 
+@jit
+def _forced_hover_step(fs, gains, p, dt, out):  # pragma: no cover - jitted
+    """One simulator step from hover (X = 0, reference 0) under each row of ``fs`` (m, 3) as the
+    external force held over the step: ``cascaded_pid`` then ``rk4_step``, the 12 states only."""
+    zero3 = (0.0, 0.0, 0.0)
+    integ = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    s = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for r in range(fs.shape[0]):
+        trig = attitude_trig(s)
+        u, _ = cascaded_pid(s, trig, zero3, zero3, gains, integ, p, dt)
+        s2 = rk4_step(s, trig, u, (fs[r, 0], fs[r, 1], fs[r, 2]), p, dt)
+        for i in range(N_STATE):
+            out[r, i] = s2[i]
+
+
 def closed_loop_jacobian(gains, params: QuadParams | dict | None = None, dt: float = DT) -> np.ndarray:
     """∂F/∂X (18 × 18) of the simulator's closed-loop step at hover.
 
@@ -295,3 +310,27 @@ def stability(gains, params: QuadParams | dict | None = None, dt: float = DT) ->
         gains=g,
         params=quad,
     )
+
+
+def disturbance_gain(gains, omega: float, params: QuadParams | dict | None = None, dt: float = DT) -> np.ndarray:
+    """|E_i / F_i| [m per N] for the position axes x, y, z: the error a sinusoidal external force of
+    ``omega`` rad/s along axis i forces on the linearised closed loop at hover, per newton of its
+    amplitude (docs/engine.md, "Stability at hover").
+
+    The sampled loop X_{k+1} = A X_k + B f_k: A is ``closed_loop_jacobian``; B is the RK4 step's
+    response to a force held over the step (it moves the 12 states only: the integrals advance
+    from the error the controller saw). E = −C (zI − A)⁻¹ B at z = exp(jω dt). Why it matters: a
+    disturbance at ω forces an error of this times its amplitude whatever the tuning objective, so
+    it is a floor under the band a disturbed step can settle into (the report's robust table)."""
+    from quadtune.model.params import X, Y, Z
+
+    g = np.ascontiguousarray(gains_from_any(gains), dtype=np.float64)
+    a = closed_loop_jacobian(g, params, dt)
+    fs = np.vstack([FD_STEP * np.eye(3), -FD_STEP * np.eye(3)])
+    out = np.empty((6, N_STATE))
+    _forced_hover_step(fs, g, _params(params).to_array(), float(dt), out)
+    b = np.zeros((N_X, 3))
+    b[:N_STATE] = ((out[:3] - out[3:]) / (2 * FD_STEP)).T  # linear in the force: one difference is exact
+    z = np.exp(1j * omega * dt)
+    resp = np.linalg.solve(z * np.eye(N_X) - a, b.astype(complex))  # (18, 3)
+    return np.abs(np.array([resp[X, 0], resp[Y, 1], resp[Z, 2]]))

@@ -150,3 +150,15 @@ def wind_forces_batch(t: np.ndarray, configs: list[WindConfig], dt: float, threa
     out += mean_wind(t)  # mean + OU, per element (as wind_speed)
     out *= first.scale
     return drag_force(out, first.rho, first.cd, first.area, out=out)
+
+
+def deterministic_harmonic(omega: float, config: WindConfig | None = None) -> np.ndarray:
+    """Amplitude [N] per axis of the ``omega`` rad/s component of the drag (eq. 20) of eq. 18's
+    deterministic wind (no turbulence): the part of the wind force that repeats in every
+    realisation. Eq. 18's frequencies (0.5 and 0.7 rad/s) are multiples of 0.1 rad/s, so one
+    62.8-s period gives its Fourier coefficient exactly (up to the grid)."""
+    c = config or WindConfig()
+    period = 2.0 * np.pi / 0.1
+    t = np.linspace(0.0, period, 62_832, endpoint=False)
+    force = drag_force(c.scale * mean_wind(t), c.rho, c.cd, c.area)
+    return np.abs(2.0 * np.mean(force * np.exp(-1j * omega * t)[:, None], axis=0))
