@@ -8,6 +8,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from quadtune.cli import main
@@ -35,7 +36,7 @@ def test_report_folder_has_tables_with_the_papers_numbers(report):
                   "Table 3 analogue: step response under wind", "## Which reading of the paper",
                   "Table 4 analogue, reading A — each trajectory flown with gains tuned on it",
                   "Table 4 analogue under wind, reading A", "Table 4 analogue, reading B — one controller for all",
-                  "Table 4 readings against the paper", "Robust tuning: step response under wind, step-tuned vs "
+                  "Table 4 readings against the paper", "Robust tuning under unseen winds: step-tuned vs "
                   "step+wind-tuned", "Tuned J: algorithms compared within each tuning set-up",
                   "Differences from the paper", "Convergence", "## Configuration",
                   "## Beyond the paper: stability margins and Monte Carlo robustness",
@@ -172,6 +173,13 @@ def test_cli_bad_config_file_and_bad_type(tmp_path, capsys):
     bad.write_text('{"robust": {"wind_seeds": [1], "algorithms": ["de"]}}')
     assert main(["paper", "--config", str(bad)]) == 2
     assert "robust.algorithms 'de' is not one of the protocol's algorithms" in capsys.readouterr().err
+    bad.write_text('{"robust": {"wind_seeds": [1, 4], "eval_wind_seeds": [0, 4]}}')  # compared under unseen winds
+    assert main(["paper", "--config", str(bad)]) == 2
+    assert "robust.eval_wind_seeds must not contain a tuning wind seed (4)" in capsys.readouterr().err
+    for hold in ("0", "10", "true", '"2"'):
+        bad.write_text(f'{{"robust": {{"hold_s": {hold}}}}}')
+        assert main(["paper", "--config", str(bad)]) == 2
+        assert "robust.hold_s must be a number of seconds in (0, 10)" in capsys.readouterr().err
 
 
 def test_cli_process_exits_2():
@@ -191,6 +199,7 @@ def test_experiment_files_load():
     assert (full.population, full.iterations, len(full.seeds)) == (200, 300, 10)
     assert full.algorithms == ("fpa", "pso", "cmaes")
     assert full.tuning_scenarios == ("step", "circle", "lemniscate") and full.robust.wind_seeds == (1, 2, 3)
+    assert full.robust.eval_wind_seeds == (0, 4, 5, 6, 7) and full.robust.hold_s == 2.0
     assert full.job_count() == 3 * 10 * 3 + 3 * 10 == len(protocol_jobs(full))
     quick = ProtocolConfig.load(EXPERIMENTS_DIR / "paper-quick.json")
     assert quick.population * quick.iterations * len(quick.seeds) < full.population * full.iterations * 10
@@ -296,14 +305,55 @@ def test_tuners_are_compared_within_their_tuning_setup_only():
     assert "2/C(6, 3) = 0.100: no cell of this table can reach 0.05" in t.note
 
 
-def test_robust_table_sets_the_robust_row_beside_the_step_tuned_gains():
-    from quadtune.comparison import compare
-    from quadtune.paper.tables import View, robust_table
+def test_a_disturbed_step_settles_only_with_the_hold_left_inside_the_band():
+    from types import SimpleNamespace
 
-    plain = _fake_outcomes({"pso": [1.0, 2.0]}, "step")
-    robust = _fake_outcomes({"pso": [3.0, None]}, "step+wind", first_id=50)
-    t = robust_table(View.of(compare(plain + robust), ["pso"], 2), "step+wind", [1, 2], 0)
-    assert t.header == ["flight", "quantity", "PSO tuned on step", "PSO tuned on step+wind"]
-    row = next(r for r in t.rows if r[0] == "under wind (seed 0)" and r[1] == "x settling time (5 %) [s]")
-    assert row[2] == "1.5 ± 0.707" and row[3] == "3 ± 0 (n=1/2)"  # one robust seed never settled
-    assert any(r[0] == "no wind" for r in t.rows) and "seed 0, which no tuning saw" in t.note
+    from quadtune.paper.robust import held_band, held_settling_time
+
+    t = np.linspace(0.0, 10.0, 1001)
+    y = np.where(t < 5.0, 0.0, 1.0 + 0.01 * np.sin(t))  # inside ±2 % of the 1-m step from t = 5 s
+    late = np.where(t < 9.5, 0.0, 1.0)  # enters the band 0.5 s before the flight ends
+    ref = np.ones((len(t), 3))
+
+    def flight(x):
+        return SimpleNamespace(diverged=False, t=t, position=np.stack([x, x, x], axis=1), reference=ref)
+
+    assert held_settling_time(flight(y), 0, 0.02, 2.0) == pytest.approx(5.0)
+    assert np.isnan(held_settling_time(flight(late), 0, 0.02, 2.0))  # settled by the textbook rule, not held
+    assert held_settling_time(flight(late), 0, 0.02, 0.4) == pytest.approx(9.5)
+    assert held_band(flight(y), 0, 2.0) == pytest.approx(0.01 * np.max(np.abs(np.sin(t[t >= 8.0]))))
+    assert held_band(SimpleNamespace(diverged=True), 0, 2.0) == np.inf
+
+
+def test_robust_table_flies_both_rows_under_the_unseen_winds():
+    from quadtune.comparison import JobOutcome
+    from quadtune.paper.config import RobustRow
+    from quadtune.paper.robust import robust_wind_table
+    from tests.conftest import STABLE_GAINS
+
+    stiffer = STABLE_GAINS.copy()
+    stiffer[[1, 4]] = 1.5  # more integral action on x and y
+    outs = [JobOutcome(i, "pso", setup, seed, 1.0, tuple(g))
+            for i, (setup, seed, g) in enumerate([("step", 0, STABLE_GAINS), ("step", 1, STABLE_GAINS),
+                                                   ("step+wind", 0, stiffer), ("step+wind", 1, stiffer)])]
+    row = RobustRow(wind_seeds=(1, 2), eval_wind_seeds=(0, 4), hold_s=2.0)
+    t = robust_wind_table(outs, ["pso", "fpa"], row)  # FPA has no runs: no columns
+    assert t is not None and t.header == ["flight", "quantity", "PSO tuned on step", "PSO tuned on step+wind"]
+    cells = {(r[0], r[1]): r[2:] for r in t.rows}
+    settled = cells[("under wind (seeds 0, 4)", "z settled in 2% (±2 cm), ≥ 2 s held: k/n, median time")]
+    assert all(re.fullmatch(r"[0-4]/4(: [\d.]+ s)?", c) for c in settled), settled  # 2 seeds × 2 winds
+    band = cells[("under wind (seeds 0, 4)", "y band held over the last 2 s [cm]: median (worst)")]
+    floor = cells[("under wind (seeds 0, 4)", "y floor: ±cm the 0.7 rad/s sinusoid alone forces (linearised)")]
+    assert all(float(b.split()[0]) >= float(f.split()[0]) for b, f in zip(band, floor, strict=True))
+    assert any(r[0] == "no wind" for r in t.rows)
+    assert "seeds [0, 4], which no tuning saw" in t.note and "at least 2 s" in t.note
+    assert robust_wind_table(outs[:2], ["pso"], row) is None  # no robust row to compare
+
+
+def test_report_only_robust_settings_keep_the_experiment():
+    from quadtune.paper import _experiment_key
+
+    base = ProtocolConfig.from_dict(TINY)
+    other = ProtocolConfig.from_dict({**TINY, "robust": {**TINY["robust"], "eval_wind_seeds": [3, 9], "hold_s": 1}})
+    assert _experiment_key(base) == _experiment_key(other)  # a store from before these settings still resumes
+    assert other.to_dict()["robust"]["eval_wind_seeds"] == [3, 9]

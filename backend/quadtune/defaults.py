@@ -19,6 +19,13 @@ WIND_SEED = 0  # the wind realisation of every "with wind" evaluation unless tol
 ALGORITHM = "fpa"
 SCENARIO = "step"
 PAPER_SEEDS = 10  # seeds per algorithm in the paper protocol (seeds 0..9)
+# The paper protocol's robust row (docs/paper.md, "Robust row"): tuned on the step under these wind
+# seeds, then compared with the step-tuned gains under the unseen ones (never a tuning seed; WIND_SEED
+# among them), where a disturbed step counts as settled into a band only with ROBUST_HOLD_S of the
+# flight left inside it.
+ROBUST_WIND_SEEDS = (1, 2, 3)
+ROBUST_EVAL_WIND_SEEDS = (0, 4, 5, 6, 7)
+ROBUST_HOLD_S = 2.0
 
 # One palette for every series, everywhere (report figures, the 3-D viewer, the dashboard):
 # matplotlib's "tab10" order. Each algorithm keeps its colour in every view.

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from quadtune.errors import ConfigError
-from quadtune.paper.config import EXPERIMENTS_DIR, ProtocolConfig
+from quadtune.paper.config import EXPERIMENTS_DIR, ProtocolConfig, RobustRow
 
 __all__ = ["EXPERIMENTS_DIR", "ProtocolConfig", "run_paper_cli", "run_protocol"]
 
@@ -58,8 +58,12 @@ def protocol_jobs(config: ProtocolConfig) -> list[tuple[dict, str]]:
 
 
 def _experiment_key(config: ProtocolConfig) -> dict:
-    """What makes two runs the same experiment (where the report goes and how many workers do not)."""
-    return {k: v for k, v in config.to_dict().items() if k not in ("out", "workers")}
+    """What makes two runs the same experiment (where the report goes, how many workers, and the
+    robust row's report-only settings do not: a store made before they existed still resumes)."""
+    key = {k: v for k, v in config.to_dict().items() if k not in ("out", "workers")}
+    if key.get("robust"):
+        key["robust"] = {k: v for k, v in key["robust"].items() if k not in RobustRow.REPORT_ONLY}
+    return key
 
 
 def submit_protocol(manager, config: ProtocolConfig) -> list[int]:

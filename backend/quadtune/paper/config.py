@@ -14,9 +14,15 @@ from __future__ import annotations
 import os
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
-from quadtune.defaults import ITERATIONS, POPULATION
+from quadtune.defaults import (
+    ITERATIONS,
+    POPULATION,
+    ROBUST_EVAL_WIND_SEEDS,
+    ROBUST_HOLD_S,
+    ROBUST_WIND_SEEDS,
+)
 from quadtune.errors import ConfigError
 from quadtune.jsonfile import read_json_file
 from quadtune.optim import OPTIMIZERS
@@ -33,11 +39,20 @@ class RobustRow:
     """The robust-under-wind row: ``algorithms`` (empty: all of the protocol's) × seeds tuned on
     ``scenario`` with the objective averaged over the wind realisations ``wind_seeds`` (eq. 6 per
     flight, ``quadtune.tuning.Objective``); evaluated, like every job, under the protocol's
-    ``wind_seed``, which must not be one of them."""
+    ``wind_seed``, which must not be one of them.
+
+    The report's robust table (``quadtune.paper.robust``) flies it and the step-tuned gains under
+    each of ``eval_wind_seeds`` (none a tuning seed) and counts a disturbed step as settled into a
+    band only with ``hold_s`` seconds of the flight left inside it. Those two change the report
+    only, not the jobs (``_experiment_key``)."""
 
     scenario: str = "step"
-    wind_seeds: tuple[int, ...] = (1, 2, 3)
+    wind_seeds: tuple[int, ...] = ROBUST_WIND_SEEDS
     algorithms: tuple[str, ...] = ()
+    eval_wind_seeds: tuple[int, ...] = ROBUST_EVAL_WIND_SEEDS
+    hold_s: float = ROBUST_HOLD_S
+
+    REPORT_ONLY: ClassVar[tuple[str, ...]] = ("eval_wind_seeds", "hold_s")
 
     def problems(self, protocol_algorithms: tuple[str, ...], eval_wind_seed: int) -> list[str]:
         out = []
@@ -50,17 +65,33 @@ class RobustRow:
         if eval_wind_seed in self.wind_seeds:
             out.append(f"robust.wind_seeds must not contain the evaluation wind_seed {eval_wind_seed}: "
                        "the robust row is evaluated under wind it was not tuned on")
+        if not self.eval_wind_seeds:
+            out.append("robust.eval_wind_seeds needs at least one wind seed")
+        if len(set(self.eval_wind_seeds)) != len(self.eval_wind_seeds):
+            out.append("robust.eval_wind_seeds lists a seed twice")
+        if any(not isinstance(w, int) or isinstance(w, bool) or w < 0 for w in self.eval_wind_seeds):
+            out.append("robust.eval_wind_seeds must be non-negative integers")
+        seen = sorted(set(self.eval_wind_seeds) & set(self.wind_seeds))
+        if seen:
+            out.append(f"robust.eval_wind_seeds must not contain a tuning wind seed ({seen[0]}): the robust row is "
+                       "compared under winds it was not tuned on")
         extra = [a for a in self.algorithms if a not in protocol_algorithms]
         if extra:
             out.append(f"robust.algorithms {extra[0]!r} is not one of the protocol's algorithms")
         try:
-            get_scenario(self.scenario)
+            duration = get_scenario(self.scenario).default_duration
         except (ValueError, TypeError) as exc:
             out.append(f"robust.scenario: {exc}")
+            return out
+        if isinstance(self.hold_s, bool) or not isinstance(self.hold_s, (int, float)) or not (
+                0 < self.hold_s < duration):
+            out.append(f"robust.hold_s must be a number of seconds in (0, {duration:g}), the flight's duration, "
+                       f"not {self.hold_s!r}")
         return out
 
     def to_dict(self) -> dict:
-        return {"scenario": self.scenario, "wind_seeds": list(self.wind_seeds), "algorithms": list(self.algorithms)}
+        return {"scenario": self.scenario, "wind_seeds": list(self.wind_seeds), "algorithms": list(self.algorithms),
+                "eval_wind_seeds": list(self.eval_wind_seeds), "hold_s": self.hold_s}
 
     @classmethod
     def from_dict(cls, data) -> RobustRow | None:
@@ -68,10 +99,10 @@ class RobustRow:
             return None
         if not isinstance(data, dict):
             raise ConfigError("robust must be an object or null")
-        unknown = set(data) - {"scenario", "wind_seeds", "algorithms"}
+        unknown = set(data) - {f.name for f in fields(cls)}
         if unknown:
             raise ConfigError(f"unknown robust setting(s): {', '.join(sorted(unknown))}")
-        for key in ("wind_seeds", "algorithms"):
+        for key in ("wind_seeds", "algorithms", "eval_wind_seeds"):
             if key in data and not isinstance(data[key], list):
                 raise ConfigError(f"robust.{key} must be a list")
         fields_: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}

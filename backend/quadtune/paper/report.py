@@ -14,6 +14,7 @@ from quadtune.comparison import JobOutcome, values
 from quadtune.evaluation import evaluate_gains
 from quadtune.paper import tables as T
 from quadtune.paper.analysis import analysis_tables
+from quadtune.paper.robust import robust_wind_table
 from quadtune.paper.tables import Table, View
 from quadtune.scenarios import get_scenario
 
@@ -52,8 +53,14 @@ DIFFERENCES = """\
   two-sided exact Wilcoxon rank-sum p-value with the Vargha–Delaney A beside it, and, for J, the median difference
   with a seeded bootstrap interval. Algorithms are compared only within one tuning set-up. "Best" is the minimum
   over seeds of each figure separately.
-- **Wind.** One wind realisation (seed {wind_seed}) for every "with wind" flight, eq. 18–20 with the signed drag
-  F = ½ρC_dA·V|V| (docs/engine.md). The robust row is tuned under other wind seeds only.
+- **Wind.** One wind realisation (seed {wind_seed}) for every "with wind" flight of Tables 3 and 4, eq. 18–20 with the
+  signed drag F = ½ρC_dA·V|V| (docs/engine.md). The robust row is tuned under other wind seeds only, and its table
+  flies it and the step-tuned gains under several further seeds none of them was tuned on.
+- **Settling under wind** (the robust table): a disturbed step counts as settled into a band only with the last
+  seconds of the flight held inside it, and the band it holds is reported in centimetres. Under this wind no gain
+  vector within Table 2's bounds holds y inside the 2 % band (±1 cm): the 0.7 rad/s sinusoid of eq. 18 alone forces
+  ±0.86 cm at best on the linearised loop, before any turbulence (`experiments/wind_floor.py --linear`; docs/paper.md,
+  "Robust row").
 """
 
 
@@ -158,7 +165,7 @@ BEYOND_TEXT = (
 )
 
 
-def tables_for(v: View, config) -> list[Table]:
+def tables_for(v: View, config, outcomes: list[JobOutcome] | None = None) -> list[Table]:
     scenarios = scenario_names(config)
     tracking = [s for s in scenarios if get_scenario(s).kind != "step"]
     steps = [s for s in scenarios if get_scenario(s).kind == "step"]
@@ -175,8 +182,10 @@ def tables_for(v: View, config) -> list[Table]:
     if own and "step" in setups:
         out.append(T.readings_table(v, own))
     rs = robust_setup(config)
-    if rs is not None and rs in setups and "step" in setups:
-        out.append(T.robust_table(v, rs, list(config.robust.wind_seeds), config.wind_seed))
+    if rs is not None and rs in setups and "step" in setups and outcomes:
+        robust = robust_wind_table(outcomes, list(config.robust_algorithms()), config.robust)
+        if robust is not None:
+            out.append(robust)
     out += [T.convergence_table(v), T.gains_table(v)]
     return out
 
@@ -190,7 +199,9 @@ def _header_lines(meta: dict) -> list[str]:
         f"(eq. 6, α = {c['alpha']})",
         "- robust row: " + ("none" if not c["robust"] else
                             f"{', '.join(c['robust']['algorithms'] or c['algorithms'])} tuned on "
-                            f"{c['robust']['scenario']} under wind seeds {c['robust']['wind_seeds']}"),
+                            f"{c['robust']['scenario']} under wind seeds {c['robust']['wind_seeds']}, compared "
+                            f"with the step-tuned gains under the unseen wind seeds {c['robust']['eval_wind_seeds']} "
+                            f"(settled: ≥ {c['robust']['hold_s']:g} s held inside the band)"),
         f"- evaluated on {', '.join(c['scenarios'])}, without wind and with wind seed {c['wind_seed']}",
         f"- wall time: {meta['wall_s']:.1f} s on {meta['machine']['cpus']} CPU(s), {meta['workers']} "
         f"{'Dask worker(s)' if meta.get('executor') == 'dask' else 'worker process(es)'}; "
@@ -204,7 +215,7 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
 
     results.json holds every job's outcome (``runs``) and the comparison the tables were drawn from."""
     folder.mkdir(parents=True, exist_ok=True)
-    tables = tables_for(v, config)
+    tables = tables_for(v, config, outcomes)
     beyond = analysis_tables(outcomes, list(config.algorithms), config.analysis_samples)
     diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed, durations=scenario_durations_text())
     config_json = json.dumps(meta["config"], indent=2)

@@ -230,34 +230,6 @@ def readings_table(v: View, scenarios: list[str]) -> Table:
                  rows, note)
 
 
-def robust_table(v: View, robust_setup: str, wind_seeds: list[int], eval_wind_seed: int,
-                 base_setup: str = "step", scenario: str = "step") -> Table:
-    """The robust row against the plain step-tuned gains: the step response under wind (settling,
-    overshoot) and what robustness costs without wind."""
-    rows = []
-    for wind in (True, False):
-        label = f"under wind (seed {eval_wind_seed})" if wind else "no wind"
-        metrics = [(f"{q}_{axis}", f"{axis} {METRIC_LABELS[q]}") for axis in ("x", "y", "z")
-                   for q in ("settling_time_s", "settling_time_5pct_s", "overshoot_pct")]
-        metrics.append(("itae", METRIC_LABELS["itae"] + " (3-D)"))
-        for m, name in metrics:
-            row = [label, name]
-            for a in v.algorithms:
-                for setup in (base_setup, robust_setup):
-                    s = v.summary(a, setup, scenario, wind, m)
-                    row.append("—" if s is None else _summary_cells(s, v.n_seeds, None, False)[0])
-            rows.append(row)
-    header = ["flight", "quantity"] + [f"{a.upper()} tuned on {setup}" for a in v.algorithms
-                                       for setup in (base_setup, robust_setup)]
-    note = (f"{robust_setup}: eq. 6 averaged over wind seeds {wind_seeds} during tuning; every flight here under "
-            f"wind uses seed {eval_wind_seed}, which no tuning saw. Mean ± std over seeds; n=k/N: only k of N "
-            "seeds settled into the band (2 % or 5 % of the step: ±2 cm in x and z, ±1 cm in y for the 0.5-m y "
-            "step, against the turbulence's centimetre jitter and the mean wind's offset where ki ≈ 0). The "
-            "no-wind rows are the price of robustness.")
-    return Table(f"Robust tuning: step response under wind, {base_setup}-tuned vs {robust_setup}-tuned",
-                 header, rows, note)
-
-
 def cost_table(v: View) -> Table:
     """The tuned objective J (eq. 6) over seeds, per tuning set-up (J of different set-ups are
     different objectives: compare within a set-up only)."""
