@@ -1,5 +1,6 @@
 """End to end in headless Chromium: a /viewer link opens viser with its selection, the time slider
-poses the bodies, a screenshot shows the scene, and closed tabs leave nothing running.
+poses the bodies, a screenshot shows the scene, a selection made inside the viewer reaches the page's
+header and export links, and closed tabs leave nothing running.
 
 A real viser server from ``start_viewer`` and a real uvicorn serving the viewer's routes, both on
 loopback, over the in-memory source (the service's own wiring is checked in test_viewer_routes).
@@ -128,6 +129,12 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
             browser.close_page(other)
         wait_until(lambda: list(handle.sessions.values()) == [session], 20, "the second tab's session to end")
         assert session.thread_alive
+
+        # Unticking job 2 inside the viewer: the page's header and export links follow (its 2-s poll).
+        frame.get_by_label("#2 stiffer", exact=True).click()
+        wait_until(lambda: session.selection.jobs == (1,), 20, "the viewer to drop job 2")
+        page.wait_for_function("document.getElementById('sel').textContent.startsWith('jobs 1 ')", timeout=20_000)
+        assert "jobs=1&" in page.get_attribute("#export-html", "href")
     finally:
         browser.close_page(page)
     wait_until(lambda: not handle.sessions, 20, "the first tab's session to end")
