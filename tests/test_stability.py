@@ -3,6 +3,7 @@ and nonlinear flights."""
 
 from __future__ import annotations
 
+import importlib
 import json
 
 import control
@@ -169,3 +170,25 @@ def test_disturbance_gain_predicts_the_simulated_sinusoidal_error():
     measured = np.abs(2 * np.mean(e * np.exp(-0.7j * res.t[late])[:, None], axis=0))
     assert measured == pytest.approx(predicted, rel=0.1)
     assert deterministic_harmonic(0.7)[1] == pytest.approx(0.5 * 1.225 * 0.05 * 2 * 1.2, rel=0.02)  # ρC_dA·V̄·1.2
+
+
+@pytest.mark.parametrize("gains", [PSO_STEP, FPA_STEP_ARBITRARY_YAW], ids=["pso-step", "fpa-step"])
+def test_fast_margins_are_python_controls_bit_for_bit(gains):
+    """loop_response_data batches python-control's per-frequency solve and frd_margins evaluates its
+    smooth FRD a grid at a time: the same response and the same crossings, to the last bit."""
+    st = importlib.import_module("quadtune.analysis.stability")  # the package exports the function under that name
+
+    keep = st._kept_states(gains)
+    full = st.closed_loop_jacobian(gains)[np.ix_(keep, keep)]
+    for axis in ("x", "z", "psi"):
+        loop = st.axis_loop(full, st._opened_jacobian(gains, axis, None, 0.01)[np.ix_(keep, keep)], 0.01)
+        omega = st.loop_omega(loop.dt)
+        reference = control.frd(loop, omega, smooth=True)
+        data = st.loop_response_data(loop, omega)
+        np.testing.assert_array_equal(data, reference.frdata)
+        ours = st.frd_margins(omega, data[0, 0])
+        theirs = control.stability_margins(reference, returnall=True)
+        for a, b in zip(ours, theirs):
+            assert np.shape(a) == np.shape(b)
+            np.testing.assert_array_equal(a, b)
+        assert sum(np.size(a) for a in ours) > 0

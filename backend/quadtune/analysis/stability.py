@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 import control
 import numpy as np
+from scipy import optimize
+from scipy.interpolate import splev, splprep
 
 from quadtune.control.pid import AXES, N_GAINS, cascaded_pid, gains_from_any
 from quadtune.defaults import DT
@@ -177,27 +179,102 @@ def _finite(v: float) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def loop_response(loop: control.StateSpace) -> control.FrequencyResponseData:
-    """The loop's frequency response on a dense grid up to the Nyquist frequency π/dt.
+def loop_omega(dt: float) -> np.ndarray:
+    """The loops' frequency grid: ``N_FREQ`` log-spaced points from 1e-4 rad/s up to the Nyquist
+    frequency π/dt."""
+    return np.geomspace(1e-4, math.pi / dt, N_FREQ, endpoint=False)
 
-    Margins are read from it (python-control's ``frd`` method) rather than from a transfer
-    function: the loop has up to 17 states and poles at z ≈ 1, where the polynomial form loses
-    digits."""
-    nyquist = math.pi / loop.dt
-    omega = np.geomspace(1e-4, nyquist, N_FREQ, endpoint=False)
-    return control.frd(loop, omega, smooth=True)
+
+def loop_response_data(loop: control.StateSpace, omega: np.ndarray) -> np.ndarray:
+    """(1, 1, len(omega)): the loop's frequency response at z = e^{jω·dt}. Margins are read from it
+    (python-control's method for frequency response data) rather than from a transfer function:
+    the loop has up to 17 states and poles at z ≈ 1, where the polynomial form loses digits.
+
+    Computed by the very operations of python-control's
+    ``StateSpace.horner`` without slycot — one LAPACK solve of (zI − A) x = B per frequency, then
+    C x + D — batched instead of a Python loop over 1,500 frequencies (numpy runs the same LAPACK and
+    matrix-product kernels on each frequency's slice: bit for bit the same values,
+    ``tests/test_stability.py``). Falls back to python-control where its special
+    cases apply (fewer than two states, a frequency on a pole)."""
+    z = np.exp(1j * omega * loop.dt)
+    n = loop.nstates
+    if n < 2:
+        return loop(z, squeeze=False)
+    try:
+        x = np.linalg.solve(z[:, None, None] * np.eye(n) - loop.A, np.broadcast_to(loop.B, (len(z), *loop.B.shape)))
+    except np.linalg.LinAlgError:
+        return loop(z, squeeze=False)
+    return np.moveaxis(loop.C @ x + loop.D, 0, -1)
+
+
+class _SmoothResponse:
+    """A SISO frequency response interpolated as python-control's smooth FRD does it (one
+    parametric cubic spline through the real and imaginary parts, weights 1/(|H| + 0.001)), but
+    evaluated on a whole array of frequencies in one ``splev`` call: FITPACK evaluates each point
+    on its own, so the values are those of the FRD's point-by-point loop."""
+
+    def __init__(self, omega: np.ndarray, response: np.ndarray):
+        self.omega = omega
+        degree = 3 if omega.size > 3 else omega.size - 1
+        self.tck, _ = splprep(u=omega, x=[np.real(response), np.imag(response)],
+                              w=1.0 / (np.absolute(response) + 0.001), s=0.0, k=degree)
+
+    def __call__(self, w):
+        w = np.asarray(w, dtype=float)
+        if w.size == 0:
+            return np.empty(w.shape, dtype=complex)
+        re, im = splev(w, self.tck, der=0)
+        return re + 1.0j * im
+
+
+def frd_margins(omega: np.ndarray, response: np.ndarray):
+    """``control.stability_margins(control.frd(response, omega, smooth=True), returnall=True)``:
+    python-control 0.10's branch for frequency response data, step for step (the same crossings,
+    the same ``brentq``/``minimize_scalar`` searches on the same interpolated values), with the
+    spline built once and evaluated a whole grid at a time instead of one frequency per ``splev``
+    call — about 20× faster, the same numbers (``tests/test_stability.py``)."""
+    resp = _SmoothResponse(omega, response)
+
+    def _mod(w):
+        return np.abs(resp(w)) - 1
+
+    def _arg(w):
+        return np.angle(-resp(w))
+
+    def _dstab(w):
+        return np.abs(resp(w) + 1.)
+
+    om = resp.omega
+    widx = np.where(np.diff(np.sign(_arg(om))))[0]
+    widx = widx[np.real(resp(om[widx])) <= 0]
+    w_180 = np.array([optimize.brentq(_arg, om[i], om[i + 1]) for i in widx])
+    w180_resp = resp(w_180)
+    widx = np.where(np.diff(np.sign(_mod(om))))[0]
+    wc = np.array([optimize.brentq(_mod, om[i], om[i + 1]) for i in widx])
+    wc_resp = resp(wc)
+    widx, = np.where(np.diff(np.sign(np.diff(_dstab(om)))) > 0)
+    wstab = np.array([optimize.minimize_scalar(_dstab, bracket=(om[i], om[i + 1])).x for i in widx])
+    wstab = wstab[(wstab >= om[0]) * (wstab <= om[-1])]
+    ws_resp = resp(wstab)
+    with np.errstate(all="ignore"):  # |G| = 0 is okay and yields inf
+        gm = 1. / np.abs(w180_resp)
+    pm = np.remainder(np.angle(wc_resp, deg=True), 360.) - 180.
+    sm = np.abs(ws_resp + 1.)
+    return gm, pm, sm, w_180, wc, wstab
 
 
 def loop_margins(loop: control.StateSpace) -> dict[str, float | None]:
-    """python-control's stability margins of an open loop ``loop`` (negative-feedback convention).
+    """python-control's stability margins of an open loop ``loop`` (negative-feedback convention),
+    from its frequency response on ``loop_omega`` (``frd_margins``).
 
     ``gain_margin``/``gain_margin_db``/``phase_crossover_rad_s``: python-control's pick, the
     crossing closest to 0 dB; ``gain_margin_upper_db`` (how far the loop may be scaled up) and
     ``gain_margin_lower_db`` (down, ≤ 0 dB; None when no crossing lies below) separate the two
     directions. ``phase_margin_deg`` at ``gain_crossover_rad_s``, ``stability_margin`` the least
     distance of the Nyquist curve to −1. Infinite values become None (JSON)."""
+    omega = loop_omega(loop.dt)
     gms, pms, sms, wpcs, wgcs, _ = (
-        np.atleast_1d(np.asarray(v, float)) for v in control.stability_margins(loop_response(loop), returnall=True)
+        np.atleast_1d(np.asarray(v, float)) for v in frd_margins(omega, loop_response_data(loop, omega)[0, 0])
     )
     # python-control's own picks (its non-returnall rule): the gain crossing closest to 0 dB,
     # the phase crossing of least |PM|, the least distance to −1.
