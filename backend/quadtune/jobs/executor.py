@@ -51,6 +51,13 @@ class Executor(Protocol):
     # its nanny); without it the manager only logs.
 
 
+# Once a message is there, ``messages`` goes on gathering for this long: the manager stores a batch
+# in one transaction per job, and a transaction per message (one progress row per iteration of
+# every running job) cost more CPU than the short jobs of a paper protocol can spare. Progress
+# shows up at most this much later.
+GATHER_S = 0.1
+
+
 def make_executor(workers: int, checkpoint_every_s: float = 2.0, dask_scheduler: str | None = None) -> Executor:
     """The local pool of ``workers`` processes, or the Dask cluster at ``dask_scheduler``."""
     if dask_scheduler:
@@ -168,13 +175,17 @@ class LocalProcessExecutor:
     def messages(self, timeout: float) -> list[Message]:
         """Runner messages, and the pool's own ``Ready``/``Idle``/``Died``."""
         out: list[Message] = []
-        deadline = time.monotonic() + timeout
+        now = time.monotonic()
+        deadline = now + timeout
         while True:
             for slot in self._slots:
                 out.extend(_drain(slot.outbox, 500))
-            if out or time.monotonic() >= deadline:
+            if out and deadline > now + GATHER_S:  # the first message: gather a batch behind it
+                deadline = now + GATHER_S
+            if now >= deadline:
                 break
             time.sleep(0.01)
+            now = time.monotonic()
         died = self._reap()
         for msg in out:
             if isinstance(msg, Idle) and msg.worker < len(self._slots):

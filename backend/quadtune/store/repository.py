@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from enum import StrEnum
 from typing import Any, cast
 
-from sqlalchemy import CursorResult, delete, func, select, update
+from sqlalchemy import CursorResult, delete, func, insert, select, update
 from sqlalchemy.orm import Session
 
 from quadtune.names import GAIN_NAMES, METRIC_FIELDS
@@ -146,17 +146,23 @@ def requeue_running(s: Session) -> list[int]:
 
 
 def record_progress(s: Session, job_id: int, rows: Sequence[dict]) -> None:
-    """Store convergence rows (idempotent per iteration) and the job's running counters."""
-    job = s.get(Job, job_id)
-    if not rows or job is None or job.status != JobStatus.RUNNING:  # cancelled/deleted meanwhile: drop late rows
+    """Store convergence rows (idempotent per iteration: a resumed job sends some again, the last
+    one wins) and the job's running counters. One UPDATE, one DELETE and one multi-row INSERT
+    instead of an ORM get and a merge per row: the manager writes this for every iteration of
+    every running job (a 20-run paper protocol: 6,000 of them), and the ORM path cost ~3 ms each."""
+    if not rows:
         return
-    for r in rows:
-        s.merge(ConvergenceRow(job_id=job_id, iteration=r["iteration"], best_cost=r["best_cost"],
-                               mean_cost=r["mean_cost"], evaluations=r["evaluations"], elapsed_s=r["elapsed_s"]))
+    latest = {r["iteration"]: r for r in rows}
     last = rows[-1]
-    s.execute(update(Job).where(Job.id == job_id, Job.status == JobStatus.RUNNING).values(
+    updated = _rowcount(s.execute(update(Job).where(Job.id == job_id, Job.status == JobStatus.RUNNING).values(
         iteration=last["iteration"] + 1, evaluations=last["evaluations"], elapsed_s=last["elapsed_s"],
-        best_cost=last["best_cost"]))
+        best_cost=last["best_cost"])))
+    if updated == 0:  # cancelled/deleted meanwhile: drop late rows
+        return
+    s.execute(delete(ConvergenceRow).where(ConvergenceRow.job_id == job_id, ConvergenceRow.iteration.in_(list(latest))))
+    s.execute(insert(ConvergenceRow), [
+        {"job_id": job_id, "iteration": r["iteration"], "best_cost": r["best_cost"], "mean_cost": r["mean_cost"],
+         "evaluations": r["evaluations"], "elapsed_s": r["elapsed_s"]} for r in latest.values()])
 
 
 def save_checkpoint(s: Session, job_id: int, iteration: int, state_json: str) -> None:
