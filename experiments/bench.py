@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import subprocess
 import sys
 import time
@@ -282,13 +283,14 @@ def print_prune(rows: list[dict]) -> None:
 
 
 def thread_figures() -> None:
-    """One flight through ``simulate`` vs the single-thread kernel; batches on 1 vs 2 threads."""
+    """One flight through ``simulate`` vs the single-thread kernel; ns per RK4 step; batches on 1 vs 2
+    threads and the 2-thread gain at 200 candidates."""
     import numba
 
     from quadtune import simulate
     from quadtune.sim import prepare, run_batch
     from quadtune.sim.core import PARALLEL_MIN_BATCH, Pruning, cores_saturated
-    from quadtune.sim.kernel import OUT_COST
+    from quadtune.sim.kernel import OUT_COST, OUT_STEPS
 
     setup = prepare(SCENARIO)
     g = STABLE_GAINS[None, :]
@@ -315,10 +317,15 @@ def thread_figures() -> None:
     rng = np.random.default_rng(0)
     gains = STABLE_GAINS * rng.uniform(0.7, 1.3, (256, 18))
     full, _, _ = run_batch(step, gains, alpha=10.0)
+    t_steps = _timed_min(lambda: run_batch(step, gains, alpha=10.0, threads=1), 5)
+    ns_per_step = t_steps * 1e9 / full[:, OUT_STEPS].sum()
+    print(f"kernel, tuning path (no recording, no pruning), one thread: {ns_per_step:.0f} ns per RK4 step "
+          f"(256 flights on the 10-s step, best of 5)")
     limit = np.full(256, np.quantile(full[:, OUT_COST], 0.3))  # ~70 % pruned, at very different times
     print(f"batches on the 10-s step (numba threads {numba.get_num_threads()}; the rule: 1 thread below "
           f"{PARALLEL_MIN_BATCH} or while the cores are saturated — now: {cores_saturated()}), best of 5, ms:")
     print("  n    mode     1 thread  2 static  2 dynamic(4)")
+    gain_at_200 = {}
     for mode in ("full", "pruned"):
         for n in (16, 32, 64, 128, 200, 256):
             pr = None if mode == "full" else Pruning(limit[:n], np.zeros(n), 1.0e6, 1)
@@ -329,13 +336,21 @@ def thread_figures() -> None:
                         run_batch(step, gains[:n], alpha=10.0, pruning=pr, threads=threads)
                 cols.append(_timed_min(run, 5) * 1e3)
             print(f"  {n:<4d} {mode:<8} {cols[0]:8.1f}  {cols[1]:8.1f}  {cols[2]:8.1f}")
+            if n == 200:
+                gain_at_200[mode] = cols[0] / cols[2]
+    print(f"2-thread gain (1 thread / 2 dynamic) at 200 candidates: full {gain_at_200['full']:.2f}×, pruned "
+          f"{gain_at_200['pruned']:.2f}× (load average now {os.getloadavg()[0]:.1f}; on an idle 2-core machine "
+          f"up to 2×)")
 
 
-def paper_protocol_seconds(config: str = "paper-step.json") -> tuple[float, float]:
-    """(wall, CPU) seconds of ``quadtune paper --config experiments/<config>`` into a temporary
-    folder. The CPU seconds (user + system of the command and the worker processes it waited for)
-    hardly depend on how many other processes share the cores; on an idle machine the wall time is
-    about CPU / cores for the parallel part."""
+def paper_protocol_seconds(config: str = "paper-step.json") -> tuple[float, float, dict]:
+    """(wall, CPU, the report's own timings) of ``quadtune paper --config experiments/<config>`` into
+    a temporary folder. The CPU seconds (user + system of the command and the worker processes it
+    waited for) hardly depend on how many other processes share the cores; on an idle machine the
+    wall time is about CPU / cores for the parallel part. The timings (results.json) split the wall
+    time into tuning + evaluation, the rest of the report, and the sum of the runs' own tuning
+    times."""
+    import json
     import resource
     import tempfile
     from pathlib import Path
@@ -348,8 +363,18 @@ def paper_protocol_seconds(config: str = "paper-step.json") -> tuple[float, floa
         subprocess.run([str(exe), "paper", "--config", str(root / "experiments" / config), "--out",
                         str(Path(tmp) / "paper")], check=True, capture_output=True, cwd=tmp)
         wall = time.perf_counter() - t0
+        meta = json.loads((Path(tmp) / "paper" / "results.json").read_text())
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    timings = {k: meta[k] for k in ("tuning_and_evaluation_wall_s", "wall_s", "run_wall_sum_s") if k in meta}
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), timings
+
+
+def print_protocol(label: str, wall: float, cpu: float, timings: dict) -> None:
+    cores = os.cpu_count() or 1
+    print(f"{label}: {wall:.1f} s wall, {cpu:.1f} s CPU (≈ {cpu / cores:.1f} s wall on an idle {cores}-core machine); "
+          f"inside: tuning + evaluation {timings.get('tuning_and_evaluation_wall_s', math.nan):.1f} s, up to the "
+          f"report {timings.get('wall_s', math.nan):.1f} s, the runs' own tuning times summed "
+          f"{timings.get('run_wall_sum_s', math.nan):.1f} s")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -359,7 +384,6 @@ def main(argv: list[str] | None = None) -> int:
                     help="comma list of sections: kernel, robustness, prune, threads, paper, paper-full")
     args = ap.parse_args(argv)
     only = {s.strip() for s in args.only.split(",") if s.strip()}
-    import os
 
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     if only and "kernel" not in only:
@@ -409,8 +433,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _sections(only: set[str], quick: bool) -> int:
-    import os
-
     if "robustness" in only:
         robustness_figures()
     if "threads" in only:
@@ -418,13 +440,11 @@ def _sections(only: set[str], quick: bool) -> int:
     if "prune" in only and not quick:
         print_prune(prune_runs())
     if "paper" in only and not quick:
-        wall, cpu = paper_protocol_seconds()
-        print(f"step protocol (experiments/paper-step.json, 20 runs of 200 × 300, pruning on): {wall:.1f} s wall, "
-              f"{cpu:.1f} s CPU (≈ {cpu / (os.cpu_count() or 1):.1f} s wall on an idle {os.cpu_count()}-core machine)")
+        print_protocol("step protocol (experiments/paper-step.json, 20 runs of 200 × 300, pruning on; target "
+                       "≤ 30 s wall idle)", *paper_protocol_seconds())
     if "paper-full" in only and not quick:
-        wall, cpu = paper_protocol_seconds("paper.json")
-        print(f"per-scenario paper protocol (experiments/paper.json, 120 runs of 200 × 300, pruning on): "
-              f"{wall:.1f} s wall, {cpu:.1f} s CPU")
+        print_protocol("per-scenario paper protocol (experiments/paper.json, 120 runs of 200 × 300, pruning on)",
+                       *paper_protocol_seconds("paper.json"))
     print(f"load average at end: {os.getloadavg()[0]:.1f}")
     return 0
 
