@@ -76,7 +76,7 @@ def stack():
         handle.stop()
 
 
-def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, artifacts_dir):
+def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, artifacts_dir, tmp_path):
     from PIL import Image
 
     handle, url = stack
@@ -90,7 +90,7 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
         frame.get_by_text("t = 0.00 s").wait_for(timeout=60_000)
         wait_until(lambda: session.scene is not None and f"{ROOT}/runs/1/wind" in session.scene.names, 30, "the scene")
 
-        canvas_shot = artifacts_dir / "viewer-canvas.png"
+        canvas_shot = tmp_path / "canvas.png"  # polled frames, not kept
         before = wait_until(lambda: _canvas_if_drawn(frame, canvas_shot), 60, "the scene drawn at t = 0")[0]
 
         # Move the time slider with the mouse, at about 60 % of its track.
