@@ -187,3 +187,19 @@ def test_pruning_needs_a_non_negative_alpha(stable_gains):
     objective = Objective("step", alpha=-1.0, duration=1.0)
     evaluated = objective.evaluate(stable_gains[None], np.array([-math.inf]))
     assert not evaluated.pruned.any()
+
+
+def test_the_kernels_inlined_eq6_is_plain_ieee_too(stable_gains):
+    """LLVM inlines eq6_cost into the flight loop after linking; its operations keep their strict
+    flags there, so the cost the kernel reports (and prunes on) is Python's float arithmetic on the
+    kernel's accumulators — for completed, diverged and pruned flights alike."""
+    setup = prepare("step", duration=3.0)
+    gains = stable_gains * np.random.default_rng(5).uniform(0.3, 3.0, (96, 18))
+    full, _, _ = run_batch(setup, gains, alpha=7.3, threads=1)
+    limit = np.full(96, np.median(full[:, OUT_COST]))
+    pruning = Pruning(limit, np.zeros(96), DIVERGENCE_PENALTY, 1)
+    cut, _, _ = run_batch(setup, gains, alpha=7.3, threads=1, pruning=pruning)
+    assert (cut[:, OUT_EXIT] == ExitReason.PRUNED).any() and (full[:, OUT_EXIT] == ExitReason.COMPLETED).any()
+    for out in (full, cut):
+        for row in out:
+            assert row[OUT_COST] == (row[0] + row[1]) + row[2] + 7.3 * ((row[3] + row[4]) + row[5])
