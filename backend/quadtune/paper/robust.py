@@ -87,11 +87,14 @@ def _k_of_n(times: list[float]) -> str:
     return f"{len(done)}/{len(times)}: {fmt(float(np.median(done)), 3)} s"
 
 
-def _median_worst(values: list[float], scale: float = 1.0) -> str:
+def _median_worst(values: list[float], scale: float = 1.0, missing: str = "diverged") -> str:
+    """"median (worst)" of the finite values; where some are not finite the worst is ``missing`` k/n
+    (a diverged flight, or a settling time the flight never reached)."""
     finite = [v * scale for v in values if math.isfinite(v)]
     if not finite:
-        return "—"
-    worst = "diverged" if len(finite) < len(values) else fmt(max(finite), 3)
+        return f"— ({missing} {len(values)}/{len(values)})"
+    lost = len(values) - len(finite)
+    worst = f"{missing} {lost}/{len(values)}" if lost else fmt(max(finite), 3)
     return f"{fmt(float(np.median(finite)), 3)} ({worst})"
 
 
@@ -117,8 +120,8 @@ def _calm_cells(f: Flights) -> list[tuple[str, str]]:
     rows = []
     for axis in AXIS_NAMES:
         figs = [step_metrics(r)[axis] for r in f.calm]
-        rows.append((f"{axis} settling time (2 %) [s]: median (worst)", _median_worst([m["settling_time_s"]
-                                                                                      for m in figs])))
+        rows.append((f"{axis} settling time (2 %) [s]: median (worst)",
+                     _median_worst([m["settling_time_s"] for m in figs], missing="never settled")))
         rows.append((f"{axis} overshoot [%]: median (worst)", _median_worst([m["overshoot_pct"] for m in figs])))
     rows.append(("ITAE [m s²] (3-D): median (worst)", _median_worst([tracking_metrics(r)["itae"] for r in f.calm])))
     return rows

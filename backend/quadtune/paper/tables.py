@@ -177,6 +177,10 @@ def table3(v: View, wind: bool, scenario: str = "step", setup: str = "step") -> 
     note = ("Settling time from t = 0 into a ±2 % band of the step, overshoot in % of the step (docs/engine.md). "
             "n=k/N: only k of N seeds settled within the flight, and the cell averages those k. Best = minimum "
             "over seeds; ratio = our median / the paper's number. " + stats_note(v.n_seeds))
+    if wind:
+        note += (" Under one wind and this textbook rule a disturbed step rarely settles: the robust table "
+                 "(with a robust row) flies these gains under several unseen winds and counts a step as settled "
+                 "only with the end of the flight held inside the band, with the band each flight does hold.")
     return Table(title, ["axis", "quantity"] + _alg_header(v.algorithms, not wind, v.pairs), rows, note)
 
 
