@@ -47,6 +47,8 @@ def test_info_and_meta(client):
     assert meta["job_statuses"]["all"] == ["queued", "running", "succeeded", "failed", "cancelled"]
     assert set(meta["job_statuses"]["finished"]) == {"succeeded", "failed", "cancelled"}
     assert meta["job_statuses"]["retryable"] == ["cancelled", "failed"]
+    assert meta["robustness"] == {"defaults": {"samples": 500, "spread": 0.2, "scenario": "circle", "wind": True},
+                                  "samples_max": 2000, "spread_max": 0.9}  # RobustnessCreate's own
     assert meta["limits"]["flight_seconds_max"] == 6_000_000
 
 

@@ -142,6 +142,10 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     pm_x = page.inner_text("#margins-table tr[data-axis='x'] td[data-metric='phase_margin_deg']")
     assert float(pm_x) == pytest.approx(stab["margins"]["x"]["phase_margin_deg"], rel=1e-3)
 
+    # the study form offers the API's own defaults (/api/meta robustness, from RobustnessCreate)
+    form = client.get("/api/meta").json()["robustness"]
+    assert page.input_value("#rob-samples") == str(form["defaults"]["samples"])
+    assert page.input_value("#rob-scenario") == form["defaults"]["scenario"]
     # a bad request: the service's 422 message is shown beside the form
     page.fill("#rob-samples", "0")
     page.click("#rob-start")

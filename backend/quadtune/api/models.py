@@ -351,6 +351,7 @@ class MetaPublic(_Public):
     limits: dict[str, float | int]
     defaults: dict[str, Any]
     presets: dict[str, Any]
+    robustness: dict[str, Any] = Field(description="the robustness study form: defaults, samples_max, spread_max")
 
 
 class ViewerInfoPublic(_Public):

@@ -7,7 +7,7 @@
  *
  * Adding a panel: write `pages/job/<name>.js` exporting `<name>Panel(ctx) → {el, ...hooks}` and put
  * it in JOB_PANELS where it should appear. `ctx` holds `id`, `job` (kept current), `info`
- * (/api/info), `evaluations`, `applyJob(job)` and `emit(hook, ...args)`. Hooks the page calls:
+ * (/api/info), `meta` (/api/meta), `evaluations`, `applyJob(job)` and `emit(hook, ...args)`. Hooks the page calls:
  * - `job(job, previous)`: at mount (previous = null) and whenever the job object changes;
  * - `progress(p)`: a live progress event of a running job (ctx.job already updated);
  * - `load()`: once at mount, awaited with the results (a failure fails the page);
@@ -17,7 +17,7 @@
  * - `reconnected()`: the live stream is back after an outage (ctx.job refetched; reload what you show).
  */
 
-import { api, info } from "../api.js";
+import { api, info, meta } from "../api.js";
 import { fill, h, toast } from "../dom.js";
 import { bufferedEvents, liveState, onEvent } from "../events.js";
 import { FINISHED } from "../format.js";
@@ -50,7 +50,7 @@ export async function mount(root, params) {
     }
     throw err;
   }
-  const ctx = { id, job, info: await info().catch(() => ({})), evaluations: [], applyJob: onJob };
+  const ctx = { id, job, info: await info().catch(() => ({})), meta: await meta(), evaluations: [], applyJob: onJob };
   const page = mountPanels(JOB_PANELS, ctx);
   fill(root, h("p", {}, h("a", { href: "#/jobs" }, "← Jobs")), page.els);
 

@@ -6,6 +6,7 @@ from fastapi import APIRouter, Request
 
 from quadtune import defaults
 from quadtune.api.models import READ, InfoPublic, MetaPublic, responses
+from quadtune.api.schemas import SPREAD_MAX, STUDY_SAMPLES_MAX, RobustnessCreate
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.evaluation import METRIC_FIELDS
 from quadtune.jobs import config as jc
@@ -65,4 +66,13 @@ def meta(request: Request) -> dict:
         "palette": list(defaults.PALETTE),
         "algorithm_colours": dict(defaults.ALGORITHM_COLOURS),
         "presets": {"paper": dict(jc.PAPER_PRESET)},
+        "robustness": _robustness_form(),
     }
+
+
+def _robustness_form() -> dict:
+    """The study form's defaults and limits: ``RobustnessCreate``'s own, so the dashboard offers what
+    ``POST /api/jobs/{id}/robustness`` does when a field is left out."""
+    fields = RobustnessCreate.model_fields
+    return {"defaults": {name: fields[name].default for name in ("samples", "spread", "scenario", "wind")},
+            "samples_max": STUDY_SAMPLES_MAX, "spread_max": SPREAD_MAX}

@@ -19,11 +19,14 @@ export function ecdf(values) {
 
 export function robustnessPanel(ctx) {
   const el = h("section", { class: "card", id: "robustness", "aria-labelledby": "h-rob" });
-  const samples = h("input", { type: "number", id: "rob-samples", min: 1, max: 2000, value: 200, "aria-label": "samples" });
-  const spread = h("input", { type: "number", id: "rob-spread", min: 0, max: 0.9, step: 0.05, value: 0.2, "aria-label": "spread" });
+  const study = ctx.meta.robustness; // the API's own defaults and limits (RobustnessCreate)
+  const d = study.defaults;
+  const samples = h("input", { type: "number", id: "rob-samples", min: 1, max: study.samples_max, value: d.samples, "aria-label": "samples" });
+  const spread = h("input", { type: "number", id: "rob-spread", min: 0, max: study.spread_max, step: 0.05, value: d.spread, "aria-label": "spread" });
   const scenario = h("select", { id: "rob-scenario", "aria-label": "scenario" },
-    ["circle", "lemniscate", "step"].map((s) => h("option", { value: s }, s)));
-  const wind = h("input", { type: "checkbox", id: "rob-wind", checked: true });
+    ctx.meta.scenarios.map((s) => h("option", { value: s }, s)));
+  scenario.value = d.scenario;
+  const wind = h("input", { type: "checkbox", id: "rob-wind", checked: d.wind });
   const start = h("button", { type: "submit", id: "rob-start" }, "Run study");
   const message = h("p", { id: "rob-message", role: "status", "aria-live": "polite" });
   const list = h("ul", { id: "rob-studies", class: "studies" });
