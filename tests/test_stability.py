@@ -183,7 +183,7 @@ def test_fast_margins_are_python_controls_bit_for_bit(gains):
     for axis in ("x", "z", "psi"):
         loop = st.axis_loop(full, st._opened_jacobian(gains, axis, None, 0.01)[np.ix_(keep, keep)], 0.01)
         omega = st.loop_omega(loop.dt)
-        reference = control.frd(loop, omega, smooth=True)
+        reference = control.frd(loop.to_control(), omega, smooth=True)
         data = st.loop_response_data(loop, omega)
         np.testing.assert_array_equal(data, reference.frdata)
         ours = st.frd_margins(omega, data[0, 0])

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
-import control
 import numpy as np
 from scipy import optimize
 from scipy.interpolate import splev, splprep
@@ -185,7 +185,7 @@ def loop_omega(dt: float) -> np.ndarray:
     return np.geomspace(1e-4, math.pi / dt, N_FREQ, endpoint=False)
 
 
-def loop_response_data(loop: control.StateSpace, omega: np.ndarray) -> np.ndarray:
+def loop_response_data(loop: Any, omega: np.ndarray) -> np.ndarray:
     """(1, 1, len(omega)): the loop's frequency response at z = e^{jω·dt}. Margins are read from it
     (python-control's method for frequency response data) rather than from a transfer function:
     the loop has up to 17 states and poles at z ≈ 1, where the polynomial form loses digits.
@@ -195,15 +195,16 @@ def loop_response_data(loop: control.StateSpace, omega: np.ndarray) -> np.ndarra
     C x + D — batched instead of a Python loop over 1,500 frequencies (numpy runs the same LAPACK and
     matrix-product kernels on each frequency's slice: bit for bit the same values,
     ``tests/test_stability.py``). Falls back to python-control where its special
-    cases apply (fewer than two states, a frequency on a pole)."""
+    cases apply (fewer than two states, a frequency on a pole). ``loop``: a ``DiscreteLoop`` or a
+    python-control ``StateSpace``."""
     z = np.exp(1j * omega * loop.dt)
     n = loop.nstates
     if n < 2:
-        return loop(z, squeeze=False)
+        return _as_control(loop)(z, squeeze=False)
     try:
         x = np.linalg.solve(z[:, None, None] * np.eye(n) - loop.A, np.broadcast_to(loop.B, (len(z), *loop.B.shape)))
     except np.linalg.LinAlgError:
-        return loop(z, squeeze=False)
+        return _as_control(loop)(z, squeeze=False)
     return np.moveaxis(loop.C @ x + loop.D, 0, -1)
 
 
@@ -263,7 +264,7 @@ def frd_margins(omega: np.ndarray, response: np.ndarray):
     return gm, pm, sm, w_180, wc, wstab
 
 
-def loop_margins(loop: control.StateSpace) -> dict[str, float | None]:
+def loop_margins(loop: Any) -> dict[str, float | None]:
     """python-control's stability margins of an open loop ``loop`` (negative-feedback convention),
     from its frequency response on ``loop_omega`` (``frd_margins``).
 
@@ -305,7 +306,43 @@ def _db(ratio: float) -> float | None:
     return _finite(20 * math.log10(ratio)) if ratio > 0 and math.isfinite(ratio) else None
 
 
-def axis_loop(full: np.ndarray, opened: np.ndarray, dt: float) -> control.StateSpace:
+@dataclass(frozen=True)
+class DiscreteLoop:
+    """A discrete state-space loop x⁺ = A x + B u, y = C x + D u at sample time ``dt``, in
+    python-control's attribute names. The margins need only these arrays, and importing
+    python-control (it pulls in scipy.signal and scipy.stats, ~4 s of CPU under load) would cost
+    every job-worker process more than its stability analysis; ``to_control`` gives the
+    ``control.StateSpace`` for anything else."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    dt: float
+
+    @property
+    def nstates(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def ninputs(self) -> int:
+        return self.B.shape[1]
+
+    @property
+    def noutputs(self) -> int:
+        return self.C.shape[0]
+
+    def to_control(self):
+        import control
+
+        return control.ss(self.A, self.B, self.C, self.D, self.dt)
+
+
+def _as_control(loop: Any):
+    return loop.to_control() if isinstance(loop, DiscreteLoop) else loop
+
+
+def axis_loop(full: np.ndarray, opened: np.ndarray, dt: float) -> DiscreteLoop:
     """The discrete open loop of one axis broken at the output of its PID (eq. 5), every other
     loop closed, from the closed-loop Jacobians with (``full``) and without (``opened``: that
     axis's three gains set to 0) the axis. For phi, theta, psi the break is at the plant input
@@ -320,7 +357,7 @@ def axis_loop(full: np.ndarray, opened: np.ndarray, dt: float) -> control.StateS
     u, sv, vt = np.linalg.svd(full - opened)
     b = (u[:, 0] * sv[0])[:, None]
     c = vt[0][None, :]
-    return control.ss(opened, b, -c, np.zeros((1, 1)), dt)
+    return DiscreteLoop(opened, b, -c, np.zeros((1, 1)), float(dt))
 
 
 def _opened_jacobian(g: np.ndarray, axis: str, params, dt: float) -> np.ndarray:

@@ -33,9 +33,15 @@ from quadtune.defaults import ITERATIONS, POPULATION, SEED
 from quadtune.errors import ConfigError
 from quadtune.optim.base import Optimizer
 
-with warnings.catch_warnings():  # pycma warns once that matplotlib (its plotting) is absent
-    warnings.simplefilter("ignore")
-    import cma
+
+def _cma():
+    """The ``cma`` module, imported on first use: it pulls in scipy.stats (~2 s of CPU under load),
+    which every process that imports ``quadtune.optim`` would pay for otherwise — each worker of a
+    paper protocol that runs FPA and PSO only, for one."""
+    with warnings.catch_warnings():  # pycma warns once that matplotlib (its plotting) is absent
+        warnings.simplefilter("ignore")
+        import cma
+    return cma
 
 
 class PrivateRandn:
@@ -81,7 +87,7 @@ class CMAES(Optimizer):
             "verb_disp": 0,
             "verb_log": 0,
         }
-        self.es = cma.CMAEvolutionStrategy(x0, self.params["sigma0"], opts)
+        self.es = _cma().CMAEvolutionStrategy(x0, self.params["sigma0"], opts)
         self._asked: list[np.ndarray] = []
 
     @classmethod
@@ -116,6 +122,7 @@ class CMAES(Optimizer):
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         super().load_state_dict(state)
+        _cma()  # unpickling imports it: under the warnings filter
         self.es, self._asked = pickle.loads(base64.b64decode(state["cma"]))
         # one generator for the run: the restored pycma object's, whose state equals state["rng"]
         self.rng = self.es.opts["randn"].rng
