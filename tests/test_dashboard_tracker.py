@@ -198,7 +198,8 @@ def test_job_statuses_come_from_the_server(page, server, runs):
 
 
 def test_bulk_cancel_of_selected_jobs(page, server, client):
-    long = {"algorithm": "fpa", "population": 10, "iterations": 2000}  # still running when cancelled
+    # still running when cancelled: ~0.1 s per iteration idle (10 × 2,000 on the step ended within seconds)
+    long = {"algorithm": "fpa", "scenario": "circle", "population": 100, "iterations": 2000}
     ids = [client.post("/api/jobs", json={**long, "seed": s}).json()["id"] for s in (11, 12)]
     _open(page, server.url, "#/jobs")
     for i in ids:
