@@ -49,8 +49,12 @@ def test_one_palette_everywhere():
     assert m["defaults"]["population"] == defaults.POPULATION and m["dt"] == defaults.DT
     assert m["scenario_durations"]["step"] == 10.0
     assert VIEWER == tuple(defaults.rgb(c) for c in defaults.PALETTE)
+    # The dashboard keeps no copy: plots.js's palette starts empty and is filled from /api/meta
+    # (usePalette) before the router mounts a page; no JS file spells a palette colour.
     js = (ROOT / "frontend" / "js" / "plots.js").read_text()
-    fallback = json.loads(re.search(r"export const COLORS = (\[.*?\]);", js).group(1))
-    assert fallback == list(defaults.PALETTE)  # the dashboard's fallback before /api/meta answers
+    assert json.loads(re.search(r"export const COLORS = (\[.*?\]);", js).group(1)) == []
+    for path in (ROOT / "frontend" / "js").rglob("*.js"):
+        text = path.read_text().lower()
+        assert not [c for c in defaults.PALETTE if c in text], path
     assert algorithm_colour("pso@circle") == algorithm_colour("pso") == defaults.ALGORITHM_COLOURS["pso"]
     assert algorithm_colour("manual", 9) == defaults.PALETTE[1]
