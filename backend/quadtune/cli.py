@@ -272,10 +272,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     an = sub.add_parser("analyze", help="stability at hover, loop margins and Monte Carlo robustness of gains")
     an.add_argument("gains", help="JSON: a list of 18 gains, {axis: {kp, ki, kd}} or a tune result")
-    an.add_argument("--samples", type=_non_negative_int, default=100,
-                    help="Monte Carlo vehicles (0: margins only; default 100)")
-    an.add_argument("--spread", type=_spread, default=0.2,
-                    help="parameter spread: 0.2 (±20 %% on all) or m=0.3,Ix=0.1")
+    an.add_argument("--samples", type=_non_negative_int, default=defaults.ROBUSTNESS_SAMPLES,
+                    help=f"Monte Carlo vehicles (0: margins only; default {defaults.ROBUSTNESS_SAMPLES})")
+    an.add_argument("--spread", type=_spread, default=defaults.ROBUSTNESS_SPREAD,
+                    help=f"parameter spread: {defaults.ROBUSTNESS_SPREAD:g} on all (the default) or m=0.3,Ix=0.1")
     an.add_argument("--wind", action="store_true", help="fly each vehicle under its own wind")
     an.add_argument("--scenario", default="circle", help="Monte Carlo scenario (default circle)")
     an.add_argument("--seed", type=int, default=0)

@@ -26,6 +26,10 @@ PAPER_SEEDS = 10  # seeds per algorithm in the paper protocol (seeds 0..9)
 ROBUST_WIND_SEEDS = (1, 2, 3)
 ROBUST_EVAL_WIND_SEEDS = (0, 4, 5, 6, 7)
 ROBUST_HOLD_S = 2.0
+# Monte Carlo robustness studies (quadtune.robustness, `quadtune analyze`, the service, the report):
+# vehicles flown and each Table 1 parameter's relative spread, U(1 − spread, 1 + spread).
+ROBUSTNESS_SAMPLES = 500
+ROBUSTNESS_SPREAD = 0.2
 
 # One palette for every series, everywhere (report figures, the 3-D viewer, the dashboard):
 # matplotlib's "tab10" order. Each algorithm keeps its colour in every view.

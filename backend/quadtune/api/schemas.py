@@ -21,6 +21,7 @@ from pydantic import (
 )
 
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
+from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SPREAD
 from quadtune.jobs.config import (
     BATCH_JOBS_MAX,
     BUDGET_MAX,
@@ -225,9 +226,10 @@ class RobustnessCreate(_Strict):
     """A Monte Carlo robustness study of a job's best gains (``quadtune.robustness``)."""
 
     scenario: ScenarioSpec = "circle"
-    samples: int = Field(500, ge=1, le=STUDY_SAMPLES_MAX)
+    samples: int = Field(ROBUSTNESS_SAMPLES, ge=1, le=STUDY_SAMPLES_MAX)
     seed: Seed = 0
-    spread: Annotated[float, Field(ge=0, le=SPREAD_MAX)] | dict[str, Annotated[float, Field(ge=0, le=SPREAD_MAX)]] = 0.2
+    spread: (Annotated[float, Field(ge=0, le=SPREAD_MAX)]
+             | dict[str, Annotated[float, Field(ge=0, le=SPREAD_MAX)]]) = ROBUSTNESS_SPREAD
     wind: bool = True
 
     _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))

@@ -18,6 +18,7 @@ from scipy import stats as sps
 
 from quadtune.analysis import robustness, stability
 from quadtune.comparison import JobOutcome
+from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SPREAD
 from quadtune.paper.tables import Table, fmt, fmt_p
 
 SETUP = "step"  # the paper's tuning scenario; every algorithm has one
@@ -62,8 +63,8 @@ def _median(values: list[float | None]) -> str:
     return fmt(float(np.median([np.inf if v is None else v for v in values])), 3)
 
 
-def robustness_table(outcomes: Sequence[JobOutcome], algorithms: Sequence[str], samples: int = 500,
-                     spread: float = 0.2) -> Table:
+def robustness_table(outcomes: Sequence[JobOutcome], algorithms: Sequence[str], samples: int = ROBUSTNESS_SAMPLES,
+                     spread: float = ROBUSTNESS_SPREAD) -> Table:
     """Each algorithm's best step-tuned gains on ``samples`` vehicles (±``spread`` on every Table 1
     parameter) under wind on the circle; paired Wilcoxon tests of per-vehicle RMSE between tuners."""
     studies = {}
@@ -99,8 +100,8 @@ def robustness_table(outcomes: Sequence[JobOutcome], algorithms: Sequence[str], 
                  f"±{spread:.0%})", header, rows, note)
 
 
-def analysis_tables(outcomes: Sequence[JobOutcome], algorithms: Sequence[str], samples: int = 500,
-                    spread: float = 0.2) -> list[Table]:
+def analysis_tables(outcomes: Sequence[JobOutcome], algorithms: Sequence[str], samples: int = ROBUSTNESS_SAMPLES,
+                    spread: float = ROBUSTNESS_SPREAD) -> list[Table]:
     """The section's tables (empty when no algorithm was tuned on the step)."""
     if not any(_step_outcomes(outcomes, a) for a in algorithms):
         return []

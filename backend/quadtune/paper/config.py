@@ -22,6 +22,7 @@ from quadtune.defaults import (
     ROBUST_EVAL_WIND_SEEDS,
     ROBUST_HOLD_S,
     ROBUST_WIND_SEEDS,
+    ROBUSTNESS_SAMPLES,
 )
 from quadtune.errors import ConfigError
 from quadtune.jsonfile import read_json_file
@@ -130,7 +131,7 @@ class ProtocolConfig:
     workers: int | str = "auto"  # worker processes; "auto": see ``worker_count``
     out: str | None = None  # report folder; None → reports/<name>-<UTC time>
     # vehicles of the report's Monte Carlo robustness study (±20 %, wind; 0: margins only)
-    analysis_samples: int = 500
+    analysis_samples: int = ROBUSTNESS_SAMPLES
 
     def __post_init__(self):
         errors = self.problems()
