@@ -27,7 +27,7 @@ chromium:
 
 test: $(STAMP) chromium typecheck
 	$(VENV)/bin/ruff check backend tests experiments
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=25
 
 # mypy over backend/quadtune (settings in pyproject.toml [tool.mypy]; numba's kernels are skipped)
 typecheck: $(STAMP)
