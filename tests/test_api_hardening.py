@@ -154,9 +154,6 @@ def test_ids_beyond_sqlite_integers(client):
     assert client.delete(f"/api/experiments/{big}").status_code in (404, 422)
 
 
-VIEWER = ("/api/viewer", "/viewer")  # selections are only names there: an unknown id shows nothing
-
-
 def _int_params(op: dict) -> list[tuple[str, str]]:
     """(name, where) of an operation's integer parameters and its id-list strings (``jobs``)."""
     out = []
@@ -182,10 +179,23 @@ def test_every_id_parameter_refuses_beyond_sqlite_integers(client):
                 params = {name: str(big)} if where == "query" else {}
                 body = {"json": {}} if "requestBody" in op else {}
                 with client.stream(method.upper(), url, params=params, **body) as r:  # /api/events streams
-                    ok = (404, 422) if not path.startswith(VIEWER) else (200, 404, 422)
-                    assert r.status_code in ok, (method, url, params, r.status_code, r.read())
+                    assert r.status_code in (404, 422), (method, url, params, r.status_code, r.read())
                 tried += 1
     assert tried >= 25, tried
+
+
+def test_viewer_routes_name_an_unknown_job(client):
+    """The viewer's routes look the ids up even with --no-viewer: a 404 naming the job, as JSON
+    over REST and as a page that says so where a browser (or the job page's iframe) opens it."""
+    for path, params in [("/api/viewer/info", {"job": 424242}),
+                         ("/api/viewer/info", {"jobs": "424242", "scenario": "circle"}),
+                         ("/api/viewer/export", {"job": 424242, "scenario": "circle", "format": "html"})]:
+        r = client.get(path, params=params)
+        assert r.status_code == 404 and r.json() == {
+            "detail": "job 424242 not found (no such job, or no stored flight)"}, (path, r.status_code, r.text)
+    page = client.get("/viewer", params={"jobs": 424242, "scenario": "circle", "wind": 0})
+    assert page.status_code == 404 and page.headers["content-type"].startswith("text/html")
+    assert "No job 424242 with a stored flight" in page.text and "jobs page" in page.text
 
 
 def test_huge_inputs_are_refused_and_not_echoed(client):

@@ -41,4 +41,11 @@ def test_service_runs_the_viewer_over_its_store(served):
                                                     "format": "html"})
     assert html.status_code == 200 and "<html" in html.text.lower()
     missing = client.get("/api/viewer/export", params={"job": 999, "scenario": "circle", "wind": 0})
-    assert missing.status_code == 404
+    assert missing.status_code == 404 and "job 999 not found" in missing.json()["detail"]
+    # a selection with an unknown id among known ones: REST answers 404 naming only that one
+    both = {"jobs": f"{job['id']},999", "scenario": "circle", "wind": 0}
+    for path in ("/api/viewer/info", "/api/viewer/export"):
+        r = client.get(path, params=both)
+        assert r.status_code == 404 and r.json()["detail"].startswith("job 999 not found"), (path, r.text)
+    page = client.get("/viewer", params=both)  # the page shows the job it has and names the other
+    assert page.status_code == 200 and "not found: job 999" in page.text

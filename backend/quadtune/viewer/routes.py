@@ -25,6 +25,7 @@ from fastapi.responses import HTMLResponse, Response
 
 from quadtune.api.deps import ID_MAX
 from quadtune.api.models import READ, ViewerInfoPublic, json_responses, responses
+from quadtune.errors import NotFound
 from quadtune.viewer.export import export_playback
 from quadtune.viewer.source import Selection
 
@@ -44,7 +45,31 @@ def embed_url(host: str, viser_port: int, selection: Selection) -> str:
     return f"http://{host}:{viser_port}/?websocket=ws://{host}:{viser_port}{selection.to_path()}"
 
 
-@router.get("/api/viewer/info", response_model=ViewerInfoPublic, responses=responses(*READ))
+def _missing_jobs(request: Request, sel: Selection) -> tuple[int, ...]:
+    """The asked-for job ids the store has no flight of: the viewer cannot show them, and left
+    alone it would silently show another job (``resolve`` drops unknown ids)."""
+    source = getattr(request.app.state, "viewer_source", None)
+    if source is None or not sel.jobs:
+        return ()
+    known = {int(j["id"]) for j in source.list_jobs()}
+    return tuple(j for j in sel.jobs if j not in known)
+
+
+def _not_found(missing: tuple[int, ...]) -> str:
+    """One line naming the ids, worded like the other routers' 404s ("job 42 not found")."""
+    return (f"job{'s' if len(missing) > 1 else ''} {', '.join(map(str, missing))} not found"
+            " (no such job, or no stored flight)")
+
+
+def _require_jobs(request: Request, sel: Selection) -> None:
+    """``NotFound`` (404) naming every asked-for id the viewer holds no flight of: a REST answer
+    about one job must not describe another one."""
+    missing = _missing_jobs(request, sel)
+    if missing:
+        raise NotFound(_not_found(missing))
+
+
+@router.get("/api/viewer/info", response_model=ViewerInfoPublic, responses=responses(*READ, 404))
 def viewer_info(request: Request, jobs: str | None = None, job: ViewerJob = None, scenario: str | None = None,
                 wind: str | None = None, tab: str | None = None) -> dict:
     """Whether playback runs, its port, and the iframe URL for a selection (host as requested);
@@ -52,6 +77,7 @@ def viewer_info(request: Request, jobs: str | None = None, job: ViewerJob = None
     the server's ``instance`` (changes on restart)."""
     handle = getattr(request.app.state, "viewer", None)
     sel = _selection(jobs, job, scenario, wind)
+    _require_jobs(request, sel)
     if handle is None:
         return {"enabled": False, "port": None, "url": None, "embed_url": None, "selection_path": sel.to_path(),
                 "instance": None, "selection": None}
@@ -138,22 +164,21 @@ if (cfg.port) {{
 </script></body></html>"""
 
 
-def _missing_jobs(request: Request, sel: Selection) -> tuple[int, ...]:
-    """The asked-for job ids the store has no flight of (the viewer would silently show another)."""
-    source = getattr(request.app.state, "viewer_source", None)
-    if source is None or not sel.jobs:
-        return ()
-    known = {int(j["id"]) for j in source.list_jobs()}
-    return tuple(j for j in sel.jobs if j not in known)
+#: /viewer's 404 is its own page (a browser opens it, the dashboard embeds it): it says which job it lacks.
+PAGE_NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {
+    "content": {"text/html": {"schema": {"type": "string"}}},
+    "description": "none of the jobs asked for has a stored flight: a page naming them"}}
 
 
-@router.get("/viewer", response_class=HTMLResponse, responses=json_responses(*READ))
+@router.get("/viewer", response_class=HTMLResponse, responses={**json_responses(*READ), **PAGE_NOT_FOUND})
 def viewer_page(request: Request, jobs: str | None = None, job: ViewerJob = None, scenario: str | None = None,
                 wind: str | None = None) -> HTMLResponse:
-    """The page dashboard links open: the viser client in an iframe with the selection made."""
+    """The page dashboard links open: the viser client in an iframe with the selection made.
+    Ids are looked up with or without the viewer running (``--no-viewer`` too): none found is a
+    404 page naming them; some found shows those with a warning naming the rest."""
     handle = getattr(request.app.state, "viewer", None)
     sel = _selection(jobs, job, scenario, wind)
-    missing = _missing_jobs(request, sel) if handle is not None else ()
+    missing = _missing_jobs(request, sel)
     found = tuple(j for j in sel.jobs if j not in missing)
     warning = ""
     names = html.escape(", ".join(map(str, missing)))
@@ -168,7 +193,8 @@ def viewer_page(request: Request, jobs: str | None = None, job: ViewerJob = None
         return HTMLResponse(page, status_code=404)
     summary = (f"jobs {', '.join(map(str, sel.jobs)) or '(newest)'} · {sel.scenario or '(first scenario)'}"
                f" · wind {'on' if sel.wind else 'off'}")
-    query = f"jobs={','.join(map(str, sel.jobs))}&scenario={sel.scenario or ''}&wind={int(sel.wind)}"
+    # the export links name only the jobs found: the export answers 404 for any other
+    query = f"jobs={','.join(map(str, found))}&scenario={sel.scenario or ''}&wind={int(sel.wind)}"
     if handle is None:
         body = "<p class='off'>3-D playback is off on this server (started with --no-viewer).</p>"
         cfg = {"port": None, "path": sel.to_path()}
@@ -200,10 +226,11 @@ def viewer_export(request: Request, jobs: str | None = None, job: ViewerJob = No
     sel = _selection(jobs, job, scenario, wind)
     if not sel.jobs:
         raise HTTPException(422, [{"loc": ["query", "job"], "msg": "give job or jobs", "type": "value_error"}])
+    _require_jobs(request, sel)  # not a recording of the other jobs only
     try:
         data = export_playback(source, sel, fmt=format)
-    except LookupError as exc:
-        raise HTTPException(404, str(exc)) from exc
+    except LookupError as exc:  # the jobs have flights, but none of this scenario and wind
+        raise NotFound(str(exc)) from exc
     scen = re.sub(r"[^A-Za-z0-9_.-]", "_", sel.scenario or "")
     name = f"quadtune-jobs{'-'.join(map(str, sel.jobs))}-{scen}-wind{int(sel.wind)}.{format}"
     media = "text/html; charset=utf-8" if format == "html" else "application/octet-stream"
