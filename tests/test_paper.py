@@ -221,6 +221,22 @@ def test_a_job_is_never_evaluated_under_a_wind_it_was_tuned_on():
         seed([1, 2], eval_wind_seed=1)
 
 
+@pytest.mark.parametrize("key", ["wind_seeds", "eval_wind_seeds"])
+@pytest.mark.parametrize(("seeds", "message"), [
+    ([], "needs at least one wind seed"),
+    ([8, 8], "lists a seed twice"),
+    ([-1], "must be non-negative integers"),
+    ([2.5], "must be non-negative integers"),
+])
+def test_robust_wind_seed_lists_are_checked_alike(key, seeds, message):
+    from quadtune.paper.config import RobustRow
+
+    row = RobustRow.from_dict({key: seeds})
+    assert row is not None
+    assert f"robust.{key} {message}" in row.problems(("fpa",), eval_wind_seed=0)
+    assert row.problems(("fpa",), eval_wind_seed=0) == [f"robust.{key} {message}"]
+
+
 def test_protocol_jobs_tune_each_scenario_and_the_robust_row():
     from quadtune.paper import protocol_jobs
 

@@ -35,6 +35,19 @@ from quadtune.tuning import DEFAULT_ALPHA
 EXPERIMENTS_DIR = Path(__file__).resolve().parents[3] / "experiments"
 
 
+def _wind_seed_problems(name: str, seeds: tuple[int, ...]) -> list[str]:
+    """What is wrong with a list of wind seeds called ``name`` (empty, repeated, not non-negative
+    integers): the robust row's tuning winds and its evaluation winds obey the same rules."""
+    out = []
+    if not seeds:
+        out.append(f"{name} needs at least one wind seed")
+    if len(set(seeds)) != len(seeds):
+        out.append(f"{name} lists a seed twice")
+    if any(not isinstance(w, int) or isinstance(w, bool) or w < 0 for w in seeds):
+        out.append(f"{name} must be non-negative integers")
+    return out
+
+
 @dataclass(frozen=True)
 class RobustRow:
     """The robust-under-wind row: ``algorithms`` (empty: all of the protocol's) × seeds tuned on
@@ -57,21 +70,11 @@ class RobustRow:
 
     def problems(self, protocol_algorithms: tuple[str, ...], eval_wind_seed: int) -> list[str]:
         out = []
-        if not self.wind_seeds:
-            out.append("robust.wind_seeds needs at least one wind seed")
-        if len(set(self.wind_seeds)) != len(self.wind_seeds):
-            out.append("robust.wind_seeds lists a seed twice")
-        if any(not isinstance(w, int) or isinstance(w, bool) or w < 0 for w in self.wind_seeds):
-            out.append("robust.wind_seeds must be non-negative integers")
+        out.extend(_wind_seed_problems("robust.wind_seeds", self.wind_seeds))
         if eval_wind_seed in self.wind_seeds:
             out.append(f"robust.wind_seeds must not contain the evaluation wind_seed {eval_wind_seed}: "
                        "the robust row is evaluated under wind it was not tuned on")
-        if not self.eval_wind_seeds:
-            out.append("robust.eval_wind_seeds needs at least one wind seed")
-        if len(set(self.eval_wind_seeds)) != len(self.eval_wind_seeds):
-            out.append("robust.eval_wind_seeds lists a seed twice")
-        if any(not isinstance(w, int) or isinstance(w, bool) or w < 0 for w in self.eval_wind_seeds):
-            out.append("robust.eval_wind_seeds must be non-negative integers")
+        out.extend(_wind_seed_problems("robust.eval_wind_seeds", self.eval_wind_seeds))
         seen = sorted(set(self.eval_wind_seeds) & set(self.wind_seeds))
         if seen:
             out.append(f"robust.eval_wind_seeds must not contain a tuning wind seed ({seen[0]}): the robust row is "
