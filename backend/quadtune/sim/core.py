@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numba
@@ -122,6 +123,26 @@ def threads_for(n: int) -> int:
     return 1 if threads > 1 and cores_saturated() else threads
 
 
+def dispatch(serial: Callable[..., None], parallel: Callable[..., None], args: tuple, n: int,
+             threads: int | None = None) -> None:
+    """Run a batch of ``n`` flights through a kernel's serial or ``prange`` entry point by the
+    threading rule (``threads_for``; ``threads`` overrides it). The parallel one runs on that many
+    numba threads with a dynamic schedule of ``PARALLEL_CHUNK`` flights per grab, and numba's
+    thread count is restored afterwards. Every batched kernel (tuning, Monte Carlo metrics) goes
+    through here, so they share one rule."""
+    nthreads = threads_for(n) if threads is None else int(threads)
+    if nthreads <= 1:
+        serial(*args)
+        return
+    previous = numba.get_num_threads()
+    numba.set_num_threads(min(nthreads, numba.config.NUMBA_NUM_THREADS))
+    try:
+        with numba.parallel_chunksize(PARALLEL_CHUNK):
+            parallel(*args)
+    finally:
+        numba.set_num_threads(previous)
+
+
 @dataclass(frozen=True)
 class Pruning:
     """Per-candidate exact early abandoning for one batch (docs/engine.md, "Exact early
@@ -201,17 +222,7 @@ def run_batch(
         per_flight(params, setup.param_array, n, "params"), setup.param_array, setup.dt,
         setup.os_dir, MAX_DISTANCE_M, float(alpha), limits, int(record), states, controls, out,
     )
-    nthreads = threads_for(n) if threads is None else int(threads)
-    if nthreads <= 1:
-        simulate_batch_serial(*args)
-    else:
-        previous = numba.get_num_threads()
-        numba.set_num_threads(min(nthreads, numba.config.NUMBA_NUM_THREADS))
-        try:
-            with numba.parallel_chunksize(PARALLEL_CHUNK):  # dynamic: a thread grabs 4 at a time
-                simulate_batch_parallel(*args)
-        finally:
-            numba.set_num_threads(previous)
+    dispatch(simulate_batch_serial, simulate_batch_parallel, args, n, threads)
     return out, states, controls
 
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 from numba import prange
 
@@ -31,7 +30,7 @@ from quadtune.jit import jit
 from quadtune.metrics import RISE_LEVELS, SETTLING_BANDS
 from quadtune.model.dynamics import attitude_trig, rk4_step
 from quadtune.model.params import X
-from quadtune.sim.core import MAX_DISTANCE_M, PARALLEL_CHUNK, SimSetup, per_flight, threads_for
+from quadtune.sim.core import MAX_DISTANCE_M, SimSetup, dispatch, per_flight
 from quadtune.sim.kernel import EXIT_COMPLETED, divergence
 
 # Columns of the per-flight output. A compensated sum S occupies two columns: S and its
@@ -223,15 +222,5 @@ def run_metrics_batch(
         per_flight(params, setup.param_array, n, "params"), setup.param_array, setup.dt, MAX_DISTANCE_M,
         final, size, setup.scenario.kind == "step", out,
     )
-    nthreads = threads_for(n) if threads is None else int(threads)
-    if nthreads <= 1:
-        metrics_batch_serial(*args)
-    else:
-        previous = numba.get_num_threads()
-        numba.set_num_threads(min(nthreads, numba.config.NUMBA_NUM_THREADS))
-        try:
-            with numba.parallel_chunksize(PARALLEL_CHUNK):
-                metrics_batch_parallel(*args)
-        finally:
-            numba.set_num_threads(previous)
+    dispatch(metrics_batch_serial, metrics_batch_parallel, args, n, threads)
     return out
