@@ -36,6 +36,16 @@ LOWER_BOUNDS = np.zeros(N_GAINS)
 
 
 @jit(inline="always")
+def gains_tuple(ga):  # pragma: no cover - jitted
+    """The 18 gains of the array ``ga`` (``quadtune.names.GAIN_NAMES`` order) as a tuple,
+    loop-invariant in a flight like ``quadtune.model.dynamics.params_tuple``."""
+    return (
+        ga[0], ga[1], ga[2], ga[3], ga[4], ga[5], ga[6], ga[7], ga[8],
+        ga[9], ga[10], ga[11], ga[12], ga[13], ga[14], ga[15], ga[16], ga[17],
+    )
+
+
+@jit(inline="always")
 def pid_term(gains, axis, error, integral, rate_error):  # pragma: no cover - jitted
     """eq. 5 for one axis: Kp e + Ki ∫e dt + Kd ė.
 

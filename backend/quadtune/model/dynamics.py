@@ -15,6 +15,13 @@ from quadtune.model.params import P_G, P_IX, P_IY, P_IZ, P_KX, P_KY, P_KZ, P_L, 
 
 
 @jit(inline="always")
+def params_tuple(pa):  # pragma: no cover - jitted
+    """The 10 vehicle parameters of the array ``pa`` (``QuadParams.to_array`` order) as a tuple: a
+    flight's loop-invariant values, which the compiler keeps in registers and hoists."""
+    return (pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], pa[6], pa[7], pa[8], pa[9])
+
+
+@jit(inline="always")
 def attitude_trig(s):  # pragma: no cover - jitted
     """(cos phi, sin phi, cos theta, sin theta, cos psi, sin psi) of the state ``s``."""
     return math.cos(s[0]), math.sin(s[0]), math.cos(s[2]), math.sin(s[2]), math.cos(s[4]), math.sin(s[4])

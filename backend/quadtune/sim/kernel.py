@@ -20,9 +20,9 @@ import math
 import numpy as np
 from numba import prange
 
-from quadtune.control.pid import cascaded_pid
+from quadtune.control.pid import cascaded_pid, gains_tuple
 from quadtune.jit import jit
-from quadtune.model.dynamics import attitude_trig, rk4_step
+from quadtune.model.dynamics import attitude_trig, params_tuple, rk4_step
 from quadtune.model.params import PHI, THETA, X, Y, Z
 from quadtune.sim.exits import ExitReason
 
@@ -159,12 +159,7 @@ def simulate_one(
     complete and its cost exact."""
     n_steps = ref.shape[0] - 1
     # Tuples, not arrays: loop-invariant values the compiler can keep in registers and hoist.
-    p = (pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], pa[6], pa[7], pa[8], pa[9])
-    c = (ca[0], ca[1], ca[2], ca[3], ca[4], ca[5], ca[6], ca[7], ca[8], ca[9])
-    g = (
-        ga[0], ga[1], ga[2], ga[3], ga[4], ga[5], ga[6], ga[7], ga[8],
-        ga[9], ga[10], ga[11], ga[12], ga[13], ga[14], ga[15], ga[16], ga[17],
-    )
+    p, c, g = params_tuple(pa), params_tuple(ca), gains_tuple(ga)
     s = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     integ = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for j in range(out.shape[0]):

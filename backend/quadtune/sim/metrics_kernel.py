@@ -25,10 +25,10 @@ import math
 import numpy as np
 from numba import prange
 
-from quadtune.control.pid import cascaded_pid
+from quadtune.control.pid import cascaded_pid, gains_tuple
 from quadtune.jit import jit
 from quadtune.metrics import RISE_LEVELS, SETTLING_BANDS
-from quadtune.model.dynamics import attitude_trig, rk4_step
+from quadtune.model.dynamics import attitude_trig, params_tuple, rk4_step
 from quadtune.model.params import X
 from quadtune.sim.core import MAX_DISTANCE_M, SimSetup, dispatch, per_flight
 from quadtune.sim.kernel import EXIT_COMPLETED, divergence
@@ -133,12 +133,7 @@ def simulate_metrics_one(
     (N_METRIC_OUT,). ``final``/``size`` (3,): the reference's final value and the step size per
     axis (used with ``step`` only)."""
     n_steps = ref.shape[0] - 1
-    p = (pa[0], pa[1], pa[2], pa[3], pa[4], pa[5], pa[6], pa[7], pa[8], pa[9])
-    c = (ca[0], ca[1], ca[2], ca[3], ca[4], ca[5], ca[6], ca[7], ca[8], ca[9])
-    g = (
-        ga[0], ga[1], ga[2], ga[3], ga[4], ga[5], ga[6], ga[7], ga[8],
-        ga[9], ga[10], ga[11], ga[12], ga[13], ga[14], ga[15], ga[16], ga[17],
-    )
+    p, c, g = params_tuple(pa), params_tuple(ca), gains_tuple(ga)
     mg = pa[0] * pa[2]
     for j in range(out.shape[0]):
         out[j] = 0.0
