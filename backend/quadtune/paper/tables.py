@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import html
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -134,6 +135,15 @@ class View:
     def tuner(self, algorithm: str, setup: str) -> str | None:
         return tuner_for(self.cmp, algorithm, setup)
 
+    def tuners(self) -> Iterator[tuple[str, str, str]]:
+        """(set-up, algorithm, tuner) of every tuner there is, in report order: set-ups, then
+        algorithms."""
+        for setup in self.setups:
+            for algorithm in self.algorithms:
+                t = self.tuner(algorithm, setup)
+                if t is not None:
+                    yield setup, algorithm, t
+
     def summary(self, algorithm: str, setup: str, scenario: str, wind: bool, metric: str) -> dict | None:
         t = self.tuner(algorithm, setup)
         g = None if t is None else group(self.cmp, t, scenario, wind)
@@ -238,14 +248,10 @@ def cost_table(v: View) -> Table:
     """The tuned objective J (eq. 6) over seeds, per tuning set-up (J of different set-ups are
     different objectives: compare within a set-up only)."""
     rows = []
-    for setup in v.setups:
-        for a in v.algorithms:
-            t = v.tuner(a, setup)
-            if t is None:
-                continue
-            s = v.cmp["cost"][t]
-            rows.append([setup, a.upper(), str(s["n"]), f"{fmt(s['mean'])} ± {fmt(s['std'], 3)}", fmt(s["best"]),
-                         fmt(s["median"]), fmt(s["worst"]), str(s["best_job"]["seed"])])
+    for setup, a, t in v.tuners():
+        s = v.cmp["cost"][t]
+        rows.append([setup, a.upper(), str(s["n"]), f"{fmt(s['mean'])} ± {fmt(s['std'], 3)}", fmt(s["best"]),
+                     fmt(s["median"]), fmt(s["worst"]), str(s["best_job"]["seed"])])
     return Table("Tuned objective J (eq. 6 on the tuning set-up, α per metre of overshoot)",
                  ["tuned on", "algorithm", "seeds", "mean ± std", "best", "median", "worst", "best seed"], rows,
                  "J is the objective each run minimised, so it compares algorithms within one set-up only.")
@@ -276,29 +282,21 @@ def convergence_table(v: View) -> Table:
     rows = []
     header = ["tuned on", "algorithm"]
     checkpoints: list[int] = []
-    for setup in v.setups:
-        for a in v.algorithms:
-            t = v.tuner(a, setup)
-            if t is None:
-                continue
-            curves = [c["best_cost"] for c in v.cmp["convergence"][t]]
-            n = len(curves[0])
-            if not checkpoints:
-                checkpoints = sorted({1, max(1, n // 10), max(1, n // 4), max(1, n // 2), n})
-                header += [f"it {c}" for c in checkpoints]
-            med = np.median(np.asarray(curves, float), axis=0)
-            rows.append([setup, a.upper()] + [fmt(float(med[min(c, n) - 1])) for c in checkpoints])
+    for setup, a, t in v.tuners():
+        curves = [c["best_cost"] for c in v.cmp["convergence"][t]]
+        n = len(curves[0])
+        if not checkpoints:
+            checkpoints = sorted({1, max(1, n // 10), max(1, n // 4), max(1, n // 2), n})
+            header += [f"it {c}" for c in checkpoints]
+        med = np.median(np.asarray(curves, float), axis=0)
+        rows.append([setup, a.upper()] + [fmt(float(med[min(c, n) - 1])) for c in checkpoints])
     return Table("Convergence: median over seeds of the best J so far", header, rows)
 
 
 def gains_table(v: View) -> Table:
     """The best seed's gains of each tuner, one row each (Table 2's order)."""
     rows = []
-    for setup in v.setups:
-        for a in v.algorithms:
-            t = v.tuner(a, setup)
-            if t is None:
-                continue
-            best = v.cmp["cost"][t]["best_job"]
-            rows.append([setup, a.upper(), str(best["seed"])] + [f"{g:.4f}" for g in best["gains"]])
+    for setup, a, t in v.tuners():
+        best = v.cmp["cost"][t]["best_job"]
+        rows.append([setup, a.upper(), str(best["seed"])] + [f"{g:.4f}" for g in best["gains"]])
     return Table("Gains of each tuner's best seed", ["tuned on", "algorithm", "seed", *GAIN_NAMES], rows)
