@@ -3,15 +3,17 @@ finishes with exactly the gains and cost of an uninterrupted ``quadtune.tune`` w
 
 from __future__ import annotations
 
+import signal
 import sqlite3
 import time
 
 import httpx
 import numpy as np
+import pytest
 
 from quadtune import tune
 from quadtune.jobs import tune_kwargs
-from tests.support.live_server import checkpoint_iteration, live_server
+from tests.support.live_server import STOP_TIMEOUT_S, checkpoint_iteration, live_server, wait_until
 
 BODY = {"algorithm": "fpa", "scenario": "step", "population": 40, "iterations": 500, "seed": 7}
 
@@ -66,11 +68,9 @@ def test_sigterm_checkpoints_and_requeues(tmp_path):
         deadline = time.monotonic() + 60
         while c.get(f"/api/jobs/{job['id']}").json()["iteration"] < 20 and time.monotonic() < deadline:
             time.sleep(0.05)
-    # the context manager sent SIGTERM and waited; uvicorn finishes its shutdown, then re-raises the signal
-    assert srv.process.returncode in (0, -15) and "Application shutdown complete" in srv.log(), srv.log()
-    con = sqlite3.connect(f"file:{tmp_path / 'quadtune.sqlite3'}?mode=ro", uri=True)
-    status, it = con.execute("SELECT status, iteration FROM jobs WHERE id = ?", (job["id"],)).fetchone()
-    con.close()
+    # the context manager sent SIGTERM and waited: a completed graceful stop is exit status 0
+    assert srv.process.returncode == 0 and "Application shutdown complete" in srv.log(), srv.log()
+    status, it = _job_row(tmp_path / "quadtune.sqlite3", job["id"])
     ckpt = checkpoint_iteration(tmp_path / "quadtune.sqlite3", job["id"])
     assert status == "queued" and ckpt is not None and ckpt >= 20 and ckpt == it
     with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
@@ -80,3 +80,29 @@ def test_sigterm_checkpoints_and_requeues(tmp_path):
             time.sleep(0.2)
     reference = tune(**tune_kwargs(done["config"]))
     assert done["best_cost"] == reference.cost and np.array_equal(np.array(done["gains"]), reference.gains)
+
+
+def _job_row(db, job_id: int) -> tuple[str, int | None]:
+    """A job's status and iteration, read from the service's SQLite file read-only."""
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    try:
+        return con.execute("SELECT status, iteration FROM jobs WHERE id = ?", (job_id,)).fetchone()
+    finally:
+        con.close()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_graceful_stop_exits_0_after_handing_the_job_back(tmp_path, sig):
+    """``docker stop``/systemd (SIGTERM) and Ctrl-C (SIGINT): ``quadtune serve`` shuts down
+    gracefully, the running job goes back to the queue with its checkpoint, and only then does the
+    process exit, with status 0 (uvicorn re-raises the signal after its shutdown; -15 before)."""
+    body = {**BODY, "seed": 11, "iterations": 1000}  # minutes of work: still running when the signal comes
+    with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
+        job = c.post("/api/jobs", json=body).json()
+        wait_until(lambda: (c.get(f"/api/jobs/{job['id']}").json()["iteration"] or 0) >= 1, 60, "a running job")
+        srv.process.send_signal(sig)
+        code = srv.process.wait(timeout=STOP_TIMEOUT_S)
+    assert code == 0 and "Application shutdown complete" in srv.log(), (code, srv.log()[-3000:])
+    status, it = _job_row(tmp_path / "quadtune.sqlite3", job["id"])
+    ckpt = checkpoint_iteration(tmp_path / "quadtune.sqlite3", job["id"])
+    assert status == "queued" and ckpt is not None and ckpt == it >= 1, (status, it, ckpt)

@@ -9,12 +9,15 @@ request head within ``timeout_header_s`` is closed (:class:`HeaderTimeoutH11Prot
 from __future__ import annotations
 
 import logging
+import signal
 import sys
 from pathlib import Path
 
 from quadtune.api.settings import Settings
 
 EXIT_USAGE = 2
+EXIT_START_FAILED = 3  # uvicorn's own status when the server never started (e.g. the port is taken)
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)  # docker stop / systemd, and Ctrl-C
 HEADERS_MAX_BYTES = 64 * 1024  # h11's limit on an incomplete request head
 FD_RESERVE = 128  # descriptors kept for the database, worker pipes, logs and the viewer
 
@@ -90,6 +93,31 @@ def fit_fd_limit(connections: int) -> int:
     return max(16, min(connections, soft - FD_RESERVE))
 
 
+def run_until_stopped(server) -> int:
+    """Run a ``uvicorn.Server`` until SIGTERM or SIGINT has stopped it gracefully; the exit status.
+
+    While it serves, uvicorn handles both signals itself: it stops accepting, lets requests finish
+    and runs the lifespan's shutdown (running jobs checkpoint and go back to the queue). Then it
+    raises the signal again for the handler that was installed before it, so that the process
+    "dies of" the signal; with Python's default SIGTERM handler that turns a completed graceful stop
+    into exit status -15, which ``docker stop`` and systemd report as a failure. The handler
+    installed here is that earlier one: it asks the server to exit (a no-op after uvicorn's
+    shutdown, and a graceful stop for a signal that comes before uvicorn has installed its own) and
+    returns, so a graceful stop exits 0 on either signal. A second Ctrl-C still forces the exit
+    (uvicorn's own handler); SIGKILL is what ends the service without a shutdown."""
+
+    def stop(_sig: int, _frame) -> None:
+        server.should_exit = True
+
+    previous = {sig: signal.signal(sig, stop) for sig in STOP_SIGNALS}
+    try:
+        server.run()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return 0 if server.started else EXIT_START_FAILED
+
+
 def serve_cli(args) -> int:
     import uvicorn
 
@@ -104,9 +132,9 @@ def serve_cli(args) -> int:
             return EXIT_USAGE
     app = create_app(settings)
     # a short graceful window: open SSE streams must not hold a SIGTERM up for long
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level="info", timeout_graceful_shutdown=3,
-                http=header_timeout_protocol(settings.timeout_header_s),
-                timeout_keep_alive=int(max(1, settings.timeout_keep_alive_s)),
-                h11_max_incomplete_event_size=HEADERS_MAX_BYTES,
-                limit_concurrency=fit_fd_limit(settings.limit_concurrency))
-    return 0
+    config = uvicorn.Config(app, host=settings.host, port=settings.port, log_level="info",
+                            timeout_graceful_shutdown=3, http=header_timeout_protocol(settings.timeout_header_s),
+                            timeout_keep_alive=int(max(1, settings.timeout_keep_alive_s)),
+                            h11_max_incomplete_event_size=HEADERS_MAX_BYTES,
+                            limit_concurrency=fit_fd_limit(settings.limit_concurrency))
+    return run_until_stopped(uvicorn.Server(config))
