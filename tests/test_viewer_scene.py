@@ -191,6 +191,9 @@ def test_selection_path_and_defaults(source):
     assert Selection.from_path("/select/3/circle/1/k2x9") == Selection((3,), "circle", True)
     assert tab_from_path("/select/3/circle/1/k2x9") == "k2x9" and tab_from_path("/select/3/circle/1") is None
     assert Selection.from_query("1, 2,x", "circle", "1") == Selection((1, 2), "circle", True)
+    # junk a fuzzer sent (schemathesis found both as 500s): a non-ASCII digit, ids past SQLite's INTEGER, 0
+    assert Selection.from_query("\u00b9,3,\u0663,0,9223372036854775808,9223372036854775807", None, None).jobs \
+        == (3, 2**63 - 1)
     jobs = source.list_jobs()
     assert resolve(None, jobs) == Selection((2,), "circle", False)  # newest job holding the scenario
     assert resolve(Selection((1, 99), None, True), jobs) == Selection((1,), "circle", True)

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Protocol
 from urllib.parse import quote, unquote
 
+from quadtune.api.deps import ID_MAX
 from quadtune.sim.trajectory import Trajectory
 
 
@@ -32,8 +33,11 @@ class Selection:
 
     @classmethod
     def from_query(cls, jobs: str | None, scenario: str | None, wind: str | bool | None) -> Selection:
-        """Parse the page's query (``jobs=1,2&scenario=lemniscate&wind=0``); lenient on junk ids."""
-        ids = tuple(int(j) for j in (jobs or "").replace(" ", "").split(",") if j.strip().isdigit())
+        """Parse the page's query (``jobs=1,2&scenario=lemniscate&wind=0``); lenient on junk ids: an id
+        that is not ASCII digits (``str.isdigit`` also takes "¹", which ``int`` refuses) or lies outside
+        SQLite's 1..2^63-1 (it would overflow the query) is dropped, not a server error."""
+        ids = tuple(int(j) for j in (jobs or "").replace(" ", "").split(",")
+                    if j.isascii() and j.isdigit() and 1 <= int(j) <= ID_MAX)
         if isinstance(wind, str):
             wind_on = wind.strip().lower() in ("1", "true", "yes", "on")
         else:
