@@ -1,6 +1,14 @@
 """The OpenAPI contract, machine-checked: schemathesis's coverage and fuzzing phases over every
 operation except the SSE stream, against the real service (uvicorn on loopback, SQLite, a worker).
 
+What one run covers, the same every run (seed 1, no time budget): all 26 operations; the coverage
+phase's boundary and negative cases derived from each schema (~2,450 requests, most of them for the
+POST bodies), then ``MAX_EXAMPLES`` fuzzed cases per operation and generation mode. No ``--max-time``:
+with one, schemathesis repeats fuzzing until the budget is spent, so the old 75-s budget made this
+test take 75 s whatever it covered, and what it covered depended on the machine's speed. Longer
+fuzzing (300 s) once found two 500s in the viewer's ``jobs`` parser (pinned in test_viewer_scene);
+a deliberate long fuzz is ``schemathesis run ... --max-time 300`` by hand.
+
 No server error, no status code or content type the schema does not document, no response that
 violates its schema, no schema-violating request accepted, and ``Allow`` on every 405. The service
 runs with a flight-second cap of 40 (one 4 × 1 step job), so nothing it is made to queue runs for
@@ -12,6 +20,7 @@ the pytest version here, and the CLI is what a user of the contract runs anyway.
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -25,7 +34,7 @@ from tests.support.live_server import live_server
 CHECKS = ("not_a_server_error,status_code_conformance,content_type_conformance,response_schema_conformance,"
           "negative_data_rejection,unsupported_method")
 MAX_EXAMPLES = 10  # per operation in the fuzzing phase; the coverage phase adds its boundary cases
-TIME_BUDGET_S = 75
+TIMEOUT_S = 300  # a hang, not a budget: one pass takes ~40 s idle, ~70 s at load 4
 
 
 @pytest.fixture(scope="module")
@@ -53,12 +62,14 @@ def test_api_contract(service, tmp_path):
     cmd = [str(Path(sys.executable).with_name("schemathesis")), "run", f"{service.url}/openapi.json",
            "--phases", "coverage,fuzzing", "--checks", CHECKS, "--max-examples", str(MAX_EXAMPLES),
            "--exclude-path", "/api/events", "--seed", "1", "--no-shrink", "--generation-database", "none",
-           "--request-timeout", "30", "--max-time", str(TIME_BUDGET_S), "--workers", "1",
+           "--request-timeout", "30", "--workers", "1",
            "--continue-on-failure", "--report-dir", str(tmp_path)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=TIME_BUDGET_S + 120, cwd=tmp_path,  # its cache
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=TIMEOUT_S, cwd=tmp_path,  # its cache
                           env={"NO_COLOR": "1", "SCHEMATHESIS_TELEMETRY": "false", "PATH": "/usr/bin:/bin"})
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-20_000:] + "\n--- server log ---\n" + service.log()[-3000:]
+    selected, tested = re.search(r"Selected: (\d+)/\d+", out), re.search(r"Tested: (\d+)", out)
+    assert selected and tested and tested[1] == selected[1], out[-5000:]  # every operation, none skipped
 
 
 def test_the_comparison_model_describes_compare():
