@@ -97,6 +97,11 @@ def test_rest_routes_answer_404_naming_an_unknown_job(app, viewer):
         r = client.get(url)
         assert r.status_code == 404 and r.json()["detail"].startswith(named), (url, r.status_code, r.text)
     assert client.get("/api/viewer/info?jobs=1,2&scenario=circle").status_code == 200
+    # junk in jobs= is a 422 naming the field (not dropped, which would answer about the others)
+    for junk in ("abc", "1,\u00b9", str(2**63), "0"):
+        for path in ("/api/viewer/info", "/viewer", "/api/viewer/export?scenario=circle&"):
+            r = client.get(f"{path}{'' if path.endswith('&') else '?'}jobs={junk}")
+            assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["query", "jobs"], (path, junk, r.text)
     assert client.get("/api/viewer/info").status_code == 200  # no ids: the newest job, nothing to look up
 
 

@@ -23,7 +23,7 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, HTTPException, Query, Request
 from fastapi.responses import HTMLResponse, Response
 
-from quadtune.api.deps import ID_MAX
+from quadtune.api.deps import ID_MAX, parse_ids
 from quadtune.api.models import READ, ViewerInfoPublic, json_responses, responses
 from quadtune.errors import NotFound
 from quadtune.viewer.export import export_playback
@@ -34,6 +34,10 @@ ViewerJob = Annotated[int | None, Query(ge=1, le=ID_MAX)]
 
 
 def _selection(jobs: str | None, job: int | None, scenario: str | None, wind: str | None) -> Selection:
+    """The selection a request names. Over REST ``jobs`` is strict, as in /api/compare: junk or an
+    id outside 1..2^63-1 is a 422 naming ``jobs`` (``Selection.from_query`` would drop it and
+    answer about other jobs; it stays lenient for the viewer's own websocket paths)."""
+    parse_ids(jobs)
     sel = Selection.from_query(jobs, scenario, wind)
     if job is not None and job not in sel.jobs:
         sel = Selection((job, *sel.jobs), sel.scenario, sel.wind)
