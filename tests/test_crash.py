@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import signal
 import sqlite3
-import time
 
 import httpx
 import numpy as np
@@ -13,7 +12,7 @@ import pytest
 
 from quadtune import tune
 from quadtune.jobs import tune_kwargs
-from tests.support.live_server import STOP_TIMEOUT_S, checkpoint_iteration, live_server, wait_until
+from tests.support.live_server import STOP_TIMEOUT_S, checkpoint_iteration, live_server, wait_job, wait_until
 
 BODY = {"algorithm": "fpa", "scenario": "step", "population": 40, "iterations": 500, "seed": 7}
 
@@ -25,12 +24,7 @@ def test_sigkill_mid_job_then_resume_is_exact(tmp_path):
         c = httpx.Client(base_url=srv.url, timeout=30)
         job = c.post("/api/jobs", json=BODY).json()
         queued = c.post("/api/jobs", json={**BODY, "iterations": 5, "seed": 8}).json()  # waits behind it
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            it = checkpoint_iteration(db, job["id"])
-            if it is not None and it >= 30:
-                break
-            time.sleep(0.05)
+        wait_until(lambda: (checkpoint_iteration(db, job["id"]) or 0) >= 30, 60, "a checkpoint at iteration 30")
         killed_at = c.get(f"/api/jobs/{job['id']}").json()
         assert killed_at["status"] == "running" and killed_at["iteration"] < BODY["iterations"], killed_at
         srv.kill()  # SIGKILL the service and its workers: no chance to checkpoint
@@ -39,15 +33,8 @@ def test_sigkill_mid_job_then_resume_is_exact(tmp_path):
     assert ckpt_it is not None and 30 <= ckpt_it < BODY["iterations"]
 
     with live_server(tmp_path, workers=1, env=env) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline:
-            done = c.get(f"/api/jobs/{job['id']}").json()
-            other = c.get(f"/api/jobs/{queued['id']}").json()
-            if done["status"] == "succeeded" and other["status"] == "succeeded":
-                break
-            assert done["status"] in ("queued", "running", "succeeded"), done
-            time.sleep(0.2)
-        assert done["status"] == "succeeded" and other["status"] == "succeeded"
+        done, other = wait_job(c, job["id"]), wait_job(c, queued["id"])
+        assert done["status"] == "succeeded" and other["status"] == "succeeded", (done, other)
         assert done["attempts"] == 2  # resumed, not started again as a new job
         assert c.get("/api/jobs").json()["total"] == 2
         conv = c.get(f"/api/jobs/{job['id']}/convergence").json()
@@ -65,19 +52,16 @@ def test_sigterm_checkpoints_and_requeues(tmp_path):
     body = {**BODY, "seed": 9, "iterations": 1000}  # pruned FPA at 40 × 1000 outlasts the poll under load
     with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
         job = c.post("/api/jobs", json=body).json()
-        deadline = time.monotonic() + 60
-        while c.get(f"/api/jobs/{job['id']}").json()["iteration"] < 20 and time.monotonic() < deadline:
-            time.sleep(0.05)
-    # the context manager sent SIGTERM and waited: a completed graceful stop is exit status 0
+        wait_until(lambda: (c.get(f"/api/jobs/{job['id']}").json()["iteration"] or 0) >= 20, 60, "iteration 20")
+    # the context manager sent SIGTERM and waited: a completed graceful stop is exit status 0 (-15 before
+    # c599e64; a stop past STOP_TIMEOUT_S is SIGKILLed: -9)
     assert srv.process.returncode == 0 and "Application shutdown complete" in srv.log(), srv.log()
     status, it = _job_row(tmp_path / "quadtune.sqlite3", job["id"])
     ckpt = checkpoint_iteration(tmp_path / "quadtune.sqlite3", job["id"])
     assert status == "queued" and ckpt is not None and ckpt >= 20 and ckpt == it
     with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
-        deadline = time.monotonic() + 90
-        while (done := c.get(f"/api/jobs/{job['id']}").json())["status"] != "succeeded":
-            assert time.monotonic() < deadline and done["status"] in ("queued", "running"), done
-            time.sleep(0.2)
+        done = wait_job(c, job["id"])
+        assert done["status"] == "succeeded", done
     reference = tune(**tune_kwargs(done["config"]))
     assert done["best_cost"] == reference.cost and np.array_equal(np.array(done["gains"]), reference.gains)
 

@@ -11,7 +11,6 @@ import contextlib
 import os
 import signal
 import sqlite3
-import time
 from pathlib import Path
 
 import httpx
@@ -25,7 +24,7 @@ from quadtune.jobs.config import normalize_config
 from quadtune.jobs.messages import Checkpoint, Done, Progress
 from quadtune.store import open_store, sqlite_url
 from quadtune.store import repository as repo
-from tests.support.live_server import checkpoint_iteration, live_server, wait_job
+from tests.support.live_server import checkpoint_iteration, live_server, wait_job, wait_until
 
 BODY = {"algorithm": "pso", "scenario": "step", "population": 20, "iterations": 800, "seed": 5}
 ENV = {"QUADTUNE_CHECKPOINT_S": "0.2"}  # the default heartbeat (120 s) never fires in these tests
@@ -48,24 +47,15 @@ def worker_pids(server_pid: int) -> list[int]:
     return out
 
 
-def wait_checkpoint(db: Path, job_id: int, at_least: int, timeout: float = 60) -> int:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        it = checkpoint_iteration(db, job_id)
-        if it is not None and it >= at_least:
-            return it
-        time.sleep(0.05)
-    raise AssertionError(f"job {job_id} has no checkpoint at iteration {at_least} after {timeout} s")
+def wait_checkpoint(db: Path, job_id: int, at_least: int, timeout: float = 60) -> None:
+    wait_until(lambda: (checkpoint_iteration(db, job_id) or 0) >= at_least, timeout,
+               f"job {job_id}'s checkpoint at iteration {at_least}")
 
 
 def wait_new_worker(server_pid: int, old: int, timeout: float = 60) -> int:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        pids = [p for p in worker_pids(server_pid) if p != old]
-        if pids:
-            return pids[0]
-        time.sleep(0.1)
-    raise AssertionError("no fresh worker process")
+    pids = wait_until(lambda: [p for p in worker_pids(server_pid) if p != old], timeout, "a fresh worker process",
+                      poll_s=0.1)
+    return pids[0]
 
 
 def assert_same_as_uninterrupted(done: dict) -> None:
@@ -129,10 +119,8 @@ def test_worker_deaths_are_bounded(server, client):
     after = client.post("/api/jobs", json={**BODY, "iterations": 3, "seed": 10}).json()
     pid = None
     for attempt in (1, 2, 3):
-        deadline = time.monotonic() + 60
-        while client.get(f"/api/jobs/{job['id']}").json()["attempts"] < attempt:
-            assert time.monotonic() < deadline
-            time.sleep(0.05)
+        wait_until(lambda: client.get(f"/api/jobs/{job['id']}").json()["attempts"] >= attempt, 60,  # noqa: B023
+                   f"attempt {attempt} of job {job['id']}")
         pid = wait_new_worker(server.process.pid, pid) if pid else worker_pids(server.process.pid)[0]
         wait_checkpoint(db, job["id"], 1)
         os.kill(pid, signal.SIGKILL)
