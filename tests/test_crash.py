@@ -48,7 +48,8 @@ def test_sigkill_mid_job_then_resume_is_exact(tmp_path):
 
 
 def test_sigterm_checkpoints_and_requeues(tmp_path):
-    """Graceful shutdown: the running job checkpoints, goes back to the queue, and a restart finishes it."""
+    """Graceful shutdown on SIGTERM (``docker stop``, systemd): the process exits 0, the running job
+    checkpoints, goes back to the queue, and a restart finishes it exactly as an uninterrupted run."""
     body = {**BODY, "seed": 9, "iterations": 1000}  # pruned FPA at 40 × 1000 outlasts the poll under load
     with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
         job = c.post("/api/jobs", json=body).json()
@@ -75,11 +76,13 @@ def _job_row(db, job_id: int) -> tuple[str, int | None]:
         con.close()
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+@pytest.mark.parametrize("sig", [signal.SIGINT], ids=["SIGINT"])
 def test_graceful_stop_exits_0_after_handing_the_job_back(tmp_path, sig):
-    """``docker stop``/systemd (SIGTERM) and Ctrl-C (SIGINT): ``quadtune serve`` shuts down
-    gracefully, the running job goes back to the queue with its checkpoint, and only then does the
-    process exit, with status 0 (uvicorn re-raises the signal after its shutdown; -15 before)."""
+    """Ctrl-C (SIGINT): ``quadtune serve`` shuts down gracefully, the running job goes back to the
+    queue with its checkpoint, and only then does the process exit, with status 0 (uvicorn re-raises
+    the signal after its shutdown). SIGTERM, the same path, is
+    ``test_sigterm_checkpoints_and_requeues`` (live_server's exit sends it; it also checks the resume),
+    so it is not run twice here (a server start and a job, ~11 s under load 4)."""
     body = {**BODY, "seed": 11, "iterations": 1000}  # minutes of work: still running when the signal comes
     with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
         job = c.post("/api/jobs", json=body).json()
