@@ -72,3 +72,16 @@ export function bufferedEvents(types) {
     off() { offs.forEach((off) => off()); },
   };
 }
+
+/**
+ * Call `fn` whenever the stream is live again after it was down — events may have been missed
+ * meanwhile, so a page refetches what it shows. `lastState`: the state when the page loaded its data.
+ * Returns the unsubscribe function.
+ */
+export function onReconnect(lastState, fn) {
+  return onEvent("state", (s) => {
+    const back = s === "live" && lastState !== "live";
+    lastState = s;
+    if (back) fn();
+  });
+}

@@ -19,7 +19,7 @@
 
 import { api, info, meta } from "../api.js";
 import { fill, h, toast } from "../dom.js";
-import { bufferedEvents, liveState, onEvent } from "../events.js";
+import { bufferedEvents, liveState, onReconnect } from "../events.js";
 import { FINISHED } from "../format.js";
 import { mountPanels } from "../panels.js";
 import { purgeAll } from "../plots.js";
@@ -89,11 +89,7 @@ export async function mount(root, params) {
   }
   live.start({ job: onJob, progress: onProgress });
   // After the stream was down, events may have been missed: refetch the job once it is back.
-  let lastState = liveState();
-  const offState = onEvent("state", (s) => {
-    const back = s === "live" && lastState !== "live";
-    lastState = s;
-    if (!back) return;
+  const offState = onReconnect(liveState(), () => {
     api.job(id).then((j) => { onJob(j); return page.emit("reconnected"); })
       .catch((err) => toast(`Could not refresh the job: ${err.message}`, { error: true }));
   });

@@ -16,7 +16,7 @@
 
 import { api, meta } from "../api.js";
 import { fill } from "../dom.js";
-import { bufferedEvents, liveState, onEvent } from "../events.js";
+import { bufferedEvents, liveState, onReconnect } from "../events.js";
 import { mountPanels } from "../panels.js";
 import { filtersPanel, matches } from "./jobs/filters.js";
 import { comparator, tablePanel } from "./jobs/table.js";
@@ -80,15 +80,6 @@ function refresh(ctx) {
   ctx.emit("render", visible);
   const hash = hashOf(ctx.highlight);
   if (location.hash !== hash) history.replaceState(null, "", hash); // no hashchange: the page stays
-}
-
-/** Call `fn` whenever the stream is live again after it was down (`lastState`: as it was before). */
-function onReconnect(lastState, fn) {
-  return onEvent("state", (s) => {
-    const back = s === "live" && lastState !== "live";
-    lastState = s;
-    if (back) fn();
-  });
 }
 
 export async function mount(root, _params, query) {
