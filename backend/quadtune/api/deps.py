@@ -10,9 +10,9 @@ from fastapi import Depends, HTTPException, Path, Query, Request
 from sqlalchemy.orm import Session
 
 from quadtune.jobs import JobManager
+from quadtune.store.models import ID_MAX
 
 STATE_CHANGING = {"POST", "PUT", "PATCH", "DELETE"}
-ID_MAX = 2**63 - 1  # SQLite's INTEGER: a larger id names no row, and must not reach a query (overflow)
 IDS_MAX = 10_000
 
 

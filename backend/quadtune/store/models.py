@@ -34,6 +34,10 @@ from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 from quadtune.names import GAIN_NAMES, METRIC_FIELDS
 from quadtune.store.status import FINISHED, JobStatus
 
+# SQLite's INTEGER, the type of every id column: a larger id names no row, and must not reach a
+# query (it would overflow). The API refuses such ids with a 404/422 naming the field.
+ID_MAX = 2**63 - 1
+
 __all__ = ["FINISHED", "JobStatus"]  # re-exported: the status column's vocabulary
 
 

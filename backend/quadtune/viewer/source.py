@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from typing import Protocol
 from urllib.parse import quote, unquote
 
-from quadtune.api.deps import ID_MAX
 from quadtune.sim.trajectory import Trajectory
+from quadtune.store.models import ID_MAX
 
 
 class ViewerSource(Protocol):
