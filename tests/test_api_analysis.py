@@ -27,12 +27,6 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def client(server):
-    with httpx.Client(base_url=server.url, timeout=30) as c:
-        yield c
-
-
-@pytest.fixture(scope="module")
 def job(client):
     created = client.post("/api/jobs", json=SMALL)
     assert created.status_code == 201, created.text

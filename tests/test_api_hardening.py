@@ -27,12 +27,6 @@ def server(tmp_path_factory):
         yield srv
 
 
-@pytest.fixture(scope="module")
-def client(server):
-    with httpx.Client(base_url=server.url, timeout=30) as c:
-        yield c
-
-
 def _post_raw(client, path: str, text: str, headers=JSON) -> httpx.Response:
     return client.post(path, content=text.encode(), headers=headers)
 

@@ -42,12 +42,6 @@ def server(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def client(server):
-    with httpx.Client(base_url=server.url, timeout=10.0) as c:
-        yield c
-
-
-@pytest.fixture(scope="module")
 def runs(client):
     """An experiment of two tiny jobs (FPA, PSO) and one robust job (step + circle), all finished."""
     r = client.post("/api/experiments", json={"name": "tiny pair", "algorithms": ["fpa", "pso"], "seeds": [0],

@@ -70,12 +70,6 @@ def server(tmp_path_factory):
         yield srv
 
 
-@pytest.fixture(scope="module")
-def client(server):
-    with httpx.Client(base_url=server.url, timeout=30) as c:
-        yield c
-
-
 @pytest.mark.slow
 def test_sigkilled_worker_resumes_from_checkpoint(server, client):
     db = server.data_dir / "quadtune.sqlite3"
