@@ -129,8 +129,12 @@ def _gone(pid: int) -> bool:
 
 
 def test_scheduler_gone_requeues_and_reconnects(service, cluster):
+    """The scheduler SIGKILLed mid-job: the job goes back to the queue, /api/info says so, and on a
+    new scheduler at the same address it resumes exactly. 150 iterations, not 400: the scheduler dies
+    at the first checkpoint past 10, so 140 iterations (~3 s on one worker thread under load 4) outrun
+    that kill; the 250 more only cost their run and the reference's (~8 s under load)."""
     srv, c = service
-    job = c.post("/api/jobs", json=BODY).json()
+    job = c.post("/api/jobs", json={**BODY, "iterations": 150}).json()
     db = srv.data_dir / "quadtune.sqlite3"
     wait_until(lambda: (checkpoint_iteration(db, job["id"]) or 0) >= 10, 90, "a checkpoint")
     cluster.stop_scheduler()
@@ -142,9 +146,9 @@ def test_scheduler_gone_requeues_and_reconnects(service, cluster):
     # (compose's restart policy, a batch system) starts them again
     for name in list(cluster.workers):
         cluster.kill_worker(name)
-    cluster.start_scheduler()  # the same address
-    for name in ("w5", "w6"):
+    for name in ("w5", "w6"):  # started first: they start up while the scheduler does, and connect when it answers
         cluster.start_worker(name)
+    cluster.start_scheduler(wait=False)  # the same address
     cluster.wait_workers(2, timeout=90)
     done = wait_job(c, job["id"], timeout=120)
     assert done["status"] == "succeeded", done["error"]

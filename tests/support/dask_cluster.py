@@ -44,10 +44,13 @@ class DaskCluster:
     workers: dict[str, subprocess.Popen] = field(default_factory=dict)
     port: int = 0
 
-    def start_scheduler(self) -> None:
+    def start_scheduler(self, *, wait: bool = True) -> None:
+        """Start ``dask scheduler`` on the cluster's port; ``wait``: until it answers with no workers
+        (False when workers already started will connect as soon as it answers)."""
         self.scheduler = _start(["scheduler", "--host", "127.0.0.1", "--port", str(self.port),
                                  "--dashboard-address", "127.0.0.1:0", "--no-show"], self.folder / "scheduler.log")
-        self.wait_workers(0)
+        if wait:
+            self.wait_workers(0)
 
     def stop_scheduler(self) -> None:
         if self.scheduler is not None:
