@@ -80,7 +80,9 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
     from PIL import Image
 
     handle, url = stack
-    page = browser.new_page(width=1200, height=800)
+    # small pages: software WebGL's cost per frame goes with its pixels, and each playwright action in
+    # the frame waits for animation frames (at 1200 × 800 and 800 × 600 this test took ~41 s under load 4-5)
+    page = browser.new_page(width=800, height=520)
     try:
         page.goto(f"{url}/viewer?jobs=1,2&scenario=circle&wind=1", timeout=30_000)
         session = wait_until(lambda: next(iter(handle.sessions.values()), None), 60, "the tab's viser session")
@@ -119,7 +121,7 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
         wait_until(lambda: session.thread_alive and float(session._gui["time"].value) > t + 0.3, 20, "playback")
 
         # A second tab with another selection is independent; closing it removes only its session.
-        other = browser.new_page(width=800, height=600)
+        other = browser.new_page(width=480, height=360)
         try:
             other.goto(f"{handle.url}/?websocket=ws://127.0.0.1:{handle.port}/select/2/circle/0", timeout=30_000)
             wait_until(lambda: len(handle.sessions) == 2, 60, "the second session")
