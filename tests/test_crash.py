@@ -82,14 +82,22 @@ def test_graceful_stop_exits_0_after_handing_the_job_back(tmp_path, sig):
     queue with its checkpoint, and only then does the process exit, with status 0 (uvicorn re-raises
     the signal after its shutdown). SIGTERM, the same path, is
     ``test_sigterm_checkpoints_and_requeues`` (live_server's exit sends it; it also checks the resume),
-    so it is not run twice here (a server start and a job, ~11 s under load 4)."""
+    so it is not run twice here (a server start and a job, ~11 s under load 4).
+
+    A dashboard's open ``/api/events`` stream ends at the stop instead of holding it until uvicorn's
+    graceful timeout cancels it (3 s per stop, in every restart the browser tests make)."""
     body = {**BODY, "seed": 11, "iterations": 1000}  # minutes of work: still running when the signal comes
-    with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c:
+    with live_server(tmp_path, workers=1) as srv, httpx.Client(base_url=srv.url, timeout=30) as c, \
+            c.stream("GET", "/api/events") as events:
+        lines = events.iter_lines()
+        assert next(lines) == ": connected"
         job = c.post("/api/jobs", json=body).json()
         wait_until(lambda: (c.get(f"/api/jobs/{job['id']}").json()["iteration"] or 0) >= 1, 60, "a running job")
         srv.process.send_signal(sig)
+        list(lines)  # the server ends the stream (a hang is the client's 30-s read timeout)
         code = srv.process.wait(timeout=STOP_TIMEOUT_S)
     assert code == 0 and "Application shutdown complete" in srv.log(), (code, srv.log()[-3000:])
+    assert "timeout graceful shutdown exceeded" not in srv.log(), srv.log()[-3000:]
     status, it = _job_row(tmp_path / "quadtune.sqlite3", job["id"])
     ckpt = checkpoint_iteration(tmp_path / "quadtune.sqlite3", job["id"])
     assert status == "queued" and ckpt is not None and ckpt == it >= 1, (status, it, ckpt)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import signal
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from quadtune.api.settings import Settings
@@ -118,6 +119,20 @@ def run_until_stopped(server) -> int:
     return 0 if server.started else EXIT_START_FAILED
 
 
+def closing_server(config, on_shutdown: Callable[[], None]):
+    """A ``uvicorn.Server`` that calls ``on_shutdown`` as its graceful shutdown begins, before it
+    waits for open connections (the event bus's ``close``: SSE streams end instead of running into
+    ``timeout_graceful_shutdown``)."""
+    import uvicorn
+
+    class Server(uvicorn.Server):
+        async def shutdown(self, sockets=None) -> None:
+            on_shutdown()
+            await super().shutdown(sockets)
+
+    return Server(config)
+
+
 def serve_cli(args) -> int:
     import uvicorn
 
@@ -131,10 +146,10 @@ def serve_cli(args) -> int:
             print(f"quadtune: error: {problem}", file=sys.stderr)
             return EXIT_USAGE
     app = create_app(settings)
-    # a short graceful window: open SSE streams must not hold a SIGTERM up for long
+    # a short graceful window for slow requests (open SSE streams end at once: closing_server)
     config = uvicorn.Config(app, host=settings.host, port=settings.port, log_level="info",
                             timeout_graceful_shutdown=3, http=header_timeout_protocol(settings.timeout_header_s),
                             timeout_keep_alive=int(max(1, settings.timeout_keep_alive_s)),
                             h11_max_incomplete_event_size=HEADERS_MAX_BYTES,
                             limit_concurrency=fit_fd_limit(settings.limit_concurrency))
-    return run_until_stopped(uvicorn.Server(config))
+    return run_until_stopped(closing_server(config, app.state.manager.events.close))

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
 SUBSCRIBER_BACKLOG = 2000  # a client that falls this far behind loses events rather than memory
+CLOSED = "closed"  # the kind ``close`` sends: not an event, the end of a subscriber's stream
 
 
 @dataclass
@@ -57,6 +59,24 @@ class EventBus:
                 self.unsubscribe(sub)
 
 
+    def close(self) -> None:
+        """Thread-safe: end every subscriber's stream (the server is stopping). An SSE response only
+        ends when its client leaves, so each one open would otherwise hold a graceful stop for
+        uvicorn's whole ``timeout_graceful_shutdown``; the dashboards reconnect by themselves."""
+        with self._lock:
+            subs = list(self._subs)
+        for sub in subs:
+            with contextlib.suppress(RuntimeError):  # loop closed
+                sub.loop.call_soon_threadsafe(_put_last, sub.queue, (CLOSED, {}))
+
+
 def _put(q: asyncio.Queue, item) -> None:
     if not q.full():
         q.put_nowait(item)
+
+
+def _put_last(q: asyncio.Queue, item) -> None:
+    """``item`` at the end of ``q`` even when it is full (its oldest entry makes room)."""
+    if q.full():
+        q.get_nowait()
+    q.put_nowait(item)

@@ -12,6 +12,7 @@ from fastapi.responses import StreamingResponse
 
 from quadtune.api.deps import ID_MAX
 from quadtune.api.models import READ, responses
+from quadtune.jobs.events import CLOSED
 
 router = APIRouter(prefix="/api", tags=["events"])
 KEEPALIVE_S = 15.0
@@ -54,6 +55,8 @@ async def events(request: Request, job_id: Annotated[int | None, Query(ge=1, le=
                         return
                     yield ": keep-alive\n\n"
                     continue
+                if kind == CLOSED:  # the server is stopping
+                    return
                 yield f"event: {kind}\ndata: {sse_json(data)}\n\n"
         finally:
             bus.unsubscribe(sub)
