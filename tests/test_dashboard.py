@@ -166,6 +166,9 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
     assert r.status_code == 201, r.text
     job_id = r.json()["id"]
     _open(page, server, f"#/jobs/{job_id}")
+    # count the plot's live redraws: each extendTraces redraws the whole plot, so they are batched
+    page.evaluate("""() => { const f = Plotly.extendTraces; window.__redraws = { n: 0, t0: performance.now() };
+        Plotly.extendTraces = function (...a) { window.__redraws.n += 1; return f.apply(this, a); }; }""")
     page.wait_for_selector("#job-status .status[data-status='running']", timeout=30_000)
     page.wait_for_function("document.getElementById('convergence-plot').data?.[0].x.length >= 3")
     n0 = page.evaluate("document.getElementById('convergence-plot').data[0].x.length")
@@ -173,6 +176,9 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
     # the curve grows from pushed progress events, with no reload of the page
     page.wait_for_function(f"document.getElementById('convergence-plot').data[0].x.length >= {n0 + 10}")
     assert int(page.get_attribute("#job-progress progress", "value")) > bar0
+    # at most one redraw per 250 ms however fast the events come (one per event froze the page)
+    redraws, elapsed_ms = page.evaluate("[window.__redraws.n, performance.now() - window.__redraws.t0]")
+    assert redraws <= elapsed_ms / 250 + 2, (redraws, elapsed_ms)
     page.click("#main button[data-action='cancel']")
     page.wait_for_selector("#job-status .status[data-status='cancelled']")
     stored = wait_job(client, job_id, timeout=60.0)

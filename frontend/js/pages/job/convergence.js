@@ -5,16 +5,37 @@ import { h } from "../../dom.js";
 import { FINISHED } from "../../format.js";
 import { convergenceTraces, draw, extend, logAxis, relayout } from "../../plots.js";
 
+// Live points are drawn at most this often: each Plotly.extendTraces redraws the whole plot (axes,
+// tick labels; ~40 ms in headless Chromium), and a fast job sends dozens of progress events a
+// second — drawn one by one they kept the page's main thread busy for tens of seconds.
+const REDRAW_MS = 250;
+
 export function convergencePanel(ctx) {
   const logToggle = h("input", { type: "checkbox", id: "conv-log", checked: true });
   const plot = h("div", { class: "plot", id: "convergence-plot", role: "img", "aria-label": "Convergence: best and mean cost per iteration" });
   const note = h("p", { class: "hint", "aria-live": "polite" });
   let conv = [];
   let refetching = false;
+  let pending = null; // points in `conv` not drawn yet: {x, best, mean}
+  let timer = null;
+
+  function flush() {
+    timer = null;
+    const batch = pending;
+    pending = null;
+    if (batch) extend(plot, { x: [batch.x, batch.x], y: [batch.best, batch.mean] }, [0, 1]);
+  }
+  function discardPending() { // a full redraw (load) shows every point itself
+    clearTimeout(timer);
+    timer = null;
+    pending = null;
+  }
 
   const layout = () => ({ xaxis: { title: { text: "iteration" } }, yaxis: logAxis(logToggle.checked, "cost J (eq. 6)") });
   async function load() {
-    conv = await api.convergence(ctx.id);
+    const rows = await api.convergence(ctx.id);
+    discardPending();
+    conv = rows;
     note.textContent = conv.length ? "" : "No iteration finished yet.";
     await draw(plot, convergenceTraces(conv), layout());
   }
@@ -27,8 +48,15 @@ export function convergencePanel(ctx) {
     if (p.iteration === last + 1) {
       conv.push({ iteration: p.iteration - 1, best_cost: p.best_cost, mean_cost: p.mean_cost, evaluations: p.evaluations, elapsed_s: p.elapsed_s });
       note.textContent = "";
-      if (conv.length === 1) draw(plot, convergenceTraces(conv), layout());
-      else extend(plot, { x: [[p.iteration], [p.iteration]], y: [[p.best_cost], [p.mean_cost]] }, [0, 1]);
+      if (conv.length === 1) {
+        draw(plot, convergenceTraces(conv), layout());
+        return;
+      }
+      pending ??= { x: [], best: [], mean: [] };
+      pending.x.push(p.iteration);
+      pending.best.push(p.best_cost);
+      pending.mean.push(p.mean_cost);
+      timer ??= setTimeout(flush, REDRAW_MS);
     } else if (p.iteration > last + 1 && !refetching) {
       // a gap (events missed while the stream was down): the stored rows are the truth
       refetching = true;
@@ -45,5 +73,6 @@ export function convergencePanel(ctx) {
     progress,
     finished: () => load().catch(() => {}),
     reconnected: () => load().catch(() => {}),
+    destroy: discardPending,
   };
 }
