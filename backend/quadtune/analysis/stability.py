@@ -29,7 +29,7 @@ from quadtune.defaults import DT
 from quadtune.errors import ConfigError
 from quadtune.jit import jit
 from quadtune.model.dynamics import attitude_trig, rk4_step
-from quadtune.model.params import STATE_NAMES, QuadParams
+from quadtune.model.params import STATE_NAMES, QuadParams, X, Y, Z
 
 N_STATE = 12
 N_INTEG = 6
@@ -436,8 +436,6 @@ def disturbance_gain(gains, omega: float, params: QuadParams | dict | None = Non
     from the error the controller saw). E = −C (zI − A)⁻¹ B at z = exp(jω dt). Why it matters: a
     disturbance at ω forces an error of this times its amplitude whatever the tuning objective, so
     it is a floor under the band a disturbed step can settle into (the report's robust table)."""
-    from quadtune.model.params import X, Y, Z
-
     g = np.ascontiguousarray(gains_from_any(gains), dtype=np.float64)
     a = closed_loop_jacobian(g, params, dt)
     fs = np.vstack([FD_STEP * np.eye(3), -FD_STEP * np.eye(3)])
