@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, ClassVar
 
+from quadtune.comparison import tuning_setup
 from quadtune.defaults import (
     ITERATIONS,
     POPULATION,
@@ -67,6 +68,11 @@ class RobustRow:
     hold_s: float = ROBUST_HOLD_S
 
     REPORT_ONLY: ClassVar[tuple[str, ...]] = ("eval_wind_seeds", "hold_s")
+
+    @property
+    def setup(self) -> str:
+        """The row's tuning set-up name (``quadtune.comparison.tuning_setup``), e.g. "step+wind"."""
+        return tuning_setup([get_scenario(self.scenario).name], self.wind_seeds)
 
     def problems(self, protocol_algorithms: tuple[str, ...], eval_wind_seed: int) -> list[str]:
         out = []

@@ -94,7 +94,7 @@ def scenario_names(config) -> list[str]:
 
 
 def robust_setup(config) -> str | None:
-    return None if config.robust is None else get_scenario(config.robust.scenario).name + "+wind"
+    return None if config.robust is None else config.robust.setup
 
 
 def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:

@@ -131,7 +131,7 @@ def robust_wind_table(outcomes: Sequence[JobOutcome], algorithms: Sequence[str],
                       ) -> Table | None:
     """The robust row (``robust``: the protocol's ``RobustRow``) beside the ``base_setup``-tuned gains,
     per algorithm that has both, under the row's unseen ``eval_wind_seeds`` and without wind."""
-    robust_setup = get_scenario(robust.scenario).name + "+wind"
+    robust_setup = robust.setup
     flights: dict[tuple[str, str], Flights] = {}
     for alg in algorithms:
         runs = {s: sorted((o for o in outcomes if o.algorithm == alg and o.tuning_scenario == s), key=lambda o: o.seed)
