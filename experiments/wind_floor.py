@@ -9,9 +9,13 @@ whether the flight settles into the 2 % band (±2 cm in x, ±1 cm for the 0.5-m 
 ``--linear``: the error amplitude eq. 18's 0.7 rad/s sinusoid alone forces on the linearised loop
 (``quadtune.analysis.stability.disturbance_gain``), minimised over the outer-loop box.
 ``--direct x|y``: CMA-ES over all 18 gains for the smallest worst-seed final-window error.
+``--robust``: the robust row's own tuning (eq. 6 averaged over the step under its wind seeds, CMA-ES),
+then the final-window errors on the unseen winds.
+``--box-scale K`` multiplies Table 2's upper bounds by K for ``--direct`` and ``--robust``: how much
+wider the box must be before a band is reachable, and whether eq. 6 then asks for it.
 
 Run: ``.venv/bin/python experiments/wind_floor.py [--seeds 0,4,5,6,7] [--duration 10] [--linear]
-[--direct y --tuning-seeds 0,4,5 --population 100 --iterations 100]``.
+[--direct y --tuning-seeds 0,4,5 --population 100 --iterations 100] [--robust] [--box-scale 4]``.
 """
 
 from __future__ import annotations
@@ -104,23 +108,46 @@ def tail_errors(gains: np.ndarray, seeds: list[int], duration: float, window: fl
     return np.array(out)
 
 
+def upper(box_scale: float) -> np.ndarray:
+    """Table 2's upper bounds times ``box_scale`` (the lower bounds stay 0)."""
+    from quadtune.control import UPPER_BOUNDS
+
+    return np.asarray(UPPER_BOUNDS, float) * box_scale
+
+
 def direct(axis: str, seeds: list[int], check: list[int], duration: float, window: float, population: int,
-           iterations: int) -> None:
-    """CMA-ES over all 18 gains within Table 2's bounds minimising the worst seed's last-window |e| on
-    ``axis``: the floor any tuner could reach on these winds."""
-    from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
+           iterations: int, box_scale: float = 1.0) -> None:
+    """CMA-ES over all 18 gains within Table 2's bounds (times ``box_scale``) minimising the worst
+    seed's last-window |e| on ``axis``: the floor any tuner could reach on these winds."""
+    from quadtune.control import LOWER_BOUNDS
     from quadtune.optim import cmaes
 
     k = "xy".index(axis)
     res = cmaes(lambda pop: tail_errors(pop, seeds, duration, window)[:, :, k].max(axis=0), LOWER_BOUNDS,
-                UPPER_BOUNDS, population=population, iterations=iterations, seed=0)
+                upper(box_scale), population=population, iterations=iterations, seed=0)
     g = res.x
     on = tail_errors(g[None], seeds, duration, window)[:, 0, k]
     off = tail_errors(g[None], check, duration, window)[:, 0, k]
-    print(f"direct {axis}: worst last-{window:g}-s |e_{axis}| {res.fun * 100:.2f} cm on seeds {seeds} "
-          f"({', '.join(f'{v * 100:.2f}' for v in on)}); on unseen {check}: "
+    print(f"direct {axis}, box × {box_scale:g}: worst last-{window:g}-s |e_{axis}| {res.fun * 100:.2f} cm on seeds "
+          f"{seeds} ({', '.join(f'{v * 100:.2f}' for v in on)}); on unseen {check}: "
           f"{', '.join(f'{v * 100:.2f}' for v in off)} cm; outer gains {np.round(g[3 * k:3 * k + 3], 3).tolist()}; "
           f"attitude {np.round(g[9:15], 3).tolist()}")
+
+
+def robust(seeds: list[int], window: float, population: int, iterations: int, box_scale: float) -> None:
+    """The robust row's tuning (eq. 6 averaged over the 10-s step under ``ROBUST_WIND_SEEDS``, CMA-ES
+    seed 0) within Table 2's bounds times ``box_scale``; then each axis's last-``window`` |e| under the
+    unseen ``seeds``. Shows whether eq. 6 asks for the integral action a band under wind needs."""
+    import quadtune
+    from quadtune.defaults import ROBUST_WIND_SEEDS
+
+    res = quadtune.tune("cmaes", "step", population, iterations, 0, wind=list(ROBUST_WIND_SEEDS),
+                        upper=upper(box_scale).tolist())
+    g = np.asarray(res.gains, float)
+    tail = tail_errors(g[None], seeds, 10.0, window)[:, 0, :] * 100
+    print(f"robust row, box × {box_scale:g}: J {res.cost:.3f}; last-{window:g}-s |e| on unseen winds {seeds}: "
+          f"x {', '.join(f'{v:.2f}' for v in tail[:, 0])}, y {', '.join(f'{v:.2f}' for v in tail[:, 1])} cm; "
+          f"(kp, ki, kd) x {np.round(g[0:3], 2).tolist()}, y {np.round(g[3:6], 2).tolist()}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -133,6 +160,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tuning-seeds", default="0,4,5")
     ap.add_argument("--population", type=int, default=60)
     ap.add_argument("--iterations", type=int, default=60)
+    ap.add_argument("--robust", action="store_true", help="the robust row's eq. 6 tuning, then its errors")
+    ap.add_argument("--box-scale", type=float, default=1.0, help="Table 2's upper bounds times this")
     args = ap.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
     if args.linear:
@@ -142,7 +171,12 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         tuning = [int(s) for s in args.tuning_seeds.split(",")]
         direct(args.direct, tuning, [s for s in seeds if s not in tuning], args.duration, args.window,
-               args.population, args.iterations)
+               args.population, args.iterations, args.box_scale)
+        print(f"{time.perf_counter() - t0:.1f} s")
+        return 0
+    if args.robust:
+        t0 = time.perf_counter()
+        robust(seeds, args.window, args.population, args.iterations, args.box_scale)
         print(f"{time.perf_counter() - t0:.1f} s")
         return 0
     g = candidates()
