@@ -45,6 +45,8 @@ def test_tune_then_evaluate(tmp_path):
         (["tune", "-s", "square", "-n", "8", "-i", "1"], "unknown scenario"),
         (["tune", "--hyper", "gamma", "-n", "8", "-i", "1"], "NAME=VALUE"),
         (["tune", "-a", "pso", "--hyper", "gamma=1", "-n", "8", "-i", "1"], "no hyper-parameter"),
+        (["tune", "--seed", "-1", "-n", "8", "-i", "1", "-q"], "seed must be an integer in [0, 4294967295], not -1"),
+        (["tune", "--wind", "-3", "-n", "8", "-i", "1", "-q"], "wind seed must be an integer in [0, 4294967295]"),
         (["evaluate", "/no/such/file.json"], "cannot read gains file"),
         (["evaluate", "--wind", "strong", "x.json"], "wind is a seed"),
         (["frobnicate"], "invalid choice"),
@@ -66,3 +68,21 @@ def test_bad_gains_file(tmp_path):
     bad.write_text("{not json")
     r = run("evaluate", str(bad))
     assert r.returncode == 2 and "not JSON" in r.stderr
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["evaluate", "GAINS", "--wind", "-1"], "wind seed must be an integer in [0, 4294967295], not -1"),
+    (["evaluate", "GAINS", "--both", "--wind", "4294967296"], "wind seed must be an integer"),
+    (["analyze", "GAINS", "--seed", "-1", "--samples", "2"], "seed must be an integer in [0, 4294967295], not -1"),
+])
+def test_negative_seeds_are_usage_errors(tmp_path, capsys, args, needle):
+    """numpy refuses a negative seed with a ValueError of its own (a traceback naming no option);
+    the seed rules (``quadtune.rules.seed_errors``) say which seed. In-process for speed."""
+    from quadtune.cli import main
+
+    gains = tmp_path / "gains.json"
+    gains.write_text(json.dumps([1.0] * 18))
+    code = main([str(gains) if a == "GAINS" else a for a in args])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert needle in err and len(err.strip().splitlines()) == 1, err

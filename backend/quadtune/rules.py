@@ -9,9 +9,13 @@ Hyper-parameters have their own single rule, ``quadtune.optim.base.validate_hype
 from __future__ import annotations
 
 from collections.abc import Sequence
+from numbers import Integral
 
 POPULATION_MIN = 4  # the smallest population every optimizer here accepts
 ITERATIONS_MIN = 1
+# Seeds (an optimizer's, a wind realisation's, a Monte Carlo study's) are numpy seeds, which must be
+# non-negative; the upper end keeps them inside what the service stores and JSON readers keep exact.
+SEED_MAX = 2**32 - 1
 
 
 def budget_errors(population: int, iterations: int) -> list[str]:
@@ -21,6 +25,14 @@ def budget_errors(population: int, iterations: int) -> list[str]:
     if int(iterations) < ITERATIONS_MIN:
         out.append(f"iterations must be at least {ITERATIONS_MIN}")
     return out
+
+
+def seed_errors(seed: object, name: str = "seed") -> list[str]:
+    """``seed`` is an integer in 0..SEED_MAX (numpy refuses negative seeds with a message that names
+    no option; bools are not seeds)."""
+    if isinstance(seed, bool) or not isinstance(seed, Integral) or not 0 <= int(seed) <= SEED_MAX:
+        return [f"{name} must be an integer in [0, {SEED_MAX}], not {seed}"]
+    return []
 
 
 def bounds_errors(lower: Sequence[float], upper: Sequence[float], names: Sequence[str] | None = None) -> list[str]:

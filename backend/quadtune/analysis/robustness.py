@@ -24,6 +24,7 @@ from quadtune.errors import ConfigError
 from quadtune.evaluation import METRIC_FIELDS, accumulated_metrics
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig, wind_forces_batch
+from quadtune.rules import seed_errors
 from quadtune.scenarios import Scenario
 from quadtune.sim.core import prepare, threads_for
 from quadtune.sim.metrics_kernel import run_metrics_batch
@@ -173,6 +174,8 @@ def robustness(
         raise ConfigError("gains must be finite")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 1 <= samples <= MAX_SAMPLES:
         raise ConfigError(f"samples must be an integer in [1, {MAX_SAMPLES}]")
+    if problems := seed_errors(seed):
+        raise ConfigError(problems[0])
     half = spreads(spread)
     template = _wind_template(wind)
     setup = prepare(scenario, duration, dt, None, params)

@@ -36,13 +36,12 @@ from quadtune.jobs.config import (
 )
 from quadtune.optim import OPTIMIZERS
 from quadtune.optim.base import validate_hyper
-from quadtune.rules import bounds_errors
+from quadtune.rules import SEED_MAX, bounds_errors
 from quadtune.scenarios import SCENARIOS, get_scenario
 from quadtune.scenarios.base import PARAM_ABS_MAX, POINTS_MAX, parameter_shapes
 from quadtune.store.models import ID_MAX
 
 N = len(GAIN_NAMES)
-SEED_MAX = 2**32 - 1
 BOUND_ABS_MAX = 1.0e6
 HYPER_KEYS_MAX = 20
 

@@ -13,7 +13,9 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from quadtune.errors import ConfigError
 from quadtune.jit import jit
+from quadtune.rules import seed_errors
 
 
 @dataclass(frozen=True)
@@ -29,6 +31,11 @@ class WindConfig:
     cd: float = 1.0  # drag coefficient
     area: float = 0.05  # frontal area [m^2]
     scale: float = 1.0  # multiplies the whole wind speed: 0 turns it off, 2 doubles it
+
+    def __post_init__(self) -> None:
+        problems = seed_errors(self.seed, "wind seed")
+        if problems:
+            raise ConfigError(problems[0])
 
     def to_dict(self) -> dict:
         return asdict(self)

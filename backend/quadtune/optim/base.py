@@ -22,7 +22,7 @@ import numpy as np
 
 from quadtune.defaults import ITERATIONS, POPULATION, SEED
 from quadtune.errors import ConfigError
-from quadtune.rules import bounds_errors, budget_errors
+from quadtune.rules import bounds_errors, budget_errors, seed_errors
 
 HYPER_ABS_MAX = 1.0e3
 
@@ -61,7 +61,8 @@ class Optimizer:
         self.upper = np.asarray(upper, dtype=float).copy()
         if self.lower.shape != self.upper.shape or self.lower.ndim != 1:
             raise ConfigError("lower and upper must be 1-D arrays of the same length")
-        problems = bounds_errors(self.lower.tolist(), self.upper.tolist()) + budget_errors(population, iterations)
+        problems = (bounds_errors(self.lower.tolist(), self.upper.tolist()) + budget_errors(population, iterations)
+                    + seed_errors(seed))
         if problems:
             raise ConfigError(problems[0])
         validate_hyper(type(self), hyper)
