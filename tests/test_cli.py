@@ -86,3 +86,22 @@ def test_negative_seeds_are_usage_errors(tmp_path, capsys, args, needle):
     err = capsys.readouterr().err
     assert code == 2
     assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_an_unwritable_out_is_refused_before_the_run(tmp_path, capsys):
+    """``tune -o`` and ``paper --out`` name the path they cannot write, with exit status 2, before
+    any tuning: a path below a plain file (fails for root too) and an existing folder."""
+    from quadtune.cli import main
+
+    blocker = tmp_path / "plain-file"
+    blocker.write_text("keep me")
+    r = run("tune", "-n", "8", "-i", "1", "-q", "-o", str(blocker / "gains.json"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert r.stderr.strip() == (f"quadtune: error: the output file (--out) {blocker / 'gains.json'} "
+                                "is not writable (Not a directory)")
+    assert main(["tune", "-n", "8", "-i", "1", "-q", "-o", str(tmp_path)]) == 2
+    assert "is not writable (Is a directory)" in capsys.readouterr().err
+    assert main(["paper", "--quick", "--out", str(blocker / "report")]) == 2
+    err = capsys.readouterr().err
+    assert err == f"quadtune: error: the report folder (--out) {blocker / 'report'} is not writable (Not a directory)\n"
+    assert blocker.read_text() == "keep me" and sorted(p.name for p in tmp_path.iterdir()) == ["plain-file"]

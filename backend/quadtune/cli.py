@@ -15,7 +15,7 @@ from pathlib import Path
 
 from quadtune import defaults
 from quadtune.errors import USER_ERRORS, ConfigError, UsageError
-from quadtune.jsonfile import read_json_file
+from quadtune.jsonfile import check_writable_file, read_json_file
 
 EXIT_USAGE = 2
 
@@ -99,6 +99,8 @@ def _cmd_tune(args) -> int:
     from quadtune.version import code_version
 
     scenarios = [_scenario_arg(s) for s in args.scenario]
+    if args.out:  # before the run, not after its minutes
+        check_writable_file(args.out, "output file (--out)")
 
     def progress(info):
         if not args.quiet:

@@ -15,6 +15,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from quadtune.api.settings import Settings
+from quadtune.errors import ConfigError
+from quadtune.jsonfile import check_writable_folder
 
 EXIT_USAGE = 2
 EXIT_START_FAILED = 3  # uvicorn's own status when the server never started (e.g. the port is taken)
@@ -36,12 +38,9 @@ def settings_from_args(args) -> Settings:
 def data_dir_problem(data_dir: Path) -> str | None:
     """Why the service cannot keep its data in ``data_dir`` (one line), or None when it can."""
     try:
-        data_dir.mkdir(parents=True, exist_ok=True)
-        probe = data_dir / ".quadtune-write-test"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as exc:
-        return f"the data folder {data_dir} is not writable ({exc.strerror or exc})"
+        check_writable_folder(data_dir, "data folder")
+    except ConfigError as exc:
+        return str(exc)
     return None
 
 

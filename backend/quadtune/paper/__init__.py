@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from quadtune.errors import ConfigError
+from quadtune.jsonfile import check_writable_folder
 from quadtune.paper.config import EXPERIMENTS_DIR, ProtocolConfig, RobustRow
 
 __all__ = ["EXPERIMENTS_DIR", "ProtocolConfig", "run_paper_cli", "run_protocol"]
@@ -105,8 +106,7 @@ def run_protocol(config: ProtocolConfig | dict | str | Path, progress=None, *, d
         config = ProtocolConfig.from_dict(config)
     elif isinstance(config, (str, Path)):
         config = ProtocolConfig.load(config)
-    out = Path(config.out) if config.out else _default_out(config)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_writable_folder(Path(config.out) if config.out else _default_out(config), "report folder (--out)")
     say = progress or (lambda _msg: None)
     engine, factory = open_store(database_url or f"sqlite:///{(out / STORE_NAME).resolve()}")
     try:
