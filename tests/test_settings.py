@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
+import pytest
+
 from quadtune.api.server import settings_from_args
 from quadtune.api.settings import Settings
 from quadtune.cli import build_parser
+from quadtune.errors import ConfigError
 
 
 def test_environment_then_defaults(monkeypatch):
@@ -26,3 +33,25 @@ def test_flags_win_over_the_environment(monkeypatch, tmp_path):
     s = settings_from_args(args)
     assert s.port == 9100 and s.viewer is False and s.allowed_hosts == ("x.example",)
     assert s.data_dir == tmp_path / "env"  # not given as a flag: the environment's
+
+
+@pytest.mark.parametrize("argv, env, message", [
+    (["--port", "-1"], {}, "--port: Input should be greater than or equal to 1 (got -1)"),
+    ([], {"QUADTUNE_WORKERS": "0"}, "QUADTUNE_WORKERS: Input should be greater than or equal to 1 (got '0')"),
+])
+def test_a_bad_setting_is_one_line_naming_it(tmp_path, argv, env, message):
+    """A real ``quadtune serve``: it stops before starting anything, with exit status 2 (``--port -1``
+    used to run the whole start-up and end in uvicorn's error, status 3; a bad variable was
+    pydantic's traceback)."""
+    proc = subprocess.run([sys.executable, "-m", "quadtune", "serve", "--no-viewer", "--data-dir", str(tmp_path),
+                           *argv], env={**os.environ, **env}, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stderr == f"quadtune: error: {message}\n", proc.stderr
+
+
+def test_ports_are_tcp_ports(monkeypatch):
+    """uvicorn takes port 70000 as 70000 mod 65536 and announces a URL nothing listens on."""
+    monkeypatch.setenv("QUADTUNE_VISER_PORT", "70000")
+    with pytest.raises(ConfigError, match=r"^QUADTUNE_VISER_PORT: Input should be less than or equal to 65535"):
+        settings_from_args(build_parser().parse_args(["serve"]))
+    with pytest.raises(ConfigError, match=r"^--port: Input should be greater than or equal to 1 \(got 0\)"):
+        settings_from_args(build_parser().parse_args(["serve", "--port", "0"]))

@@ -14,6 +14,8 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from pydantic import ValidationError
+
 from quadtune.api.settings import Settings
 from quadtune.errors import ConfigError
 from quadtune.jsonfile import check_writable_folder
@@ -25,14 +27,31 @@ HEADERS_MAX_BYTES = 64 * 1024  # h11's limit on an incomplete request head
 FD_RESERVE = 128  # descriptors kept for the database, worker pipes, logs and the viewer
 
 
+# the ``quadtune serve`` flag of each Settings field that has one (the others are variables only)
+_FLAGS = {"data_dir": "--data-dir", "database_url": "--database-url", "workers": "--workers", "host": "--host",
+          "port": "--port", "viser_port": "--viser-port", "allowed_hosts": "--allowed-host",
+          "dask_scheduler": "--dask-scheduler", "viewer": "--no-viewer"}
+
+
 def settings_from_args(args) -> Settings:
-    """The flags that were given override the environment (``QUADTUNE_*``) and Settings' defaults."""
+    """The flags that were given override the environment (``QUADTUNE_*``) and Settings' defaults.
+
+    A value Settings refuses, from a flag or a variable, is a ``ConfigError`` (exit status 2) that
+    names that flag or variable: pydantic's own ValidationError is a traceback of several lines."""
     given = {"data_dir": args.data_dir, "database_url": args.database_url, "workers": args.workers,
              "host": args.host, "port": args.port, "viser_port": args.viser_port,
              "allowed_hosts": tuple(args.allowed_host) if getattr(args, "allowed_host", None) else None,
              "dask_scheduler": getattr(args, "dask_scheduler", None) or None,
              "viewer": False if args.no_viewer else None}
-    return Settings(**{k: v for k, v in given.items() if v is not None})
+    flags = {k: v for k, v in given.items() if v is not None}
+    try:
+        return Settings(**flags)
+    except ValidationError as exc:  # one line naming the flag, or the variable it came from
+        error = exc.errors()[0]
+        field = str(error["loc"][0]) if error["loc"] else ""
+        name = _FLAGS.get(field, field) if field in flags else (
+            field if field.startswith("QUADTUNE_") else f"QUADTUNE_{field.upper()}")
+        raise ConfigError(f"{name}: {error['msg']} (got {error.get('input')!r})") from None
 
 
 def data_dir_problem(data_dir: Path) -> str | None:

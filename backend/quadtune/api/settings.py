@@ -20,6 +20,8 @@ from quadtune.api.guards import MAX_BODY_BYTES
 from quadtune.jobs.config import FLIGHT_SECONDS_MAX
 from quadtune.store import sqlite_url
 
+PORT_MAX = 65535  # TCP's; uvicorn would take 70000 as 70000 mod 65536 and announce the wrong URL
+
 
 class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="QUADTUNE_", populate_by_name=True, extra="ignore")
@@ -28,8 +30,8 @@ class Settings(BaseSettings):
     database_url: str | None = None  # default: SQLite file in data_dir
     workers: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1)
     host: str = "127.0.0.1"
-    port: int = 8000
-    viser_port: int = 8080
+    port: int = Field(8000, ge=1, le=PORT_MAX)
+    viser_port: int = Field(8080, ge=1, le=PORT_MAX)
     viewer: bool = True
     api_token: str | None = None  # state-changing requests need it (Bearer or X-API-Token)
     checkpoint_every_s: float = Field(2.0, gt=0, validation_alias="QUADTUNE_CHECKPOINT_S")
