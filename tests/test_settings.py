@@ -10,7 +10,7 @@ import pytest
 
 from quadtune.api.server import settings_from_args
 from quadtune.api.settings import Settings
-from quadtune.cli import build_parser
+from quadtune.cli import build_parser, main
 from quadtune.errors import ConfigError
 
 
@@ -38,14 +38,27 @@ def test_flags_win_over_the_environment(monkeypatch, tmp_path):
 @pytest.mark.parametrize("argv, env, message", [
     (["--port", "-1"], {}, "--port: Input should be greater than or equal to 1 (got -1)"),
     ([], {"QUADTUNE_WORKERS": "0"}, "QUADTUNE_WORKERS: Input should be greater than or equal to 1 (got '0')"),
+    (["--database-url", "nope://x"], {}, "database URL nope://x: Can't load plugin: sqlalchemy.dialects:nope"),
+    (["--database-url", "sqlite:///TMP/no/such/folder/q.sqlite3"], {},
+     "cannot open the database sqlite:///TMP/no/such/folder/q.sqlite3: unable to open database file"),
+    ([], {"QUADTUNE_DATABASE_URL": "postgresql+nodriver://me:secret@db/quadtune"},
+     "database URL postgresql+nodriver://me:***@db/quadtune: "
+     "Can't load plugin: sqlalchemy.dialects:postgresql.nodriver"),
 ])
 def test_a_bad_setting_is_one_line_naming_it(tmp_path, argv, env, message):
     """A real ``quadtune serve``: it stops before starting anything, with exit status 2 (``--port -1``
     used to run the whole start-up and end in uvicorn's error, status 3; a bad variable was
     pydantic's traceback)."""
+    argv, message = [a.replace("TMP", str(tmp_path)) for a in argv], message.replace("TMP", str(tmp_path))
     proc = subprocess.run([sys.executable, "-m", "quadtune", "serve", "--no-viewer", "--data-dir", str(tmp_path),
                            *argv], env={**os.environ, **env}, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and proc.stderr == f"quadtune: error: {message}\n", proc.stderr
+
+
+def test_paper_names_a_database_url_it_cannot_use(tmp_path, capsys):
+    assert main(["paper", "--quick", "--out", str(tmp_path / "r"), "--database-url", "nope://x"]) == 2
+    err = capsys.readouterr().err
+    assert err == "quadtune: error: database URL nope://x: Can't load plugin: sqlalchemy.dialects:nope\n"
 
 
 def test_ports_are_tcp_ports(monkeypatch):
