@@ -47,6 +47,8 @@ def test_tune_then_evaluate(tmp_path):
         (["tune", "-a", "pso", "--hyper", "gamma=1", "-n", "8", "-i", "1"], "no hyper-parameter"),
         (["tune", "--seed", "-1", "-n", "8", "-i", "1", "-q"], "seed must be an integer in [0, 4294967295], not -1"),
         (["tune", "--wind", "-3", "-n", "8", "-i", "1", "-q"], "wind seed must be an integer in [0, 4294967295]"),
+        (["tune", "--alpha", "nan", "-n", "8", "-i", "1", "-q"], "alpha (eq. 6's overshoot weight) must be a finite"),
+        (["tune", "--alpha=-inf", "-n", "8", "-i", "1", "-q"], "must be a finite number, not -inf"),
         (["evaluate", "/no/such/file.json"], "cannot read gains file"),
         (["evaluate", "--wind", "strong", "x.json"], "wind is a seed"),
         (["frobnicate"], "invalid choice"),

@@ -1,5 +1,6 @@
 """The validity rules of a tuning set-up, written once and called by each front door: the optimizers
-(``Optimizer.__init__``, for Python callers), the API's schemas and the paper protocol's config.
+(``Optimizer.__init__``), the objective (``tuning.Objective``) and the wind (``WindConfig``) for Python
+callers and the CLI, the API's schemas and the paper protocol's config.
 
 Each function returns one-line messages (empty when all is well), so a caller can raise the first
 (``ConfigError``), collect them all (the protocol file), or attach them to a field (the API).
@@ -8,8 +9,9 @@ Hyper-parameters have their own single rule, ``quadtune.optim.base.validate_hype
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from numbers import Integral
+from numbers import Integral, Real
 
 POPULATION_MIN = 4  # the smallest population every optimizer here accepts
 ITERATIONS_MIN = 1
@@ -32,6 +34,15 @@ def seed_errors(seed: object, name: str = "seed") -> list[str]:
     no option; bools are not seeds)."""
     if isinstance(seed, bool) or not isinstance(seed, Integral) or not 0 <= int(seed) <= SEED_MAX:
         return [f"{name} must be an integer in [0, {SEED_MAX}], not {seed}"]
+    return []
+
+
+def alpha_errors(alpha: object) -> list[str]:
+    """eq. 6's overshoot weight is a finite number. (A negative one is allowed: it only turns
+    pruning off, docs/engine.md.) NaN would reach the kernel as "no alpha given" and score every
+    flight as diverged, so a run would end with a penalty cost and arbitrary gains."""
+    if isinstance(alpha, bool) or not isinstance(alpha, Real) or not math.isfinite(float(alpha)):
+        return [f"alpha (eq. 6's overshoot weight) must be a finite number, not {alpha}"]
     return []
 
 

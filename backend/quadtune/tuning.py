@@ -16,6 +16,7 @@ from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig
 from quadtune.optim import get_optimizer
 from quadtune.optim.base import Optimizer
+from quadtune.rules import alpha_errors
 from quadtune.scenarios import Scenario, get_scenario
 from quadtune.sim.core import Pruning, SimSetup, prepare, run_batch
 from quadtune.sim.exits import ExitReason
@@ -82,6 +83,8 @@ class Objective:
             self.winds = [self.winds]
         if not self.scenarios:
             raise ConfigError("at least one tuning scenario is needed")
+        if problems := alpha_errors(self.alpha):
+            raise ConfigError(problems[0])
         if not self.winds:
             self.winds = [None]
         self.setups = [
