@@ -29,6 +29,10 @@ from quadtune.sim.kernel import cost_limits as kernel_cost_limits
 
 # A candidate farther than this from its reference is taken as diverged (docs/engine.md).
 MAX_DISTANCE_M = 20.0
+# The longest flight prepare() samples: 10,000 s at the paper's 10 ms (a waypoint course's times
+# reach ±10,000 s). Its grid, reference and wind arrays alone take ~100 MB; a duration of 1e9 s
+# asked numpy for 745 GiB and died with a MemoryError.
+FLIGHT_STEPS_MAX = 1_000_000
 
 # The threading rule (measured: docs/engine.md, "Threads"). Below PARALLEL_MIN_BATCH candidates a
 # batch runs on the calling thread: waking numba's pool costs more than it saves, and one flight
@@ -78,6 +82,9 @@ def prepare(
     duration = float(scen.default_duration if duration is None else duration)
     if not duration > 0:
         raise ConfigError("duration must be positive")
+    if not math.isfinite(duration / dt) or round(duration / dt) > FLIGHT_STEPS_MAX:
+        raise ConfigError(f"duration must be at most {FLIGHT_STEPS_MAX:,} steps of dt = {dt:g} s "
+                          f"({FLIGHT_STEPS_MAX * dt:g} s), not {duration:g} s")
     n_steps = int(round(duration / dt))
     if n_steps < 1:
         raise ConfigError("duration must cover at least one step")
