@@ -192,6 +192,22 @@ def test_viewer_routes_name_an_unknown_job(client):
     assert "No job 424242 with a stored flight" in page.text and "jobs page" in page.text
 
 
+def test_exports_name_an_unknown_experiment_or_job(client):
+    """An export of an experiment or jobs the store does not have is a 404 naming them, as
+    /api/compare answers, not a 200 with an empty file that looks like "no results yet"."""
+    for kind in ("jobs.csv", "convergence.json", "metrics.csv"):
+        r = client.get(f"/api/export/{kind}", params={"experiment_id": 424242})
+        assert r.status_code == 404 and r.json() == {"detail": "experiment 424242 not found"}, (kind, r.text)
+        r = client.get(f"/api/export/{kind}", params={"jobs": "424242,424243"})
+        assert r.status_code == 404 and r.json() == {"detail": "job(s) 424242, 424243 not found"}, (kind, r.text)
+    job = client.post("/api/jobs", json={"algorithm": "random", "population": 4, "iterations": 1, "duration": 0.5})
+    assert job.status_code == 201, job.text
+    r = client.get("/api/export/jobs.json", params={"jobs": f"{job.json()['id']},424242"})
+    assert r.status_code == 404 and r.json() == {"detail": "job(s) 424242 not found"}
+    assert [row["id"] for row in client.get("/api/export/jobs.json", params={"jobs": job.json()["id"]}).json()] == [
+        job.json()["id"]]
+
+
 def test_huge_inputs_are_refused_and_not_echoed(client):
     r = client.post("/api/jobs", json={**TINY, "label": "x" * 100_000})
     assert r.status_code == 422 and len(r.content) < 2_000, len(r.content)

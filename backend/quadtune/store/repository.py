@@ -16,6 +16,7 @@ from typing import Any, cast
 from sqlalchemy import CursorResult, delete, func, insert, select, update
 from sqlalchemy.orm import Session
 
+from quadtune.errors import NotFound
 from quadtune.names import GAIN_NAMES, METRIC_FIELDS
 from quadtune.store.models import (
     Analysis,
@@ -73,6 +74,24 @@ def _scenario_name(spec: dict | str) -> str:
 
 def get_job(s: Session, job_id: int) -> Job | None:
     return s.get(Job, job_id)
+
+
+def require_experiment(s: Session, exp_id: int) -> Experiment:
+    """The experiment, or ``NotFound`` (HTTP 404) naming it."""
+    exp = s.get(Experiment, exp_id)
+    if exp is None:
+        raise NotFound(f"experiment {exp_id} not found")
+    return exp
+
+
+def require_jobs(s: Session, ids: Iterable[int]) -> None:
+    """``NotFound`` (HTTP 404) naming every id of ``ids`` the store has no job of: a comparison or an
+    export of ids that do not exist must say so, not answer about the others or with nothing."""
+    wanted = list(dict.fromkeys(ids))
+    known = set(s.scalars(select(Job.id).where(Job.id.in_(wanted)))) if wanted else set()
+    missing = [i for i in wanted if i not in known]
+    if missing:
+        raise NotFound(f"job(s) {', '.join(map(str, missing))} not found")
 
 
 def job_dict(s: Session, job: Job) -> dict:

@@ -9,7 +9,6 @@ from quadtune.api.deps import ExperimentId, ManagerDep, SessionDep, parse_ids
 from quadtune.api.models import READ, WRITE, ComparisonPublic, ExperimentPublic, responses
 from quadtune.api.schemas import ExperimentCreate, ExperimentUpdate
 from quadtune.api.validation import field_error
-from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
 from quadtune.jobs.config import BudgetExceeded, check_flight_budget
 from quadtune.scenarios import get_scenario
@@ -21,10 +20,7 @@ router = APIRouter(prefix="/api", tags=["experiments"])
 
 
 def _exp_or_404(s: Session, exp_id: int) -> Experiment:
-    exp = s.get(Experiment, exp_id)
-    if exp is None:
-        raise NotFound(f"experiment {exp_id} not found")
-    return exp
+    return repo.require_experiment(s, exp_id)
 
 
 @router.post("/experiments", response_model=ExperimentPublic, status_code=201, responses=responses(*WRITE))
@@ -84,7 +80,5 @@ def experiment_comparison(exp_id: ExperimentId, s: SessionDep) -> dict:
 @router.get("/compare", response_model=ComparisonPublic, responses=responses(*READ, 404))
 def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> dict:
     ids = parse_ids(jobs) or []
-    missing = [i for i in ids if repo.get_job(s, i) is None]
-    if missing:
-        raise NotFound(f"job(s) {', '.join(map(str, missing))} not found")
+    repo.require_jobs(s, ids)
     return compare_jobs(s, ids)

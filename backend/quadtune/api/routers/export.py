@@ -23,7 +23,12 @@ JOB_COLUMNS = ("id", "experiment_id", "label", "status", "algorithm", "scenario"
 
 
 def _jobs(s: Session, experiment_id: int | None, jobs: str | None):
-    found, _ = repo.list_jobs(s, experiment_id=experiment_id, ids=parse_ids(jobs), limit=100_000, newest_first=False)
+    ids = parse_ids(jobs)
+    if experiment_id is not None:
+        repo.require_experiment(s, experiment_id)
+    if ids:
+        repo.require_jobs(s, ids)
+    found, _ = repo.list_jobs(s, experiment_id=experiment_id, ids=ids, limit=100_000, newest_first=False)
     return found
 
 
@@ -50,7 +55,7 @@ def _render(rows: list[dict], fmt: str, name: str) -> Response:
                     headers={"Content-Disposition": f'attachment; filename="{name}.csv"'})
 
 
-@router.get("/{kind}.{fmt}", response_class=Response, responses={**CSV, **responses(*READ)})
+@router.get("/{kind}.{fmt}", response_class=Response, responses={**CSV, **responses(*READ, 404)})
 def export(kind: Literal["jobs", "convergence", "metrics"], fmt: Literal["csv", "json"], s: SessionDep,
            experiment_id: ExperimentFilter = None, jobs: str | None = None) -> Response:
     found = _jobs(s, experiment_id, jobs)
