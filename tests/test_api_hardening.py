@@ -208,6 +208,28 @@ def test_exports_name_an_unknown_experiment_or_job(client):
         job.json()["id"]]
 
 
+def test_an_empty_csv_export_still_has_its_header(client):
+    """docs/api.md: "CSV has a header row" — also when there are no rows yet (a queued job has no
+    convergence or metrics): a spreadsheet or ``csv.DictReader`` gets the columns, not an empty file."""
+    job = client.post("/api/jobs", json={"algorithm": "random", "population": 1000, "iterations": 600,
+                                         "duration": 0.5, "label": "header check"}).json()
+    assert client.post(f"/api/jobs/{job['id']}/cancel").json()["status"] == "cancelled"  # no metrics, ever
+    for kind, first in (("jobs", "id,experiment_id,label"), ("convergence", "job_id,iteration,best_cost"),
+                        ("metrics", "job_id,algorithm,seed,scenario,wind,wind_seed,diverged,exit_reason,rmse")):
+        body = client.get(f"/api/export/{kind}.csv", params={"jobs": job["id"]}).text
+        lines = body.splitlines()
+        assert lines and lines[0].startswith(first), (kind, body)
+        columns = lines[0].split(",")
+        assert len(columns) == len(set(columns))
+        if kind == "jobs":
+            assert len(lines) == 2
+        elif kind == "metrics":
+            assert len(lines) == 1, body
+        else:
+            json_rows = client.get(f"/api/export/{kind}.json", params={"jobs": job["id"]}).json()
+            assert len(lines) == 1 + len(json_rows), (kind, body)
+
+
 def test_huge_inputs_are_refused_and_not_echoed(client):
     r = client.post("/api/jobs", json={**TINY, "label": "x" * 100_000})
     assert r.status_code == 422 and len(r.content) < 2_000, len(r.content)

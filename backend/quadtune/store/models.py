@@ -164,10 +164,15 @@ class EvaluationRow(Base):
         exit_reason: Mapped[str | None]
 
     def to_dict(self) -> dict:
+        """Keyed by ``EVALUATION_FIELDS``, in that order."""
         out: dict = {"scenario": self.scenario, "wind": bool(self.wind), "wind_seed": self.wind_seed,
                "diverged": bool(self.diverged), "exit_reason": self.exit_reason}
         out.update({name: getattr(self, name) for name in METRIC_FIELDS})
         return out
+
+
+#: The keys of ``EvaluationRow.to_dict`` (an export's columns even when it has no rows).
+EVALUATION_FIELDS = ("scenario", "wind", "wind_seed", "diverged", "exit_reason", *METRIC_FIELDS)
 
 
 class TrajectoryRow(Base):

@@ -60,14 +60,11 @@ def job_to_dict(job: Job, result: Result | None) -> dict:
     }
 
 
+CONVERGENCE_FIELDS = ("iteration", "best_cost", "mean_cost", "evaluations", "elapsed_s")
+
+
 def convergence_to_dict(row: ConvergenceRow) -> dict:
-    return {
-        "iteration": row.iteration,
-        "best_cost": row.best_cost,
-        "mean_cost": row.mean_cost,
-        "evaluations": row.evaluations,
-        "elapsed_s": row.elapsed_s,
-    }
+    return {name: getattr(row, name) for name in CONVERGENCE_FIELDS}
 
 
 def experiment_to_dict(exp: Experiment, job_ids: list[int], status_counts: dict[str, int]) -> dict:

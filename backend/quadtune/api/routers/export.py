@@ -14,12 +14,15 @@ from quadtune.api.deps import ExperimentFilter, SessionDep, parse_ids
 from quadtune.api.models import CSV, READ, responses
 from quadtune.control import GAIN_NAMES
 from quadtune.store import repository as repo
-from quadtune.store.serialize import convergence_to_dict
+from quadtune.store.models import EVALUATION_FIELDS
+from quadtune.store.serialize import CONVERGENCE_FIELDS, convergence_to_dict
 
 router = APIRouter(prefix="/api/export", tags=["export"])
 JOB_COLUMNS = ("id", "experiment_id", "label", "status", "algorithm", "scenario", "population", "iterations", "seed",
                "alpha", "wind_seeds", "created_at", "started_at", "finished_at", "elapsed_s", "evaluations",
                "best_cost", *GAIN_NAMES, "code_version")
+COLUMNS = {"jobs": JOB_COLUMNS, "convergence": ("job_id", *CONVERGENCE_FIELDS),
+           "metrics": ("job_id", "algorithm", "seed", *EVALUATION_FIELDS)}
 
 
 def _jobs(s: Session, experiment_id: int | None, jobs: str | None):
@@ -47,10 +50,9 @@ def _render(rows: list[dict], fmt: str, name: str) -> Response:
     if fmt == "json":
         return JSONResponse(rows)
     buf = io.StringIO()
-    if rows:
-        w = csv.DictWriter(buf, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    w = csv.DictWriter(buf, fieldnames=COLUMNS[name])  # the header also when there are no rows
+    w.writeheader()
+    w.writerows(rows)
     return Response(buf.getvalue(), media_type="text/csv",
                     headers={"Content-Disposition": f'attachment; filename="{name}.csv"'})
 
