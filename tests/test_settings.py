@@ -41,6 +41,9 @@ def test_flags_win_over_the_environment(monkeypatch, tmp_path):
     (["--database-url", "nope://x"], {}, "database URL nope://x: Can't load plugin: sqlalchemy.dialects:nope"),
     (["--database-url", "sqlite:///TMP/no/such/folder/q.sqlite3"], {},
      "cannot open the database sqlite:///TMP/no/such/folder/q.sqlite3: unable to open database file"),
+    (["--dask-scheduler", "scheduler-without-port"], {},
+     "Dask scheduler address 'scheduler-without-port' is not usable: missing port number in address "
+     "'scheduler-without-port' (expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786)"),
     ([], {"QUADTUNE_DATABASE_URL": "postgresql+nodriver://me:secret@db/quadtune"},
      "database URL postgresql+nodriver://me:***@db/quadtune: "
      "Can't load plugin: sqlalchemy.dialects:postgresql.nodriver"),
@@ -55,10 +58,14 @@ def test_a_bad_setting_is_one_line_naming_it(tmp_path, argv, env, message):
     assert proc.returncode == 2 and proc.stderr == f"quadtune: error: {message}\n", proc.stderr
 
 
-def test_paper_names_a_database_url_it_cannot_use(tmp_path, capsys):
+def test_paper_names_a_database_url_or_scheduler_it_cannot_use(tmp_path, capsys):
     assert main(["paper", "--quick", "--out", str(tmp_path / "r"), "--database-url", "nope://x"]) == 2
     err = capsys.readouterr().err
     assert err == "quadtune: error: database URL nope://x: Can't load plugin: sqlalchemy.dialects:nope\n"
+    assert main(["paper", "--quick", "--out", str(tmp_path / "r"), "--dask-scheduler", "tcp://host:99999"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("quadtune: error: Dask scheduler address 'tcp://host:99999' is not usable: ") and (
+        err.count("\n") == 1), err
 
 
 def test_ports_are_tcp_ports(monkeypatch):

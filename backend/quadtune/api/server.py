@@ -158,6 +158,10 @@ def serve_cli(args) -> int:
 
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
     settings = settings_from_args(args)
+    if settings.dask_scheduler:  # before the store's start-up logs, so the message is the only line
+        from quadtune.jobs.dask_executor import check_scheduler_address
+
+        check_scheduler_address(settings.dask_scheduler)
     if settings.database_url is None:
         problem = data_dir_problem(Path(settings.data_dir))
         if problem:

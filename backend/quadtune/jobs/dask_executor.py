@@ -39,6 +39,7 @@ import uuid
 from dataclasses import dataclass
 from typing import Any
 
+from quadtune.errors import ConfigError
 from quadtune.jobs.executor import Task
 from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Message, Progress, RunnerMessage, Stopped, StopReason
 
@@ -48,6 +49,25 @@ ENV_SPLIT = "QUADTUNE_DASK_SPLIT"  # force the population split of every job (1:
 STOP_POLL_S = 0.25  # how often a task asks the scheduler whether it should stop
 FLUSH_S = 0.2  # progress rows are sent in batches at most this old (checkpoints and results at once)
 CONNECT_TIMEOUT_S = 5.0
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` when distributed can read it as ``[scheme://]HOST:PORT``, else a ``ConfigError``
+    naming it. An unreachable scheduler is a condition the executor waits out; an address that
+    cannot be parsed is the user's mistake, and ``Client`` raised it from inside the service's
+    start-up (a traceback, then another from the half-made client's ``__del__``)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme != "inproc":
+            host, port = parse_host_port(location)
+            if not host or not 1 <= int(port) <= 65535:
+                raise ValueError("expected a host name and a port in 1..65535")
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"Dask scheduler address {address!r} is not usable: {exc} "
+                          "(expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786)") from None
+    return address
 RECONNECT_S = 2.0
 RESTART_S = 30.0  # how long an abandoned worker's restart (nanny kill, then a fresh worker) may take
 TERMINAL = (Done, Stopped, Failed)
@@ -176,7 +196,7 @@ class DaskExecutor:
     kind = "dask"
 
     def __init__(self, address: str, checkpoint_every_s: float = 2.0, split: int | None = None):
-        self.address = address
+        self.address = check_scheduler_address(address)
         self.checkpoint_every_s = checkpoint_every_s
         env_split = os.environ.get(ENV_SPLIT)
         self.split = split if split is not None else (int(env_split) if env_split else None)
