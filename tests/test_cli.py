@@ -110,3 +110,19 @@ def test_an_unwritable_out_is_refused_before_the_run(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err == f"quadtune: error: the report folder (--out) {blocker / 'report'} is not writable (Not a directory)\n"
     assert blocker.read_text() == "keep me" and sorted(p.name for p in tmp_path.iterdir()) == ["plain-file"]
+
+
+def test_help_names_the_defaults():
+    """A newcomer reads ``--help`` before the README: the budget options say what they default to
+    (the values of quadtune.defaults, Table 2)."""
+    from quadtune import defaults
+
+    r = run("tune", "--help")
+    assert r.returncode == 0
+    text = " ".join(r.stdout.split())  # argparse wraps the lines
+    for needle in (f"(default {defaults.ALGORITHM})", f"(default {defaults.SCENARIO})",
+                   f"(default {defaults.POPULATION}, Table 2)", f"(default {defaults.ITERATIONS}, Table 2)",
+                   f"(default {defaults.SEED})", f"(default {defaults.ALPHA:g})"):
+        assert needle in text, needle
+    text = " ".join(run("paper", "--help").stdout.split())
+    assert f"(default {defaults.PAPER_SEEDS})" in text and f"(default {defaults.POPULATION}, Table 2)" in text

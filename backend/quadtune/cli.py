@@ -247,14 +247,20 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     t = sub.add_parser("tune", help="tune the 18 gains and print or write JSON")
-    t.add_argument("--algorithm", "-a", default=defaults.ALGORITHM, choices=sorted(OPTIMIZERS))
+    t.add_argument("--algorithm", "-a", default=defaults.ALGORITHM, choices=sorted(OPTIMIZERS),
+                   help=f"the tuner (default {defaults.ALGORITHM})")
     t.add_argument("--scenario", "-s", action="append", default=None,
-                   help="tuning scenario (repeat to average several); name, inline JSON or .json file")
-    t.add_argument("--population", "-n", type=_positive_int, default=defaults.POPULATION)
-    t.add_argument("--iterations", "-i", type=_positive_int, default=defaults.ITERATIONS)
-    t.add_argument("--seed", type=int, default=defaults.SEED)
+                   help="tuning scenario (repeat to average several); name, inline JSON or .json file "
+                        f"(default {defaults.SCENARIO})")
+    t.add_argument("--population", "-n", type=_positive_int, default=defaults.POPULATION,
+                   help=f"candidates per iteration (default {defaults.POPULATION}, Table 2)")
+    t.add_argument("--iterations", "-i", type=_positive_int, default=defaults.ITERATIONS,
+                   help=f"iterations (default {defaults.ITERATIONS}, Table 2)")
+    t.add_argument("--seed", type=int, default=defaults.SEED,
+                   help=f"the run's seed: the same seed gives the same result (default {defaults.SEED})")
     t.add_argument("--wind", type=int, action="append", help="tune under wind with this seed (repeatable)")
-    t.add_argument("--alpha", type=float, default=defaults.ALPHA, help="eq. 6 overshoot weight per metre")
+    t.add_argument("--alpha", type=float, default=defaults.ALPHA,
+                   help=f"eq. 6 overshoot weight per metre (default {defaults.ALPHA:g})")
     t.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
     t.add_argument("--hyper", action="append", metavar="NAME=VALUE", help="optimizer hyper-parameter")
     t.add_argument("--out", "-o", help="write the result JSON here")
@@ -266,7 +272,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     e = sub.add_parser("evaluate", help="fly gains from a JSON file and print the metrics table")
     e.add_argument("gains", help="JSON: a list of 18 gains, {axis: {kp, ki, kd}} or a tune result")
-    e.add_argument("--scenario", "-s", action="append", default=None)
+    e.add_argument("--scenario", "-s", action="append", default=None,
+                   help="scenario to fly (repeatable); name, inline JSON or .json file "
+                        "(default step, circle and lemniscate)")
     e.add_argument("--wind", type=_wind, default=None, help="wind seed, or 'none' (default)")
     e.add_argument("--both", action="store_true", help="evaluate without and with wind")
     e.add_argument("--json", action="store_true", help="print JSON rows instead of a table")
@@ -280,15 +288,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help=f"parameter spread: {defaults.ROBUSTNESS_SPREAD:g} on all (the default) or m=0.3,Ix=0.1")
     an.add_argument("--wind", action="store_true", help="fly each vehicle under its own wind")
     an.add_argument("--scenario", default="circle", help="Monte Carlo scenario (default circle)")
-    an.add_argument("--seed", type=int, default=0)
+    an.add_argument("--seed", type=int, default=defaults.SEED,
+                    help=f"the study's seed: vehicles and winds (default {defaults.SEED})")
     an.add_argument("--json", action="store_true", help="print JSON instead of tables")
     an.set_defaults(func=_cmd_analyze)
 
     pp = sub.add_parser("paper", help="reproduce the paper's protocol and write a report folder")
-    pp.add_argument("--quick", action="store_true", help="small budget: under two minutes")
-    pp.add_argument("--seeds", type=_seeds, default=None, help="count (N → 0..N-1) or comma list")
-    pp.add_argument("--population", type=_positive_int, default=None)
-    pp.add_argument("--iterations", type=_positive_int, default=None)
+    pp.add_argument("--quick", action="store_true",
+                    help="the protocol of experiments/paper-quick.json: a small budget, under two minutes "
+                         "(the flags below override it)")
+    pp.add_argument("--seeds", type=_seeds, default=None,
+                    help=f"count (N → 0..N-1) or comma list (default {defaults.PAPER_SEEDS})")
+    pp.add_argument("--population", type=_positive_int, default=None,
+                    help=f"candidates per iteration (default {defaults.POPULATION}, Table 2)")
+    pp.add_argument("--iterations", type=_positive_int, default=None,
+                    help=f"iterations (default {defaults.ITERATIONS}, Table 2)")
     pp.add_argument("--algorithms", default=None,
                     help="comma list, e.g. fpa,pso,cmaes,de,random (default: the protocol's, fpa,pso,cmaes)")
     pp.add_argument("--tuning-scenarios", default=None,
