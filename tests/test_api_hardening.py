@@ -60,6 +60,7 @@ STRICT_AND_FINITE = [
     ('"hyper": {"w": "fast"}', "hyper"),
     ('"wind_seeds": [-1]', "wind_seeds"),
     ('"wind_seeds": [1.5]', "wind_seeds"),
+    ('"wind_seeds": [3, 1, 3]', "wind_seeds"),
     (f'"lower": [NaN{", 0" * (N18 - 1)}]', "lower"),  # one side only: NaN is refused
     (f'"lower": [100{", 0" * (N18 - 1)}]', "upper"),  # one side only: above the default upper bound
     (f'"upper": [-1{", 10" * (N18 - 1)}]', "upper"),

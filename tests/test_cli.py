@@ -52,6 +52,7 @@ def test_tune_then_evaluate(tmp_path):
         (["tune", "--duration", "1e9", "-n", "8", "-i", "1", "-q"],
          "duration must be at most 1,000,000 steps of dt = 0.01 s (10000 s), not 1e+09 s"),
         (["tune", "--duration", "inf", "-n", "8", "-i", "1", "-q"], "duration must be at most"),
+        (["tune", "--wind", "1", "--wind", "2", "--wind", "1", "-n", "8", "-i", "1", "-q"], "--wind lists 1 twice"),
         (["evaluate", "/no/such/file.json"], "cannot read gains file"),
         (["evaluate", "--wind", "strong", "x.json"], "wind is a seed"),
         (["frobnicate"], "invalid choice"),

@@ -16,6 +16,7 @@ from pathlib import Path
 from quadtune import defaults
 from quadtune.errors import USER_ERRORS, ConfigError, UsageError
 from quadtune.jsonfile import check_writable_file, read_json_file
+from quadtune.rules import repeated_errors
 
 EXIT_USAGE = 2
 
@@ -99,6 +100,8 @@ def _cmd_tune(args) -> int:
     from quadtune.version import code_version
 
     scenarios = [_scenario_arg(s) for s in args.scenario]
+    if problems := repeated_errors(args.wind or [], "--wind"):
+        raise UsageError(problems[0])
     if args.out:  # before the run, not after its minutes
         check_writable_file(args.out, "output file (--out)")
 

@@ -37,6 +37,17 @@ def seed_errors(seed: object, name: str = "seed") -> list[str]:
     return []
 
 
+def repeated_errors(values: Sequence[object], name: str) -> list[str]:
+    """Each of ``values`` once: a wind seed listed twice only weighs that wind double in eq. 6's mean
+    (and counts twice against the service's flight-second cap)."""
+    seen: set = set()
+    for v in values:
+        if v in seen:
+            return [f"{name} lists {v} twice"]
+        seen.add(v)
+    return []
+
+
 def alpha_errors(alpha: object) -> list[str]:
     """eq. 6's overshoot weight is a finite number. (A negative one is allowed: it only turns
     pruning off, docs/engine.md.) NaN would reach the kernel as "no alpha given" and score every

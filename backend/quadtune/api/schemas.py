@@ -36,7 +36,7 @@ from quadtune.jobs.config import (
 )
 from quadtune.optim import OPTIMIZERS
 from quadtune.optim.base import validate_hyper
-from quadtune.rules import SEED_MAX, bounds_errors
+from quadtune.rules import SEED_MAX, bounds_errors, repeated_errors
 from quadtune.scenarios import SCENARIOS, get_scenario
 from quadtune.scenarios.base import PARAM_ABS_MAX, POINTS_MAX, parameter_shapes
 from quadtune.store.models import ID_MAX
@@ -61,6 +61,16 @@ def _shape_schema(shape: str) -> dict:
     return {"number": number, "vector3": vector,
             "numbers": {"type": "array", "items": number, "minItems": 2, "maxItems": POINTS_MAX},
             "vectors3": {"type": "array", "items": vector, "minItems": 2, "maxItems": POINTS_MAX}}[shape]
+
+
+def _wind_seeds_field() -> Any:
+    return Field(default_factory=list, max_length=WIND_SEEDS_MAX, json_schema_extra={"uniqueItems": True})
+
+
+def _distinct(values: list[int], name: str) -> list[int]:
+    if problems := repeated_errors(values, name):
+        raise ValueError(problems[0])
+    return values
 
 
 def scenario_json_schema() -> dict:
@@ -143,7 +153,7 @@ class JobCreate(_Strict):
     population: int = _population()
     iterations: int = _iterations()
     seed: Seed = DEFAULTS["seed"]
-    wind_seeds: list[Seed] = Field(default_factory=list, max_length=WIND_SEEDS_MAX)
+    wind_seeds: list[Seed] = _wind_seeds_field()
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
     duration: float | None = Field(None, ge=0.5, le=120)
     hyper: dict[str, float] = Field(default_factory=dict, max_length=HYPER_KEYS_MAX)
@@ -153,6 +163,7 @@ class JobCreate(_Strict):
     experiment_id: int | None = Field(None, ge=1, le=ID_MAX)
 
     _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))
+    _winds = field_validator("wind_seeds")(classmethod(lambda cls, v: _distinct(v, "wind_seeds")))
 
     @field_validator("scenarios")
     @classmethod
@@ -179,7 +190,7 @@ class ExperimentCreate(_Strict):
                                           max_length=10)
     population: int = _population()
     iterations: int = _iterations()
-    wind_seeds: list[Seed] = Field(default_factory=list, max_length=WIND_SEEDS_MAX)
+    wind_seeds: list[Seed] = _wind_seeds_field()
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
     duration: float | None = Field(None, ge=0.5, le=120)
     hyper: dict[AlgorithmName, dict[str, float]] = Field(default_factory=dict)
@@ -200,6 +211,8 @@ class ExperimentCreate(_Strict):
         if len(set(v)) != len(v):
             raise ValueError("seeds must be distinct")
         return v
+
+    _winds = field_validator("wind_seeds")(classmethod(lambda cls, v: _distinct(v, "wind_seeds")))
 
     @field_validator("scenarios")
     @classmethod
