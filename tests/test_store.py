@@ -112,3 +112,31 @@ def test_viewer_source_lists_only_jobs_with_trajectories(tmp_path):
     loaded = src.load(a, "step", False)
     assert loaded is not None and loaded.position.shape == traj.position.shape
     assert src.load(a, "circle", False) is None
+
+
+def test_ids_of_deleted_jobs_and_experiments_are_never_given_again(tmp_path):
+    """SQLite hands out max(id) + 1, so deleting the newest job made the next one "job 7" again:
+    links (/viewer?jobs=7, /api/compare?jobs=…), exported CSVs and reports naming job 7 then
+    silently meant another run. Ids only ever grow, across restarts too; a v1 file's counters
+    start past the ids it already holds."""
+    cfg = normalize_config("pso", ["step"], 8, 10, 1)
+    _, factory = _store(tmp_path)
+    with factory.begin() as s:
+        exp = repo.create_experiment(s, "first", None, {}).id
+        first = repo.create_job(s, cfg, code_version="x", experiment_id=exp).id
+        s.get(repo.Job, first).status = "cancelled"
+    with factory.begin() as s:
+        assert repo.delete_experiment(s, exp)
+    _, factory = _store(tmp_path)  # a restart on the same file
+    with factory.begin() as s:
+        assert repo.create_experiment(s, "second", None, {}).id == exp + 1
+        assert repo.create_job(s, cfg, code_version="x").id == first + 1
+
+    v1 = tmp_path / "v1"
+    v1.mkdir()
+    shutil.copy(Path(__file__).parent / "data" / "store-v1-a58a401.sqlite3", v1 / "quadtune.sqlite3")
+    engine, factory = _store(v1)
+    with engine.connect() as c:
+        top = c.execute(text("SELECT max(id) FROM jobs")).scalar()
+    with factory.begin() as s:
+        assert repo.create_job(s, cfg, code_version="x").id == top + 1

@@ -49,6 +49,17 @@ class Base(DeclarativeBase):
     pass
 
 
+class IdHighWater(Base):
+    """The highest id each table (``jobs``, ``experiments``) has handed out (revision 0006). SQLite
+    gives a new row max(id) + 1, so deleting the newest job gave its id to the next one, and every
+    link, export or report naming it silently meant another run; ``repository.next_id`` counts
+    from here instead, so an id is never given twice."""
+
+    __tablename__ = "id_high_water"
+    name: Mapped[str] = mapped_column(String(40), primary_key=True)
+    last_id: Mapped[int] = mapped_column(Integer)
+
+
 class Experiment(Base):
     __tablename__ = "experiments"
     id: Mapped[int] = mapped_column(Integer, primary_key=True)

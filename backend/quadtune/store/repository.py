@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from enum import StrEnum
 from typing import Any, cast
 
-from sqlalchemy import CursorResult, delete, func, insert, select, update
+from sqlalchemy import CursorResult, case, delete, func, insert, select, update
 from sqlalchemy.orm import Session
 
 from quadtune.errors import NotFound
@@ -24,6 +24,7 @@ from quadtune.store.models import (
     ConvergenceRow,
     EvaluationRow,
     Experiment,
+    IdHighWater,
     Job,
     Result,
     TrajectoryRow,
@@ -41,10 +42,27 @@ def _rowcount(result: Any) -> int:
 # -- jobs -------------------------------------------------------------------------------------
 
 
+def next_id(s: Session, model: type[Job] | type[Experiment]) -> int:
+    """A new id for ``model``'s table, above every id it has ever handed out (``IdHighWater``): a
+    deleted job's or experiment's id is never given to another. One ``UPDATE … RETURNING``, so
+    concurrent submissions (the API's worker threads) each get their own id: the first write of a
+    transaction holds SQLite's write lock (a row lock elsewhere) until it commits."""
+    name = model.__tablename__
+    top = select(func.coalesce(func.max(model.id), 0)).scalar_subquery()  # rows added by other means
+    higher = case((IdHighWater.last_id >= top, IdHighWater.last_id), else_=top)
+    new = s.scalar(update(IdHighWater).where(IdHighWater.name == name)
+                   .values(last_id=higher + 1).returning(IdHighWater.last_id))
+    if new is None:  # a store whose revision 0006 row is missing (made from the models directly)
+        new = (s.scalar(select(func.max(model.id))) or 0) + 1
+        s.add(IdHighWater(name=name, last_id=new))
+    return int(new)
+
+
 def create_job(s: Session, config: dict, *, code_version: str, experiment_id: int | None = None,
                label: str = "") -> Job:
     """A queued job from a normalised config (see ``quadtune.jobs.config``)."""
     job = Job(
+        id=next_id(s, Job),
         experiment_id=experiment_id,
         label=label or f"{config['algorithm']} seed {config['seed']}",
         status=JobStatus.QUEUED,
@@ -347,7 +365,7 @@ def trajectory_index(s: Session) -> dict[int, list[tuple[str, bool]]]:
 
 
 def create_experiment(s: Session, name: str, preset: str | None, config: dict) -> Experiment:
-    exp = Experiment(name=name, preset=preset, config=config)
+    exp = Experiment(id=next_id(s, Experiment), name=name, preset=preset, config=config)
     s.add(exp)
     s.flush()
     return exp
