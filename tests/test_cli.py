@@ -71,6 +71,10 @@ def test_bad_gains_file(tmp_path):
     bad.write_text("[1, 2, 3]")
     r = run("evaluate", str(bad))
     assert r.returncode == 2 and "expected 18 gains" in r.stderr
+    bad.write_text('{"id": 7, "status": "queued", "gains": null}')  # GET /api/jobs/7 before it succeeded
+    r = run("evaluate", str(bad))
+    assert r.returncode == 2 and r.stderr == (
+        f"quadtune: error: gains file {bad}: its gains are null: a job has gains only once it has succeeded\n")
     bad.write_text("{not json")
     r = run("evaluate", str(bad))
     assert r.returncode == 2 and "not JSON" in r.stderr

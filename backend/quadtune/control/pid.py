@@ -113,6 +113,8 @@ def gains_from_any(value) -> np.ndarray:
     """Accept a flat list of 18, a {axis: {kp, ki, kd}} dict or a {"gains": ...} wrapper."""
     if isinstance(value, dict):
         if "gains" in value:
+            if value["gains"] is None:  # a job object saved from the API before the job succeeded
+                raise ConfigError("its gains are null: a job has gains only once it has succeeded")
             return gains_from_any(value["gains"])
         try:
             return np.array([float(value[a][t]) for a in AXES for t in TERMS])
