@@ -17,6 +17,7 @@ from quadtune import defaults
 from quadtune.errors import USER_ERRORS, ConfigError, UsageError
 from quadtune.jsonfile import check_writable_file, read_json_file
 from quadtune.rules import repeated_errors
+from quadtune.scenarios import PAPER_SCENARIOS
 
 EXIT_USAGE = 2
 
@@ -290,7 +291,8 @@ def build_parser() -> argparse.ArgumentParser:
     an.add_argument("--spread", type=_spread, default=defaults.ROBUSTNESS_SPREAD,
                     help=f"parameter spread: {defaults.ROBUSTNESS_SPREAD:g} on all (the default) or m=0.3,Ix=0.1")
     an.add_argument("--wind", action="store_true", help="fly each vehicle under its own wind")
-    an.add_argument("--scenario", default="circle", help="Monte Carlo scenario (default circle)")
+    an.add_argument("--scenario", default=defaults.ROBUSTNESS_SCENARIO,
+                    help=f"Monte Carlo scenario (default {defaults.ROBUSTNESS_SCENARIO})")
     an.add_argument("--seed", type=int, default=defaults.SEED,
                     help=f"the study's seed: vehicles and winds (default {defaults.SEED})")
     an.add_argument("--json", action="store_true", help="print JSON instead of tables")
@@ -341,7 +343,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "scenario", "absent") is None:
-        args.scenario = ["step"] if args.command == "tune" else ["step", "circle", "lemniscate"]
+        args.scenario = [defaults.SCENARIO] if args.command == "tune" else list(PAPER_SCENARIOS)
     try:
         return int(args.func(args) or 0)
     except USER_ERRORS as exc:

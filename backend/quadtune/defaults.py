@@ -29,6 +29,7 @@ ROBUST_HOLD_S = 2.0
 # Monte Carlo robustness studies (quadtune.robustness, `quadtune analyze`, the service, the report):
 # vehicles flown and each Table 1 parameter's relative spread, U(1 − spread, 1 + spread).
 ROBUSTNESS_SAMPLES = 500
+ROBUSTNESS_SCENARIO = "circle"  # the flight each vehicle flies: the paper's wind test flies the circle
 ROBUSTNESS_SPREAD = 0.2
 
 # One palette for every series, everywhere (report figures, the 3-D viewer, the dashboard):

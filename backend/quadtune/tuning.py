@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from quadtune.control.pid import LOWER_BOUNDS, UPPER_BOUNDS
-from quadtune.defaults import ALPHA, DT, ITERATIONS, POPULATION
+from quadtune.defaults import ALPHA, DT, ITERATIONS, POPULATION, SEED
 from quadtune.errors import ConfigError
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig
@@ -188,7 +188,7 @@ def tune(
     scenario: str | dict | Scenario | Sequence = "step",
     population: int = POPULATION,
     iterations: int = ITERATIONS,
-    seed: int = 0,
+    seed: int = SEED,
     *,
     wind: None | int | dict | WindConfig | Sequence = None,
     alpha: float = DEFAULT_ALPHA,

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from quadtune.control.pid import gains_from_any
-from quadtune.defaults import DT, ROBUSTNESS_SAMPLES, ROBUSTNESS_SPREAD
+from quadtune.defaults import DT, ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SEED
 from quadtune.errors import ConfigError
 from quadtune.evaluation import METRIC_FIELDS, accumulated_metrics
 from quadtune.model.params import QuadParams
@@ -153,9 +153,9 @@ def _wind_template(wind: bool | None | int | dict | WindConfig) -> WindConfig | 
 
 def robustness(
     gains,
-    scenario: str | dict | Scenario = "circle",
+    scenario: str | dict | Scenario = ROBUSTNESS_SCENARIO,
     samples: int = ROBUSTNESS_SAMPLES,
-    seed: int = 0,
+    seed: int = SEED,
     spread: float | Mapping[str, float] = ROBUSTNESS_SPREAD,
     wind: bool | None | dict | WindConfig = True,
     params: QuadParams | dict | None = None,

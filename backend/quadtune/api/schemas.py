@@ -21,7 +21,7 @@ from pydantic import (
 )
 
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
-from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SPREAD
+from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SEED
 from quadtune.jobs.config import (
     BATCH_JOBS_MAX,
     BUDGET_MAX,
@@ -237,9 +237,9 @@ SPREAD_MAX = 0.9  # a factor U(1 − s, 1 + s) must stay clearly positive
 class RobustnessCreate(_Strict):
     """A Monte Carlo robustness study of a job's best gains (``quadtune.robustness``)."""
 
-    scenario: ScenarioSpec = "circle"
+    scenario: ScenarioSpec = ROBUSTNESS_SCENARIO
     samples: int = Field(ROBUSTNESS_SAMPLES, ge=1, le=STUDY_SAMPLES_MAX)
-    seed: Seed = 0
+    seed: Seed = SEED
     spread: (Annotated[float, Field(ge=0, le=SPREAD_MAX)]
              | dict[str, Annotated[float, Field(ge=0, le=SPREAD_MAX)]]) = ROBUSTNESS_SPREAD
     wind: bool = True

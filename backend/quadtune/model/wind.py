@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from quadtune.defaults import WIND_SEED
 from quadtune.errors import ConfigError
 from quadtune.jit import jit
 from quadtune.rules import seed_errors
@@ -22,7 +23,7 @@ from quadtune.rules import seed_errors
 class WindConfig:
     """Parameters of eq. 18–20 with the paper's values (section 4.5)."""
 
-    seed: int = 0
+    seed: int = WIND_SEED
     sigma_x: float = 1.2  # OU standard deviation [m/s]
     sigma_y: float = 1.2
     sigma_z: float = 0.5

@@ -18,12 +18,12 @@ from scipy import stats as sps
 
 from quadtune.analysis import robustness, stability
 from quadtune.comparison import JobOutcome
-from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SPREAD
+from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SEED
 from quadtune.paper.tables import Table, fmt, fmt_p
 
 SETUP = "step"  # the paper's tuning scenario; every algorithm has one
-STUDY_SCENARIO = "circle"
-STUDY_SEED = 0
+STUDY_SCENARIO = ROBUSTNESS_SCENARIO
+STUDY_SEED = SEED
 LOOPS = ("x", "y", "z", "phi", "theta")  # psi is reported apart: no scenario excites the nominal yaw
 
 

@@ -24,6 +24,7 @@ from quadtune.defaults import (
     ROBUST_HOLD_S,
     ROBUST_WIND_SEEDS,
     ROBUSTNESS_SAMPLES,
+    WIND_SEED,
 )
 from quadtune.errors import ConfigError
 from quadtune.jsonfile import read_json_file
@@ -136,7 +137,7 @@ class ProtocolConfig:
     alpha: float = DEFAULT_ALPHA
     hyper: dict[str, dict[str, float]] = field(default_factory=dict)  # per algorithm overrides
     scenarios: tuple[str, ...] = PAPER_SCENARIOS
-    wind_seed: int = 0
+    wind_seed: int = WIND_SEED
     workers: int | str = "auto"  # worker processes; "auto": see ``worker_count``
     out: str | None = None  # report folder; None → reports/<name>-<UTC time>
     # vehicles of the report's Monte Carlo robustness study (±20 %, wind; 0: margins only)
