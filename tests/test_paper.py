@@ -147,14 +147,20 @@ def test_same_config_and_seed_give_the_same_numbers_in_a_pool(report, tmp_path):
 @pytest.mark.parametrize("argv, needle", [
     (["paper", "--algorithms", "fpa,nope"], "unknown algorithm 'nope'"),
     (["paper", "--seeds", "0,0"], "a seed is listed twice"),
-    (["paper", "--seeds=-1,2"], "non-negative"),
+    (["paper", "--seeds=-1,2"], "seeds must be integers in [0, 4294967295], not [-1]"),
+    (["paper", "--seeds", "4294967296"], "the number of seeds must be in [1, 100], not 4294967296"),
+    (["paper", "--seeds", ",".join(map(str, range(101)))], "at most 100 seeds, not 101"),
     (["paper", "--config", "/nonexistent/protocol.json"], "cannot read protocol file"),
     (["paper", "--population", "2"], "population must be at least 4"),
     (["paper", "--tuning-scenarios", "step,moon"], "moon"),
     (["paper", "--algorithms", "fpa", "--tuning-scenarios", ","], "--tuning-scenarios needs at least one name"),
 ])
 def test_cli_bad_values_exit_2_with_one_line(argv, needle, capsys):
-    assert main(argv) == 2
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # an option argparse's own type refuses: its one-line error, status 2
+        code = exc.code
+    assert code == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1, err
 
@@ -176,6 +182,12 @@ def test_cli_bad_config_file_and_bad_type(tmp_path, capsys):
     bad.write_text('{"robust": {"wind_seeds": [1, 4], "eval_wind_seeds": [0, 4]}}')  # compared under unseen winds
     assert main(["paper", "--config", str(bad)]) == 2
     assert "robust.eval_wind_seeds must not contain a tuning wind seed (4)" in capsys.readouterr().err
+    for setting, message in (('"wind_seed": -1', "wind_seed must be an integer in [0, 4294967295], not -1"),
+                             ('"workers": 65', "workers must be 'auto' or an integer in [1, 64], not 65"),
+                             ('"workers": true', "workers must be 'auto' or an integer in [1, 64], not True")):
+        bad.write_text(f"{{{setting}}}")
+        assert main(["paper", "--config", str(bad)]) == 2
+        assert message in capsys.readouterr().err
     for hold in ("0", "10", "true", '"2"'):
         bad.write_text(f'{{"robust": {{"hold_s": {hold}}}}}')
         assert main(["paper", "--config", str(bad)]) == 2
@@ -225,8 +237,9 @@ def test_a_job_is_never_evaluated_under_a_wind_it_was_tuned_on():
 @pytest.mark.parametrize(("seeds", "message"), [
     ([], "needs at least one wind seed"),
     ([8, 8], "lists a seed twice"),
-    ([-1], "must be non-negative integers"),
-    ([2.5], "must be non-negative integers"),
+    ([-1], "must be integers in [0, 4294967295]"),
+    ([2.5], "must be integers in [0, 4294967295]"),
+    ([2**32], "must be integers in [0, 4294967295]"),
 ])
 def test_robust_wind_seed_lists_are_checked_alike(key, seeds, message):
     from quadtune.paper.config import RobustRow

@@ -38,6 +38,7 @@ def test_flags_win_over_the_environment(monkeypatch, tmp_path):
 @pytest.mark.parametrize("argv, env, message", [
     (["--port", "-1"], {}, "--port: Input should be greater than or equal to 1 (got -1)"),
     ([], {"QUADTUNE_WORKERS": "0"}, "QUADTUNE_WORKERS: Input should be greater than or equal to 1 (got '0')"),
+    (["--workers", "200"], {}, "--workers: Input should be less than or equal to 64 (got 200)"),
     (["--database-url", "nope://x"], {}, "database URL nope://x: Can't load plugin: sqlalchemy.dialects:nope"),
     (["--database-url", "sqlite:///TMP/no/such/folder/q.sqlite3"], {},
      "cannot open the database sqlite:///TMP/no/such/folder/q.sqlite3: unable to open database file"),

@@ -16,7 +16,7 @@ from pathlib import Path
 from quadtune import defaults
 from quadtune.errors import USER_ERRORS, ConfigError, UsageError
 from quadtune.jsonfile import check_writable_file, read_json_file
-from quadtune.rules import repeated_errors
+from quadtune.rules import SEEDS_MAX, repeated_errors
 from quadtune.scenarios import PAPER_SCENARIOS
 
 EXIT_USAGE = 2
@@ -54,8 +54,8 @@ def _seeds(text: str) -> list[int]:
         n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is neither a count nor a comma list of seeds") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError("the number of seeds must be at least 1")
+    if not 1 <= n <= SEEDS_MAX:
+        raise argparse.ArgumentTypeError(f"the number of seeds must be in [1, {SEEDS_MAX}], not {n}")
     return list(range(n))
 
 

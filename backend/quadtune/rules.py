@@ -18,6 +18,10 @@ ITERATIONS_MIN = 1
 # Seeds (an optimizer's, a wind realisation's, a Monte Carlo study's) are numpy seeds, which must be
 # non-negative; the upper end keeps them inside what the service stores and JSON readers keep exact.
 SEED_MAX = 2**32 - 1
+SEEDS_MAX = 100  # seeds of one experiment or paper protocol (each is a job per algorithm and set-up)
+# Worker processes on one machine: each holds numba's compiled kernels (~0.2 GB); more than this is a
+# typo (a cluster scales out through --dask-scheduler instead).
+WORKERS_MAX = 64
 
 
 def budget_errors(population: int, iterations: int) -> list[str]:

@@ -18,6 +18,7 @@ from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 from quadtune.api.guards import MAX_BODY_BYTES
 from quadtune.jobs.config import FLIGHT_SECONDS_MAX
+from quadtune.rules import WORKERS_MAX
 from quadtune.store import sqlite_url
 
 PORT_MAX = 65535  # TCP's; uvicorn would take 70000 as 70000 mod 65536 and announce the wrong URL
@@ -28,7 +29,7 @@ class Settings(BaseSettings):
 
     data_dir: Path = Path("data")
     database_url: str | None = None  # default: SQLite file in data_dir
-    workers: int = Field(default_factory=lambda: os.cpu_count() or 1, ge=1)
+    workers: int = Field(default_factory=lambda: min(os.cpu_count() or 1, WORKERS_MAX), ge=1, le=WORKERS_MAX)
     host: str = "127.0.0.1"
     port: int = Field(8000, ge=1, le=PORT_MAX)
     viser_port: int = Field(8080, ge=1, le=PORT_MAX)

@@ -22,7 +22,7 @@ BUDGET_MAX = 600_000  # population × iterations: ten paper-scale runs, about 4 
 # × wind settings (the kernel's dt is fixed, so steps are this × 100). The default equals BUDGET_MAX
 # on the paper's 10 s step; a 120 s waypoint course or robust tuning over 10 winds gets less.
 FLIGHT_SECONDS_MAX = 6_000_000.0
-SEEDS_MAX = 100
+SEEDS_MAX = rules.SEEDS_MAX
 WIND_SEEDS_MAX = 10
 BATCH_JOBS_MAX = 500
 DEFAULTS: dict[str, Any] = {

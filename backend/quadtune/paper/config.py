@@ -30,7 +30,7 @@ from quadtune.errors import ConfigError
 from quadtune.jsonfile import read_json_file
 from quadtune.optim import OPTIMIZERS
 from quadtune.optim.base import validate_hyper
-from quadtune.rules import budget_errors
+from quadtune.rules import SEED_MAX, SEEDS_MAX, WORKERS_MAX, budget_errors, seed_errors
 from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
 from quadtune.tuning import DEFAULT_ALPHA
 
@@ -45,8 +45,8 @@ def _wind_seed_problems(name: str, seeds: tuple[int, ...]) -> list[str]:
         out.append(f"{name} needs at least one wind seed")
     if len(set(seeds)) != len(seeds):
         out.append(f"{name} lists a seed twice")
-    if any(not isinstance(w, int) or isinstance(w, bool) or w < 0 for w in seeds):
-        out.append(f"{name} must be non-negative integers")
+    if any(seed_errors(w) for w in seeds):
+        out.append(f"{name} must be integers in [0, {SEED_MAX}]")
     return out
 
 
@@ -162,8 +162,11 @@ class ProtocolConfig:
             out.append("at least one seed is needed")
         if len(set(self.seeds)) != len(self.seeds):
             out.append("a seed is listed twice")
-        if any(s < 0 for s in self.seeds):
-            out.append("seeds must be non-negative")
+        if len(self.seeds) > SEEDS_MAX:
+            out.append(f"at most {SEEDS_MAX} seeds, not {len(self.seeds)}")
+        if bad := [s for s in self.seeds if seed_errors(s)]:
+            out.append(f"seeds must be integers in [0, {SEED_MAX}], not {bad}")
+        out.extend(seed_errors(self.wind_seed, "wind_seed"))
         out.extend(budget_errors(self.population, self.iterations))
         if not 0 <= self.analysis_samples <= 5000:
             out.append("analysis_samples must be in [0, 5000]")
@@ -187,8 +190,9 @@ class ProtocolConfig:
                     validate_hyper(cls, hyper)
                 except ConfigError as exc:
                     out.append(str(exc))
-        if not (self.workers == "auto" or (isinstance(self.workers, int) and self.workers >= 1)):
-            out.append(f"workers must be 'auto' or a positive integer, not {self.workers!r}")
+        if not (self.workers == "auto" or (isinstance(self.workers, int) and not isinstance(self.workers, bool)
+                                           and 1 <= self.workers <= WORKERS_MAX)):
+            out.append(f"workers must be 'auto' or an integer in [1, {WORKERS_MAX}], not {self.workers!r}")
         return out
 
     def worker_count(self) -> int:
@@ -200,7 +204,7 @@ class ProtocolConfig:
         if self.workers != "auto":
             return int(self.workers)
         cores = os.cpu_count() or 1
-        return max(1, min(cores, self.job_count()))
+        return max(1, min(cores, WORKERS_MAX, self.job_count()))
 
     def robust_algorithms(self) -> tuple[str, ...]:
         if self.robust is None:
