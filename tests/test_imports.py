@@ -34,3 +34,13 @@ def test_every_module_imports_alone():
     assert "quadtune.viewer.routes" in names
     r = subprocess.run([sys.executable, "-c", CODE, *names], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_the_service_starts_without_scipy_stats():
+    """``quadtune serve`` imports the app before it answers; scipy.stats alone is about a third of
+    that import (~1 s), and only the comparison's rank-sum test needs it: it loads on first use."""
+    code = ("import sys, quadtune.api.server, quadtune.api.app, quadtune.stats as st;"
+            "assert 'scipy.stats' not in sys.modules, 'scipy.stats imported at start-up';"
+            "st.ranksum_pvalue([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]); assert 'scipy.stats' in sys.modules")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr

@@ -8,7 +8,6 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import stats
 
 
 def summarize(values: Sequence[float | None]) -> dict[str, float | int | None]:
@@ -34,6 +33,9 @@ def ranksum_pvalue(a: Sequence[float | None], b: Sequence[float | None]) -> floa
     y = [v for v in b if v is not None and math.isfinite(v)]
     if len(x) < 2 or len(y) < 2 or len(set(x) | set(y)) < 2:
         return None
+    # scipy.stats costs ~1 s to import (a third of `quadtune serve`'s start-up): loaded on first use
+    from scipy import stats
+
     return float(stats.mannwhitneyu(x, y, alternative="two-sided").pvalue)
 
 
