@@ -98,10 +98,21 @@ def _worker_main(index: int, inbox, outbox, stop_flag, parent_pid: int, threads:
             if orphaned():
                 os._exit(3)
             continue
-        if task is None:
-            return
+        if task is None:  # the pool's shutdown: every message of the last job has been read
+            _exit_now(outbox)
         run_job(task.job_id, task.config, task.state, outbox.put, stop_requested, ckpt_s)
         outbox.put(Idle(index, task.job_id))
+
+
+def _exit_now(outbox) -> None:
+    """End a worker at the pool's shutdown without the interpreter's teardown: a spawned worker
+    exits through ``sys.exit``, and freeing numba's, scipy's and the package's modules one by one
+    took ~1 s, which the service's graceful stop waited for (``shutdown`` joins its workers).
+    The outbox is flushed first; nothing else of the worker outlives it (the store is the
+    service's, and numba writes its cache when it compiles)."""
+    outbox.close()
+    outbox.join_thread()
+    os._exit(0)
 
 
 def _drain(q, limit: int | None) -> list[Message]:
