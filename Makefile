@@ -5,6 +5,9 @@
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
+# pytest-xdist worker processes for `make test`: many tests wait (servers, Chromium, Dask), so
+# they overlap well even on 2 cores; test files stay whole on one worker (--dist loadfile)
+TEST_WORKERS ?= 2
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
 .PHONY: run test lint typecheck bench paper paper-quick chromium clean
@@ -27,7 +30,7 @@ chromium:
 
 test: $(STAMP) chromium typecheck
 	$(VENV)/bin/ruff check backend tests experiments
-	$(PY) -m pytest -q --durations=25
+	$(PY) -m pytest -q --durations=25 -n $(TEST_WORKERS) --dist loadfile
 
 # mypy over backend/quadtune (settings in pyproject.toml [tool.mypy]; numba's kernels are skipped)
 typecheck: $(STAMP)

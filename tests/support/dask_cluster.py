@@ -58,9 +58,11 @@ class DaskCluster:
             self.scheduler = None
 
     def start_worker(self, name: str) -> None:
-        """A plain ``dask worker`` (with its nanny), one thread."""
+        """A plain ``dask worker`` (with its nanny), one thread. Its scratch space is in the
+        cluster's folder, not the ``dask-scratch-space`` that every Dask process on the machine shares."""
         self.workers[name] = _start(["worker", self.address, "--name", name, "--nthreads", "1", "--host", "127.0.0.1",
-                                     "--dashboard-address", "127.0.0.1:0", "--death-timeout", "120"],
+                                     "--dashboard-address", "127.0.0.1:0", "--death-timeout", "120",
+                                     "--local-directory", str(self.folder / f"scratch-{name}")],
                                     self.folder / f"worker-{name}.log")
 
     def kill_worker(self, name: str) -> None:
