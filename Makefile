@@ -5,8 +5,9 @@
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
-# pytest-xdist worker processes for `make test`: many tests wait (servers, Chromium, Dask), so
-# they overlap well even on 2 cores; test files stay whole on one worker (--dist loadfile)
+# pytest-xdist worker processes for `make test` (0: one process): many tests wait (servers,
+# Chromium, Dask), so they overlap well even on 2 cores. --dist loadgroup with the groups of
+# tests/conftest.py: a test file stays whole on one worker, and the Chromium tests run one at a time
 TEST_WORKERS ?= 2
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
@@ -30,7 +31,7 @@ chromium:
 
 test: $(STAMP) chromium typecheck
 	$(VENV)/bin/ruff check backend tests experiments
-	$(PY) -m pytest -q --durations=25 -n $(TEST_WORKERS) --dist loadfile
+	$(PY) -m pytest -q --durations=25 -n $(TEST_WORKERS) --dist loadgroup
 
 # mypy over backend/quadtune (settings in pyproject.toml [tool.mypy]; numba's kernels are skipped)
 typecheck: $(STAMP)

@@ -25,6 +25,20 @@ def pytest_sessionstart(session):
     simulate(STABLE_GAINS, "step", duration=0.1)
 
 
+def pytest_collection_modifyitems(config, items):
+    """The units of work of ``make test``'s pytest-xdist workers (``--dist loadgroup``): each test
+    file is one group, run whole on one worker, so that its module-scoped server and browser start
+    once. The files with a ``browser`` test form one group together: Chromium renders with
+    software WebGL, and two of them side by side on 2 cores made page screenshots run past their
+    30-s timeout; one at a time, beside tests that do not draw, they keep the pace of a serial run.
+    A test that names its own ``xdist_group`` keeps it."""
+    browser_files = {item.path for item in items if item.get_closest_marker("browser")}
+    for item in items:
+        if item.get_closest_marker("xdist_group") is None:
+            group = "browser" if item.path in browser_files else item.path.name
+            item.add_marker(pytest.mark.xdist_group(group))
+
+
 @pytest.fixture(scope="module")
 def server(tmp_path_factory, request):
     """A real service (uvicorn on 127.0.0.1, two worker processes, its own SQLite file) shared by

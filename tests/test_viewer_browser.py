@@ -25,7 +25,8 @@ from .conftest import STABLE_GAINS
 from .support.browser import chromium_available
 from .support.live_server import wait_until
 
-pytestmark = pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed")
+pytestmark = [pytest.mark.browser,
+              pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed")]
 
 
 def _canvas_pixels(frame, path) -> np.ndarray:
