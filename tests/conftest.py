@@ -31,7 +31,9 @@ def pytest_collection_modifyitems(config, items):
     once. The files with a ``browser`` test form one group together: Chromium renders with
     software WebGL, and two of them side by side on 2 cores made page screenshots run past their
     30-s timeout; one at a time, beside tests that do not draw, they keep the pace of a serial run.
-    A test that names its own ``xdist_group`` keeps it."""
+    A test that names its own ``xdist_group`` keeps it; without ``--dist loadgroup`` nothing changes."""
+    if not getattr(config.option, "loadgroup", False):
+        return
     browser_files = {item.path for item in items if item.get_closest_marker("browser")}
     for item in items:
         if item.get_closest_marker("xdist_group") is None:
