@@ -18,6 +18,7 @@ ITERATIONS_MIN = 1
 # Seeds (an optimizer's, a wind realisation's, a Monte Carlo study's) are numpy seeds, which must be
 # non-negative; the upper end keeps them inside what the service stores and JSON readers keep exact.
 SEED_MAX = 2**32 - 1
+PORT_MAX = 65535  # TCP's; uvicorn would take 70000 as 70000 mod 65536 and announce the wrong URL
 SEEDS_MAX = 100  # seeds of one experiment or paper protocol (each is a job per algorithm and set-up)
 # Worker processes on one machine: each holds numba's compiled kernels (~0.2 GB); more than this is a
 # typo (a cluster scales out through --dask-scheduler instead).

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from quadtune.control.pid import LOWER_BOUNDS, UPPER_BOUNDS
-from quadtune.defaults import ALPHA, DT, ITERATIONS, POPULATION, SEED
+from quadtune.defaults import ALGORITHM, ALPHA, DT, ITERATIONS, POPULATION, SCENARIO, SEED
 from quadtune.errors import ConfigError
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig
@@ -184,8 +184,8 @@ class IterationInfo:
 
 
 def tune(
-    algorithm: str = "fpa",
-    scenario: str | dict | Scenario | Sequence = "step",
+    algorithm: str = ALGORITHM,
+    scenario: str | dict | Scenario | Sequence = SCENARIO,
     population: int = POPULATION,
     iterations: int = ITERATIONS,
     seed: int = SEED,

@@ -18,10 +18,8 @@ from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 from quadtune.api.guards import MAX_BODY_BYTES
 from quadtune.jobs.config import FLIGHT_SECONDS_MAX
-from quadtune.rules import WORKERS_MAX
+from quadtune.rules import PORT_MAX, WORKERS_MAX
 from quadtune.store import sqlite_url
-
-PORT_MAX = 65535  # TCP's; uvicorn would take 70000 as 70000 mod 65536 and announce the wrong URL
 
 
 class Settings(BaseSettings):

@@ -42,6 +42,7 @@ from typing import Any
 from quadtune.errors import ConfigError
 from quadtune.jobs.executor import Task
 from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Message, Progress, RunnerMessage, Stopped, StopReason
+from quadtune.rules import PORT_MAX
 
 log = logging.getLogger("quadtune.jobs.dask")
 ENV_SCHEDULER = "QUADTUNE_DASK_SCHEDULER"
@@ -49,6 +50,9 @@ ENV_SPLIT = "QUADTUNE_DASK_SPLIT"  # force the population split of every job (1:
 STOP_POLL_S = 0.25  # how often a task asks the scheduler whether it should stop
 FLUSH_S = 0.2  # progress rows are sent in batches at most this old (checkpoints and results at once)
 CONNECT_TIMEOUT_S = 5.0
+RECONNECT_S = 2.0
+RESTART_S = 30.0  # how long an abandoned worker's restart (nanny kill, then a fresh worker) may take
+TERMINAL = (Done, Stopped, Failed)
 
 
 def check_scheduler_address(address: str) -> str:
@@ -62,15 +66,12 @@ def check_scheduler_address(address: str) -> str:
         scheme, location = parse_address(address)
         if scheme != "inproc":
             host, port = parse_host_port(location)
-            if not host or not 1 <= int(port) <= 65535:
-                raise ValueError("expected a host name and a port in 1..65535")
+            if not host or not 1 <= int(port) <= PORT_MAX:
+                raise ValueError(f"expected a host name and a port in 1..{PORT_MAX}")
     except (ValueError, TypeError) as exc:
         raise ConfigError(f"Dask scheduler address {address!r} is not usable: {exc} "
                           "(expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786)") from None
     return address
-RECONNECT_S = 2.0
-RESTART_S = 30.0  # how long an abandoned worker's restart (nanny kill, then a fresh worker) may take
-TERMINAL = (Done, Stopped, Failed)
 
 
 def _names(prefix: str, job_id: int, attempt: str) -> tuple[str, str]:

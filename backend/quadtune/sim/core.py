@@ -82,10 +82,11 @@ def prepare(
     duration = float(scen.default_duration if duration is None else duration)
     if not duration > 0:
         raise ConfigError("duration must be positive")
-    if not math.isfinite(duration / dt) or round(duration / dt) > FLIGHT_STEPS_MAX:
+    steps = duration / dt
+    if not math.isfinite(steps) or round(steps) > FLIGHT_STEPS_MAX:
         raise ConfigError(f"duration must be at most {FLIGHT_STEPS_MAX:,} steps of dt = {dt:g} s "
                           f"({FLIGHT_STEPS_MAX * dt:g} s), not {duration:g} s")
-    n_steps = int(round(duration / dt))
+    n_steps = int(round(steps))
     if n_steps < 1:
         raise ConfigError("duration must cover at least one step")
     if isinstance(params, dict) or params is None:
