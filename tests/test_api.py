@@ -11,6 +11,7 @@ import pytest
 
 from quadtune.api.models import ComparisonPublic
 from quadtune.control import GAIN_NAMES
+from quadtune.version import ENGINE_VERSION
 from tests.support.contract import assert_described
 from tests.support.live_server import FINISHED
 from tests.support.live_server import wait_job as wait_status
@@ -37,6 +38,7 @@ def read_sse(url: str, stop: threading.Event, sink: list, job_id: int) -> None:
 def test_info_and_meta(client):
     info = client.get("/api/info").json()
     assert info["workers"] == 2 and info["version"] and info["code_version"]
+    assert info["engine_version"] == ENGINE_VERSION
     assert info["viser_url"] is None  # --no-viewer
     meta = client.get("/api/meta").json()
     assert set(meta["algorithms"]) >= {"fpa", "pso", "cmaes", "de", "random"}
@@ -67,6 +69,7 @@ def test_submit_progress_results(server, client):
     stop.set()
     assert done["status"] == "succeeded", done["error"]
     assert len(done["gains"]) == 18 and done["best_cost"] > 0
+    assert done["engine_version"] == ENGINE_VERSION  # recorded with the job
     assert done["iteration"] == 12 and done["evaluations"] == 20 * 12 and done["finished_at"]
     # exact pruning: fewer RK4 steps than every candidate flying the whole 10-s step
     assert 0 < done["steps_simulated"] < done["evaluations"] * 1000

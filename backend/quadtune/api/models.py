@@ -63,6 +63,8 @@ class JobPublic(_Public):
     gains: list[float] | None = None
     error: str | None = None
     code_version: str | None = None
+    engine_version: int = Field(1, description="quadtune.version.ENGINE_VERSION of the code that made the job: "
+                                "the version of the numbers (1 for jobs stored before it was recorded)")
     attempts: int | None = None
     config: dict[str, Any]
 
@@ -324,6 +326,7 @@ class InfoPublic(_Public):
     name: str
     version: str
     code_version: str
+    engine_version: int = Field(description="the engine version new jobs are made with (the version of the numbers)")
     workers: int | None = None
     viser_url: str | None = None
     database: str

@@ -92,6 +92,8 @@ class Job(Base):
     upper: Mapped[list] = mapped_column(JSON)
     config: Mapped[dict] = mapped_column(JSON)
     code_version: Mapped[str] = mapped_column(String(80))
+    # ``quadtune.version.ENGINE_VERSION`` of the code that made the job (revision 0007; older jobs: 1)
+    engine_version: Mapped[int] = mapped_column(Integer, default=1, server_default="1")
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
     started_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
     finished_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)

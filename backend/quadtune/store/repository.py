@@ -32,6 +32,7 @@ from quadtune.store.models import (
 )
 from quadtune.store.serialize import experiment_to_dict, iso, job_to_dict
 from quadtune.store.status import ACTIVE, FINISHED, JobStatus
+from quadtune.version import ENGINE_VERSION
 
 
 def _rowcount(result: Any) -> int:
@@ -59,8 +60,9 @@ def next_id(s: Session, model: type[Job] | type[Experiment]) -> int:
 
 
 def create_job(s: Session, config: dict, *, code_version: str, experiment_id: int | None = None,
-               label: str = "") -> Job:
-    """A queued job from a normalised config (see ``quadtune.jobs.config``)."""
+               label: str = "", engine_version: int = ENGINE_VERSION) -> Job:
+    """A queued job from a normalised config (see ``quadtune.jobs.config``), made by the engine
+    ``engine_version`` (this code's, ``quadtune.version.ENGINE_VERSION``)."""
     job = Job(
         id=next_id(s, Job),
         experiment_id=experiment_id,
@@ -80,6 +82,7 @@ def create_job(s: Session, config: dict, *, code_version: str, experiment_id: in
         upper=config["upper"],
         config=config,
         code_version=code_version,
+        engine_version=int(engine_version),
     )
     s.add(job)
     s.flush()

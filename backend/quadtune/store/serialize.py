@@ -55,6 +55,7 @@ def job_to_dict(job: Job, result: Result | None) -> dict:
         "gains": result.gains if result is not None else None,
         "error": job.error,
         "code_version": job.code_version,
+        "engine_version": job.engine_version if job.engine_version is not None else 1,
         "attempts": job.attempts,
         "config": job.config,
     }

@@ -13,7 +13,7 @@ from quadtune.jobs import config as jc
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import PAPER_SCENARIOS, SCENARIOS
 from quadtune.store.status import ACTIVE, FINISHED, RETRYABLE, JobStatus
-from quadtune.version import __version__, code_version
+from quadtune.version import ENGINE_VERSION, __version__, code_version
 
 router = APIRouter(prefix="/api", tags=["info"])
 
@@ -28,6 +28,7 @@ def info(request: Request) -> dict:
         "name": "quadtune",
         "version": __version__,
         "code_version": code_version(),
+        "engine_version": ENGINE_VERSION,
         "executor": cluster["executor"],  # "local" (the worker pool) or "dask"
         "workers": cluster["workers"],  # worker processes (Dask: the cluster's workers now)
         "threads": cluster.get("threads"),
