@@ -15,14 +15,15 @@ _LAZY = {
     "RobustnessResult": "quadtune.analysis", "StabilityResult": "quadtune.analysis",
     "robustness": "quadtune.analysis", "stability": "quadtune.analysis",
     "control_effort": "quadtune.metrics", "step_metrics": "quadtune.metrics", "tracking_metrics": "quadtune.metrics",
-    "QuadParams": "quadtune.model", "WindConfig": "quadtune.model",
+    "QuadParams": "quadtune.model", "RotorParams": "quadtune.model", "WindConfig": "quadtune.model",
     "get_scenario": "quadtune.scenarios",
     "SimResult": "quadtune.sim", "simulate": "quadtune.sim",
     "Objective": "quadtune.tuning", "TuneResult": "quadtune.tuning", "tune": "quadtune.tuning",
 }
 
 __all__ = [
-    "Objective", "QuadParams", "RobustnessResult", "SimResult", "StabilityResult", "TuneResult", "WindConfig",
+    "Objective", "QuadParams", "RobustnessResult", "RotorParams", "SimResult", "StabilityResult", "TuneResult",
+    "WindConfig",
     "__version__", "code_version", "control_effort", "get_scenario", "robustness", "simulate", "stability",
     "step_metrics", "tracking_metrics", "tune",
 ]
@@ -30,7 +31,7 @@ __all__ = [
 if TYPE_CHECKING:
     from quadtune.analysis import RobustnessResult, StabilityResult, robustness, stability
     from quadtune.metrics import control_effort, step_metrics, tracking_metrics
-    from quadtune.model import QuadParams, WindConfig
+    from quadtune.model import QuadParams, RotorParams, WindConfig
     from quadtune.scenarios import get_scenario
     from quadtune.sim import SimResult, simulate
     from quadtune.tuning import Objective, TuneResult, tune
