@@ -39,3 +39,18 @@ class UsageError(QuadtuneError):
 
 #: What the CLI reports as one line with exit status 2; everything else keeps its traceback.
 USER_ERRORS: tuple[type[QuadtuneError], ...] = (ConfigError, UsageError, NotFound, Conflict)
+
+
+PUBLIC_ERROR_MAX = 500  # characters of a job's or study's public ``error``
+
+
+def one_line(text: str, limit: int = PUBLIC_ERROR_MAX) -> str:
+    """The first non-empty line of ``text``, at most ``limit`` characters: what a public ``error``
+    field shows. Tracebacks (with the server's paths) go to the log, never into the API."""
+    line = next((ln.strip() for ln in text.splitlines() if ln.strip()), "")
+    return line if len(line) <= limit else line[:limit - 1] + "…"
+
+
+def public_error(exc: BaseException) -> str:
+    """``Type: first line of the message`` (one line) for an exception a job or study ended with."""
+    return one_line(f"{type(exc).__name__}: {exc}")

@@ -10,11 +10,13 @@ Hyper-parameters have their own single rule, ``quadtune.optim.base.validate_hype
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from numbers import Integral, Real
 
 POPULATION_MIN = 4  # the smallest population every optimizer here accepts
 ITERATIONS_MIN = 1
+DURATION_MIN = 0.5  # seconds: the shortest flight a job may tune on (50 steps of the kernel's dt)
 # Seeds (an optimizer's, a wind realisation's, a Monte Carlo study's) are numpy seeds, which must be
 # non-negative; the upper end keeps them inside what the service stores and JSON readers keep exact.
 SEED_MAX = 2**32 - 1
@@ -71,3 +73,34 @@ def bounds_errors(lower: Sequence[float], upper: Sequence[float], names: Sequenc
     if not bad:
         return []
     return [f"every lower bound must be below its upper bound (not so for {', '.join(bad)})"]
+
+
+# Text a user names things with (labels, tags, notes, experiment names, hyper-parameter keys) is
+# stored, exported and echoed in errors: it must be valid Unicode that every store, JSON encoder
+# and CSV reader takes. A lone surrogate (``"\ud800"`` in JSON) cannot be encoded as UTF-8 at all
+# (SQLite's driver and every JSON response fail on it), NUL ends a PostgreSQL text value, and
+# non-characters (U+FDD0–U+FDEF, U+xFFFE/U+xFFFF) and C0/C1 controls are never meaningful in a name.
+_BAD_TEXT = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\ud800-\udfff\ufdd0-\ufdef"
+                       + "".join(f"{chr(p << 16 | 0xFFFE)}{chr(p << 16 | 0xFFFF)}" for p in range(17)) + "]")
+_BAD_LINE = re.compile("[\t\n\r]")
+
+
+def _char_name(ch: str) -> str:
+    code = ord(ch)
+    if 0xD800 <= code <= 0xDFFF:
+        kind = "a lone surrogate"
+    elif code < 0x20 or 0x7F <= code <= 0x9F:
+        kind = "a control character"
+    else:
+        kind = "a Unicode non-character"
+    return f"{kind} (U+{code:04X})"
+
+
+def text_errors(text: str, name: str, *, multiline: bool = False) -> list[str]:
+    """``text`` holds only characters fit to store and show: no lone surrogate, non-character or
+    control character (``multiline`` text, such as notes, may hold tabs and line breaks)."""
+    bad = _BAD_TEXT.search(text) or (None if multiline else _BAD_LINE.search(text))
+    if bad is None:
+        return []
+    return [f"{name} holds {_char_name(bad.group())} at position {bad.start()}; "
+            "text must be printable Unicode" + ("" if multiline else " on one line")]

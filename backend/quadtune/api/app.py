@@ -19,7 +19,7 @@ from quadtune.api.docs import add_docs
 from quadtune.api.guards import Guards
 from quadtune.api.routers import events, experiments, export, info, jobs
 from quadtune.api.settings import Settings
-from quadtune.api.validation import validation_error_handler
+from quadtune.api.validation import printable, validation_error_handler
 from quadtune.errors import ConfigError, Conflict, NotFound
 from quadtune.jobs import JobManager, make_executor
 from quadtune.jobs.journal import SuccessJournal, storage_reason
@@ -60,7 +60,7 @@ def add_error_handlers(app: FastAPI) -> None:
     """Answer ``NotFound``/``Conflict``/``ConfigError`` with 404/409/422 and ``{"detail": message}``."""
     for exc_type, status in ERROR_STATUS.items():
         async def handler(_request: Request, exc: Exception, status: int = status) -> JSONResponse:
-            return JSONResponse({"detail": str(exc)}, status_code=status)
+            return JSONResponse({"detail": printable(str(exc))}, status_code=status)
 
         app.add_exception_handler(exc_type, handler)
 

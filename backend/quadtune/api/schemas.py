@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Field,
@@ -20,6 +21,7 @@ from pydantic import (
     model_validator,
 )
 
+from quadtune.api.validation import printable
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SEED
 from quadtune.jobs.config import (
@@ -36,7 +38,7 @@ from quadtune.jobs.config import (
 )
 from quadtune.optim import OPTIMIZERS
 from quadtune.optim.base import validate_hyper
-from quadtune.rules import SEED_MAX, bounds_errors, repeated_errors
+from quadtune.rules import DURATION_MIN, SEED_MAX, bounds_errors, repeated_errors, text_errors
 from quadtune.scenarios import SCENARIOS, get_scenario
 from quadtune.scenarios.base import PARAM_ABS_MAX, POINTS_MAX, parameter_shapes
 from quadtune.store.models import ID_MAX
@@ -52,6 +54,26 @@ else:
     AlgorithmName = Literal[tuple(OPTIMIZERS)]
     ScenarioName = Literal[tuple(SCENARIOS)]
 Seed = Annotated[int, Field(ge=0, le=SEED_MAX)]
+HYPER_KEY_MAX = 40
+
+
+def _line(v: str) -> str:
+    if problems := text_errors(v, "the text"):
+        raise ValueError(problems[0])
+    return v
+
+
+def _lines(v: str) -> str:
+    if problems := text_errors(v, "the text", multiline=True):
+        raise ValueError(problems[0])
+    return v
+
+
+# Every text field of a body is one of these two (rules.text_errors): a lone surrogate or a
+# non-character is a 422 naming the field, never a row that breaks each later read.
+Line = Annotated[str, AfterValidator(_line)]
+Lines = Annotated[str, AfterValidator(_lines)]
+HyperKey = Annotated[str, Field(max_length=HYPER_KEY_MAX), AfterValidator(_line)]
 Bound = Annotated[float, Field(ge=-BOUND_ABS_MAX, le=BOUND_ABS_MAX)]
 
 
@@ -89,15 +111,18 @@ ScenarioSpec = Annotated[str | dict[str, Any], WithJsonSchema(scenario_json_sche
 def _check_scenario(spec: str | dict[str, Any]) -> str | dict[str, Any]:
     try:
         get_scenario(spec)
-    except (ValueError, TypeError) as exc:
-        raise ValueError(str(exc)) from None
+    except (ValueError, TypeError) as exc:  # the message may quote the spec: printable (pydantic fails on a surrogate)
+        raise ValueError(printable(str(exc))) from None
     return spec
 
 
 def _check_hyper(algorithm: str | None, hyper: dict[str, float]) -> None:
     if algorithm is None:
         return
-    validate_hyper(OPTIMIZERS[algorithm], hyper)
+    try:
+        validate_hyper(OPTIMIZERS[algorithm], hyper)
+    except ValueError as exc:  # it names unknown keys
+        raise ValueError(printable(str(exc))) from None
 
 
 def _check_bounds(lower: list[float] | None, upper: list[float] | None) -> None:
@@ -155,11 +180,11 @@ class JobCreate(_Strict):
     seed: Seed = DEFAULTS["seed"]
     wind_seeds: list[Seed] = _wind_seeds_field()
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
-    duration: float | None = Field(None, ge=0.5, le=120)
-    hyper: dict[str, float] = Field(default_factory=dict, max_length=HYPER_KEYS_MAX)
+    duration: float | None = Field(None, ge=DURATION_MIN, le=120)
+    hyper: dict[HyperKey, float] = Field(default_factory=dict, max_length=HYPER_KEYS_MAX)
     lower: list[Bound] | None = _bounds_field()
     upper: list[Bound] | None = _bounds_field(upper=True)
-    label: str | None = Field(None, max_length=200)
+    label: Line | None = Field(None, max_length=200)
     experiment_id: int | None = Field(None, ge=1, le=ID_MAX)
 
     _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))
@@ -181,7 +206,7 @@ class JobCreate(_Strict):
 
 
 class ExperimentCreate(_Strict):
-    name: str = Field("experiment", min_length=1, max_length=200)
+    name: Line = Field("experiment", min_length=1, max_length=200)
     preset: Literal["paper"] | None = None
     algorithms: list[AlgorithmName] = Field(default_factory=lambda: ["fpa", "pso"], min_length=1,
                                             max_length=len(OPTIMIZERS))
@@ -192,8 +217,8 @@ class ExperimentCreate(_Strict):
     iterations: int = _iterations()
     wind_seeds: list[Seed] = _wind_seeds_field()
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
-    duration: float | None = Field(None, ge=0.5, le=120)
-    hyper: dict[AlgorithmName, dict[str, float]] = Field(default_factory=dict)
+    duration: float | None = Field(None, ge=DURATION_MIN, le=120)
+    hyper: dict[AlgorithmName, dict[HyperKey, float]] = Field(default_factory=dict)
     lower: list[Bound] | None = _bounds_field()
     upper: list[Bound] | None = _bounds_field(upper=True)
 
@@ -254,7 +279,7 @@ class RobustnessCreate(_Strict):
         if isinstance(v, dict):
             unknown = sorted(set(v) - set(PERTURBED))
             if unknown:
-                raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(PERTURBED)}")
+                raise ValueError(printable(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(PERTURBED)}"))
         return v
 
 
@@ -266,9 +291,9 @@ NOTES_MAX = 10_000
 class JobUpdate(_Strict):
     """``PATCH /api/jobs/{id}``: what may change after submission (None: leave as it is)."""
 
-    label: str | None = Field(None, max_length=200)
-    tags: list[str] | None = Field(None, max_length=TAGS_MAX)
-    notes: str | None = Field(None, max_length=NOTES_MAX)
+    label: Line | None = Field(None, max_length=200)
+    tags: list[Line] | None = Field(None, max_length=TAGS_MAX)
+    notes: Lines | None = Field(None, max_length=NOTES_MAX)
 
     @field_validator("tags")
     @classmethod
@@ -290,5 +315,5 @@ class JobUpdate(_Strict):
 class ExperimentUpdate(_Strict):
     """``PATCH /api/experiments/{id}``: rename it or set its notes (None: leave as it is)."""
 
-    name: str | None = Field(None, min_length=1, max_length=200)
-    notes: str | None = Field(None, max_length=NOTES_MAX)
+    name: Line | None = Field(None, min_length=1, max_length=200)
+    notes: Lines | None = Field(None, max_length=NOTES_MAX)

@@ -3,6 +3,9 @@
 FastAPI's default handler returns pydantic's errors with the offending ``input`` inside: a NaN
 there makes the JSON response itself fail (a 500), and a 50 MB body would be sent back whole.
 Here each error keeps ``type``, ``loc`` and ``msg``; ``input`` only when it is a small JSON scalar.
+Every string echoed (a message, a location — a dict key is one —, an input) goes through
+``printable``: a lone surrogate there would make the response itself fail to encode, so the
+handler that reports bad text could never report it.
 """
 
 from __future__ import annotations
@@ -18,6 +21,12 @@ ECHO_MAX_CHARS = 200
 ERRORS_MAX = 50
 
 
+def printable(text: str) -> str:
+    """``text`` with each lone surrogate written as ``\\udXXX`` (it cannot be encoded as UTF-8):
+    safe in any JSON response or log line."""
+    return text.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def _small_scalar(value: Any) -> bool:
     if value is None or isinstance(value, bool | int):
         return not isinstance(value, int) or abs(value) < 2**64
@@ -27,17 +36,22 @@ def _small_scalar(value: Any) -> bool:
 
 
 def _loc_part(part: Any) -> str | int:
-    return part if isinstance(part, int) else str(part)[:ECHO_MAX_CHARS]
+    return part if isinstance(part, int) else printable(str(part)[:ECHO_MAX_CHARS])
+
+
+def _echo(value: Any) -> Any:
+    return printable(value) if isinstance(value, str) else value
 
 
 def clean_error(err: dict) -> dict:
     out: dict[str, Any] = {"type": str(err.get("type", "value_error")),
-                           "loc": [_loc_part(p) for p in err.get("loc", ())], "msg": str(err.get("msg", ""))[:1000]}
+                           "loc": [_loc_part(p) for p in err.get("loc", ())],
+                           "msg": printable(str(err.get("msg", ""))[:1000])}
     if "input" in err and _small_scalar(err["input"]):
-        out["input"] = err["input"]
+        out["input"] = _echo(err["input"])
     ctx = err.get("ctx")
     if isinstance(ctx, dict):
-        simple = {k: v for k, v in ctx.items() if _small_scalar(v)}
+        simple = {printable(str(k)): _echo(v) for k, v in ctx.items() if _small_scalar(v)}
         if simple:
             out["ctx"] = simple
     return out
@@ -50,4 +64,4 @@ async def validation_error_handler(_request: Request, exc: RequestValidationErro
 
 def field_error(loc: list[str | int], msg: str, kind: str = "value_error") -> HTTPException:
     """A 422 shaped like pydantic's, for checks that need the service's state (a configured cap)."""
-    return HTTPException(422, [{"type": kind, "loc": loc, "msg": msg}])
+    return HTTPException(422, [{"type": kind, "loc": [_loc_part(p) for p in loc], "msg": printable(msg)}])

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 from sqlalchemy.orm import Session, sessionmaker
 
-from quadtune.errors import Conflict, NotFound
+from quadtune.errors import Conflict, NotFound, one_line
 from quadtune.jobs.events import EventBus
 from quadtune.jobs.executor import Executor, Task
 from quadtune.jobs.journal import SuccessJournal, storage_reason
@@ -182,8 +182,10 @@ class JobManager:
                         repo.set_status(s, job_id, JobStatus.QUEUED, (JobStatus.RUNNING,))
                     case Stopped():
                         repo.finish_job(s, job_id, JobStatus.CANCELLED)
-                    case Failed(error=error):
-                        repo.finish_job(s, job_id, JobStatus.FAILED, error=error[:10_000])
+                    case Failed(error=error, trace=trace):
+                        if trace:
+                            log.error("job %d failed: %s\n%s", job_id, error, trace.rstrip())
+                        repo.finish_job(s, job_id, JobStatus.FAILED, error=one_line(error))
                     case Died(exit_code=code):
                         self._after_death(s, job_id, code)
                 changed = True
@@ -216,7 +218,7 @@ class JobManager:
         write fails (the disk is still full), keep trying on every loop turn."""
         try:
             with self.factory.begin() as s:
-                repo.finish_job(s, job_id, JobStatus.FAILED, error=reason[:10_000])
+                repo.finish_job(s, job_id, JobStatus.FAILED, error=one_line(reason))
                 job = repo.get_job(s, job_id)
                 data = repo.job_dict(s, job) if job is not None else None
         except Exception as exc:

@@ -69,10 +69,12 @@ class Stopped:
 
 @dataclass(frozen=True)
 class Failed:
-    """The run raised: ``error`` is the exception and a short traceback."""
+    """The run raised: ``error`` is one line for the job's public record, ``trace`` the traceback
+    for the service's log."""
 
     job_id: int
     error: str
+    trace: str = ""
 
 
 # -- from the local worker pool ---------------------------------------------------------------

@@ -15,6 +15,7 @@ import traceback
 from collections.abc import Callable
 
 from quadtune.analysis import stability
+from quadtune.errors import public_error
 from quadtune.evaluation import DEFAULT_WIND_SEED, evaluate_gains
 from quadtune.jobs.config import tune_kwargs
 from quadtune.jobs.messages import Checkpoint, Done, Failed, Progress, RunnerMessage, Stopped, StopReason
@@ -65,7 +66,7 @@ def run_job(
             "stability": stability(result.gains, dt=config.get("dt", 0.01)).to_dict(),
         }, evals, trajs))
     except Exception as exc:  # a job's failure must never take the worker down
-        emit(Failed(job_id, f"{type(exc).__name__}: {exc}\n{traceback.format_exc(limit=8)}"))
+        emit(Failed(job_id, public_error(exc), traceback.format_exc(limit=8)))
 
 
 def evaluate_result(gains, config: dict) -> tuple[list[dict], list[tuple[str, bool, bytes]]]:

@@ -10,19 +10,21 @@ service stopped are run again when it starts (they are deterministic: same seed,
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import threading
-import traceback
 from concurrent.futures import Future, ProcessPoolExecutor
 
 from sqlalchemy.orm import Session, sessionmaker
 
-from quadtune.errors import Conflict
+from quadtune.errors import Conflict, public_error
 from quadtune.jobs.events import EventBus
 from quadtune.store import repository as repo
 from quadtune.store.models import Analysis, Result
 from quadtune.store.status import JobStatus
 from quadtune.version import code_version
+
+log = logging.getLogger("quadtune.studies")
 
 MAX_PENDING = 4  # queued + running studies at once; more is a 409 (a study is seconds of CPU)
 EVENT = "robustness"
@@ -114,8 +116,8 @@ class RobustnessStudies:
             return
         exc = future.exception()
         if exc is not None:
-            text = "".join(traceback.format_exception_only(type(exc), exc)).strip()
-            self._finish(analysis_id, job_id, error=text[:10_000])
+            log.error("robustness study %d of job %d failed", analysis_id, job_id, exc_info=exc)
+            self._finish(analysis_id, job_id, error=public_error(exc))
             return
         summary, data = future.result()
         self._finish(analysis_id, job_id, summary=summary, data=data)

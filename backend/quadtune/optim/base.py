@@ -42,6 +42,9 @@ def validate_hyper(cls: type[Optimizer], hyper: dict[str, float]) -> None:
             raise ConfigError(f"{cls.name} hyper-parameter {key} must be a number")
         if not (math.isfinite(value) and low <= value <= high):
             raise ConfigError(f"{cls.name} hyper-parameter {key} must be a finite number in [{low:g}, {high:g}]")
+        if key in cls.step_sizes and not value > 0:
+            raise ConfigError(f"{cls.name} hyper-parameter {key} scales every step: it must be above 0 "
+                              f"(in (0, {high:g}]); with 0 the population never moves")
     cls.check_hyper({**cls.defaults, **{k: float(v) for k, v in hyper.items()}})
 
 
@@ -53,6 +56,9 @@ class Optimizer:
     defaults: ClassVar[dict[str, float]] = {}
     # closed [low, high] range of each hyper-parameter (one not listed: finite, within ±HYPER_ABS_MAX)
     hyper_ranges: ClassVar[dict[str, tuple[float, float]]] = {}
+    # hyper-parameters that scale each move (PSO's vmax, DE's F, FPA's gamma): 0 is in no sense a
+    # setting, it freezes the search, so their range is open at 0
+    step_sizes: ClassVar[tuple[str, ...]] = ()
     state_arrays: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, lower, upper, population: int = POPULATION, iterations: int = ITERATIONS,

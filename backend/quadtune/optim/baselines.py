@@ -17,6 +17,7 @@ class DifferentialEvolution(Optimizer):
     name = "de"
     defaults = {"F": 0.5, "CR": 0.9}
     hyper_ranges = {"F": (0.0, 2.0), "CR": (0.0, 1.0)}
+    step_sizes = ("F",)
     state_arrays = ("x", "fx")
 
     def _propose(self):

@@ -43,6 +43,7 @@ class FPA(Optimizer):
     name = "fpa"
     defaults = {"p": 0.8, "lam": 1.5, "gamma": 1.0}
     hyper_ranges = {"p": (0.0, 1.0), "lam": (0.1, 2.0), "gamma": (0.0, 100.0)}  # Mantegna needs 0 < λ ≤ 2
+    step_sizes = ("gamma",)
     state_arrays = ("x", "fx")
 
     def _propose(self) -> np.ndarray:

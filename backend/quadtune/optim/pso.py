@@ -24,6 +24,7 @@ class PSO(Optimizer):
     name = "pso"
     defaults = {"w": 0.7, "c1": 1.7, "c2": 1.5, "vmax": 0.2}
     hyper_ranges = {"w": (0.0, 2.0), "c1": (0.0, 10.0), "c2": (0.0, 10.0), "vmax": (0.0, 1.0)}
+    step_sizes = ("vmax",)
     state_arrays = ("x", "v", "pbest", "pbest_f")
 
     def _vlimit(self):

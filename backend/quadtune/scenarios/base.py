@@ -14,6 +14,7 @@ from typing import ClassVar, get_type_hints
 import numpy as np
 
 from quadtune.errors import ConfigError
+from quadtune.rules import DURATION_MIN
 
 
 @dataclass(frozen=True)
@@ -25,6 +26,14 @@ class Scenario:
     type: ClassVar[str] = "scenario"
     kind: ClassVar[str] = "trajectory"
     default_duration: ClassVar[float] = 30.0
+    # parameters that must be > 0: a circle of radius 0 is a hover, and of radius −1 the same circle
+    # flown from the opposite side — a spec that means something else than it says
+    positive: ClassVar[tuple[str, ...]] = ()
+
+    def __post_init__(self):
+        for name in self.positive:
+            if not getattr(self, name) > 0:
+                raise ConfigError(f"scenario {self.type!r}: {name} must be positive, not {getattr(self, name):g}")
 
     def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
         raise NotImplementedError
@@ -65,6 +74,7 @@ class Circle(Scenario):
     """eq. 11: x = R cos(w t), y = R sin(w t), z = h with R = 1 m, w = 0.5 rad/s, h = 1 m."""
 
     type: ClassVar[str] = "circle"
+    positive: ClassVar[tuple[str, ...]] = ("radius",)
     radius: float = 1.0
     omega: float = 0.5
     altitude: float = 1.0
@@ -82,6 +92,7 @@ class Lemniscate(Scenario):
     z = h with R = 1 m, w = 0.25 rad/s, h = 1 m."""
 
     type: ClassVar[str] = "lemniscate"
+    positive: ClassVar[tuple[str, ...]] = ("radius",)
     radius: float = 1.0
     omega: float = 0.25
     altitude: float = 1.0
@@ -101,6 +112,7 @@ class Helix(Scenario):
     """A climbing circle: the circle of eq. 11 with z = z0 + climb_rate·t."""
 
     type: ClassVar[str] = "helix"
+    positive: ClassVar[tuple[str, ...]] = ("radius",)
     radius: float = 1.0
     omega: float = 0.5
     z0: float = 1.0
@@ -150,6 +162,7 @@ class Waypoints(Scenario):
     )
 
     def __post_init__(self):
+        super().__post_init__()
         times = np.asarray(self.times, float)
         pts = np.asarray(self.points, float)
         if times.ndim != 1 or len(times) < 2:
@@ -158,6 +171,11 @@ class Waypoints(Scenario):
             raise ConfigError("waypoints need one (x, y, z) point per time")
         if np.any(np.diff(times) <= 0):
             raise ConfigError("waypoint times must increase strictly")
+        if times[0] < 0:
+            raise ConfigError(f"waypoint times start at t = 0 or later (the flight starts at 0), not {times[0]:g}")
+        if times[-1] < DURATION_MIN:
+            raise ConfigError(f"the last waypoint time (the default duration) must be at least {DURATION_MIN:g} s, "
+                              f"not {times[-1]:g}")
         object.__setattr__(self, "times", tuple(map(float, times)))
         object.__setattr__(self, "points", tuple(tuple(map(float, p)) for p in pts))
 

@@ -18,9 +18,9 @@ from quadtune.store.models import EVALUATION_FIELDS
 from quadtune.store.serialize import CONVERGENCE_FIELDS, convergence_to_dict
 
 router = APIRouter(prefix="/api/export", tags=["export"])
-JOB_COLUMNS = ("id", "experiment_id", "label", "status", "algorithm", "scenario", "population", "iterations", "seed",
-               "alpha", "wind_seeds", "created_at", "started_at", "finished_at", "elapsed_s", "evaluations",
-               "best_cost", *GAIN_NAMES, "code_version")
+JOB_COLUMNS = ("id", "experiment_id", "label", "tags", "notes", "status", "algorithm", "scenario", "population",
+               "iterations", "seed", "alpha", "wind_seeds", "created_at", "started_at", "finished_at", "elapsed_s",
+               "evaluations", "best_cost", *GAIN_NAMES, "code_version")
 COLUMNS = {"jobs": JOB_COLUMNS, "convergence": ("job_id", *CONVERGENCE_FIELDS),
            "metrics": ("job_id", "algorithm", "seed", *EVALUATION_FIELDS)}
 
@@ -41,9 +41,23 @@ def _job_rows(s: Session, jobs) -> list[dict]:
         gains = d["gains"] or [None] * len(GAIN_NAMES)
         row = {k: d[k] for k in JOB_COLUMNS if k in d}
         row["wind_seeds"] = " ".join(map(str, d["wind_seeds"]))
+        row["tags"] = ", ".join(d["tags"])  # tags hold no commas (JobUpdate)
         row.update(dict(zip(GAIN_NAMES, gains, strict=True)))
         rows.append({k: row.get(k) for k in JOB_COLUMNS})
     return rows
+
+
+# A spreadsheet runs a cell that starts with one of these as a formula (CSV injection, OWASP):
+# ``=cmd|' /C calc'!A0`` in a label would run on the machine of whoever opens the export.
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value):
+    """A text cell that a spreadsheet would read as a formula gets a leading ``'`` (OWASP's
+    neutralisation); numbers are never touched (a negative cost stays a number)."""
+    if isinstance(value, str) and value.startswith(FORMULA_START):
+        return "'" + value
+    return value
 
 
 def _render(rows: list[dict], fmt: str, name: str) -> Response:
@@ -52,7 +66,7 @@ def _render(rows: list[dict], fmt: str, name: str) -> Response:
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS[name])  # the header also when there are no rows
     w.writeheader()
-    w.writerows(rows)
+    w.writerows({k: csv_cell(v) for k, v in row.items()} for row in rows)
     return Response(buf.getvalue(), media_type="text/csv",
                     headers={"Content-Disposition": f'attachment; filename="{name}.csv"'})
 
