@@ -267,7 +267,7 @@ def test_compare_groups_tuners_by_tuning_setup(page, browser, server, client):
     assert page.get_attribute(paper_row.format("fpa", "circle"), "data-setup") == "circle"
     assert page.get_attribute(paper_row.format("pso", "step"), "data-setup") == "step"
     pairs = set(page.eval_on_selector_all(".compare-table tr.pvalue", "els => els.map(e => e.dataset.pair)"))
-    assert pairs == {"fpa@circle|pso@circle", "fpa@step|pso@step"}  # never fpa@circle vs fpa@step
+    assert pairs == {"fpa · circle|pso · circle", "fpa · step|pso · step"}  # never fpa · circle vs fpa · step
     labels = page.eval_on_selector_all(".compare-table th.setup", "els => els.map(e => e.textContent)")
     assert "tuned on circle (reading A: the paper's text)" in labels
     assert "tuned on step (reading B: one controller for all)" in labels

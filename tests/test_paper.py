@@ -98,13 +98,13 @@ def test_results_json_holds_every_number(report):
     assert robust["algorithm"] == "pso" and robust["config"]["objective"]["wind_seeds"] == [1, 2]
     assert {r["wind_seed"] for r in robust["evaluations_rows"] if r["wind"]} == {0}  # a wind it never saw
     cmp = res["comparison"]
-    g = group(cmp, "fpa@circle", "circle", False)
+    g = group(cmp, "fpa · circle", "circle", False)
     cell = g["metrics"]["rmse"]
     vals = [v["value"] for v in cell["values"]]
     assert cell["n"] == 2 and len(vals) == 2 and cell["best"] == min(vals)
     assert g["paper"]["rmse"] == PAPER_TABLE4["fpa"]["circle"]["rmse"]
-    assert pvalue(cmp, "circle", True, "rmse", "fpa@circle", "pso@circle") is not None
-    assert pvalue(cmp, "circle", False, "rmse", "fpa@step", "fpa@circle") is None  # other set-ups: not compared
+    assert pvalue(cmp, "circle", True, "rmse", "fpa · circle", "pso · circle") is not None
+    assert pvalue(cmp, "circle", False, "rmse", "fpa · step", "fpa · circle") is None  # other set-ups: not compared
     assert res["wall_s"] > 0
 
 
@@ -313,19 +313,19 @@ def test_comparison_and_tables_on_hand_made_outcomes():
 
 
 def test_tuners_are_compared_within_their_tuning_setup_only():
-    """fpa@circle is compared with pso@circle, never with fpa@step; k/n and the 3-seed note."""
+    """fpa · circle is compared with pso · circle, never with fpa · step; k/n and the 3-seed note."""
     from quadtune.comparison import compare, pair_stats
     from quadtune.paper.tables import View, table4
 
     outcomes = (_fake_outcomes({"fpa": [1.0, 2.0, 3.0], "pso": [4.0, 5.0, 6.0]}, "step")
                 + _fake_outcomes({"fpa": [7.0, 8.0, 9.0], "pso": [1.0, 2.0, None]}, "circle", first_id=100))
     cmp = compare(outcomes)
-    assert cmp["tuners"] == ["fpa@circle", "fpa@step", "pso@circle", "pso@step"]
+    assert cmp["tuners"] == ["fpa · circle", "fpa · step", "pso · circle", "pso · step"]
     assert cmp["tuning_setups"] == ["circle", "step"]
     assert {frozenset((e["a"], e["b"])) for e in cmp["pvalues"]} == {
-        frozenset(("fpa@step", "pso@step")), frozenset(("fpa@circle", "pso@circle"))}
-    st = pair_stats(cmp, "circle", False, "itae", "pso@circle", "fpa@circle")
-    assert st["a"] == "pso@circle" and st["a_lower"] == 1.0 and st["n"] == [2, 3]  # None is no value
+        frozenset(("fpa · step", "pso · step")), frozenset(("fpa · circle", "pso · circle"))}
+    st = pair_stats(cmp, "circle", False, "itae", "pso · circle", "fpa · circle")
+    assert st["a"] == "pso · circle" and st["a_lower"] == 1.0 and st["n"] == [2, 3]  # None is no value
     assert st["median_diff"]["diff"] == pytest.approx(1.5 - 8.0)
     v = View.of(cmp, ["fpa", "pso"], 3)
     t = table4(v, ["circle"], False, "own")

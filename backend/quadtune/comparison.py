@@ -1,9 +1,13 @@
-"""The one comparison of tuning runs over seeds (docs/api.md "Comparison"): summaries per tuner ×
-scenario × wind, rank-sum p-values and effect sizes between algorithms tuned the same way, the
-paper's values, convergence curves.
+"""The one comparison of tuning runs over seeds (docs/api.md "Comparison"): runs grouped by set-up
+(``quadtune.setups``), summaries per set-up × scenario × wind, rank-sum p-values and effect sizes
+between tuners compared fairly, the paper's values, convergence curves.
 
-Tuners are compared only within one tuning set-up (FPA vs PSO vs CMA-ES on circle-tuned gains, never
-fpa@circle vs fpa@step): gains tuned on different objectives answer different questions.
+A set-up is a run's whole configuration except its seed: runs of one set-up are repeats of one
+experiment, and never pool with another set-up's. Two set-ups are compared only on the same problem
+(scenarios, wind, α, bounds, model, engine… — gains tuned on different objectives answer different
+questions) at the same evaluation budget (population × iterations); every other pair is listed as
+not comparable, with the reason. A repeated (set-up, seed) is one experiment run twice: the earliest
+job counts, the others are listed as ``duplicates``.
 
 Pure: it takes ``JobOutcome`` records (what a succeeded job left in the store) and returns JSON-able
 data. The service's compare endpoints (``quadtune.store.comparison.compare_jobs`` loads the records)
@@ -21,16 +25,17 @@ from typing import Any
 
 from quadtune.names import METRIC_FIELDS
 from quadtune.reference import paper_values
+from quadtune.setups import Problem, Setup, Tuner, not_comparable_reason, problem_labels, setup_names
 from quadtune.stats import compare_samples, summarize
 
 
 @dataclass(frozen=True)
 class JobOutcome:
-    """One succeeded job: its identity, tuned result, per-flight metric rows and convergence curve."""
+    """One succeeded job: its identity, set-up, tuned result, per-flight metric rows and convergence."""
 
     job_id: int
     algorithm: str
-    tuning_scenario: str  # the tuning set-up: ``tuning_setup(scenarios, wind_seeds)``, e.g. "circle", "step+wind"
+    tuning_scenario: str  # the set-up's scenario label (``quadtune.setups.scenario_label``): "circle", "step+wind"
     seed: int
     cost: float  # final best J (eq. 6)
     gains: tuple[float, ...]
@@ -39,18 +44,31 @@ class JobOutcome:
     mean_history: tuple[float, ...] = ()
     wall_s: float = 0.0  # tuning time of the job (elapsed_s in the store)
     extra: dict = field(default_factory=dict, compare=False)
+    setup: Setup | None = None  # ``quadtune.setups.setup_of`` of its config; None: the scenario label alone
+    evaluation_history: tuple[int, ...] = ()  # objective evaluations done after each iteration
+
+    def the_setup(self) -> Setup:
+        """Its set-up; an outcome made without one (tests, old callers) is known by its algorithm and
+        scenario label only."""
+        if self.setup is not None:
+            return self.setup
+        return Setup(Problem((("scenarios", f'"{self.tuning_scenario}"'),), self.tuning_scenario),
+                     Tuner(self.algorithm, 0, 0))
 
 
-def tuning_setup(scenarios: Sequence[str], wind_seeds: Sequence[int] = ()) -> str:
-    """The name of a tuning set-up: its scenario names joined by "+", and "+wind" when it was tuned
-    under wind (robust tuning), so that a step-tuned and a step-under-wind-tuned job are never pooled."""
-    name = "+".join(scenarios)
-    return f"{name}+wind" if wind_seeds else name
-
-
-def tuner_name(job: JobOutcome, several_tuning_scenarios: bool) -> str:
-    """The compared unit: the algorithm, or ``algorithm@scenario`` when jobs were tuned on several."""
-    return f"{job.algorithm}@{job.tuning_scenario}" if several_tuning_scenarios else job.algorithm
+def _unique(outcomes: Sequence[JobOutcome]) -> tuple[list[JobOutcome], list[dict]]:
+    """The outcomes with each (set-up, seed) once — the earliest job (lowest id) — and the repeats."""
+    first: dict[tuple[Setup, int], JobOutcome] = {}
+    repeats: dict[tuple[Setup, int], list[int]] = defaultdict(list)
+    for j in sorted(outcomes, key=lambda o: o.job_id):
+        key = (j.the_setup(), j.seed)
+        if key in first:
+            repeats[key].append(j.job_id)
+        else:
+            first[key] = j
+    kept = [j for j in outcomes if first[(j.the_setup(), j.seed)] is j]
+    return kept, [{"setup_key": su.key, "seed": seed, "kept": first[(su, seed)].job_id, "dropped": ids}
+                  for (su, seed), ids in repeats.items()]
 
 
 def _summary(values: list[tuple[int, int, float | None]]) -> dict:
@@ -64,10 +82,17 @@ def compare(outcomes: Sequence[JobOutcome]) -> dict:
 
     Values inside a summary are in the order of ``outcomes`` (callers pass them by job id, which is
     seed order inside an experiment)."""
-    jobs = list(outcomes)
-    several = len({j.tuning_scenario for j in jobs}) > 1
-    name = {j.job_id: tuner_name(j, several) for j in jobs}
-    tuners = sorted(set(name.values()))
+    loaded = list(outcomes)
+    jobs, duplicates = _unique(loaded)
+    setup_of = {j.job_id: j.the_setup() for j in jobs}
+    setups = list(dict.fromkeys(setup_of.values()))
+    names = setup_names(setups)
+    labels = problem_labels(list(dict.fromkeys(s.problem for s in setups)))
+    by_name = {names[s]: s for s in setups}
+    name = {j.job_id: names[setup_of[j.job_id]] for j in jobs}
+    tuners = sorted(by_name)
+    for d in duplicates:
+        d["setup"] = next(n for n, su in by_name.items() if su.key == d["setup_key"])
     groups: dict[tuple[str, str, bool], list[tuple[JobOutcome, dict]]] = defaultdict(list)
     for j in jobs:
         for row in j.evaluations:
@@ -83,16 +108,17 @@ def compare(outcomes: Sequence[JobOutcome]) -> dict:
             metrics[m] = _summary(vals)
             per_metric[(scen, wind, m)][t] = [v for _, _, v in vals]
         out_groups.append({
-            "tuner": t, "algorithm": first.algorithm, "tuning_scenario": first.tuning_scenario, "scenario": scen,
-            "wind": wind, "job_ids": [j.job_id for j, _ in rows], "seeds": [j.seed for j, _ in rows],
+            "tuner": t, "algorithm": first.algorithm, "tuning_scenario": labels[by_name[t].problem],
+            "scenario": scen, "wind": wind, "job_ids": [j.job_id for j, _ in rows], "seeds": [j.seed for j, _ in rows],
             "diverged": sum(bool(row["diverged"]) for _, row in rows),
             "metrics": metrics, "paper": {} if wind else paper_values(first.algorithm, scen),
         })
-    setup_of = {name[j.job_id]: j.tuning_scenario for j in jobs}
-    algorithm_of = {name[j.job_id]: j.algorithm for j in jobs}
 
-    def pairs(names):
-        return [(a, b) for a, b in combinations(sorted(names), 2) if setup_of[a] == setup_of[b]]
+    def comparable(a: str, b: str) -> bool:
+        return not_comparable_reason(by_name[a], by_name[b]) is None
+
+    def pairs(present):
+        return [(a, b) for a, b in combinations(sorted(present), 2) if comparable(a, b)]
 
     pvalues = [
         {"scenario": scen, "wind": wind, "metric": m, "a": a, "b": b, **compare_samples(vals[a], vals[b])}
@@ -111,16 +137,27 @@ def compare(outcomes: Sequence[JobOutcome]) -> dict:
         {"a": a, "b": b, **compare_samples(values(cost[a]), values(cost[b]))}
         for a, b in pairs(cost)
     ]
+    not_comparable = [{"a": a, "b": b, "reason": reason} for a, b in combinations(tuners, 2)
+                      if (reason := not_comparable_reason(by_name[a], by_name[b])) is not None]
     convergence = {
         t: [{"job_id": j.job_id, "seed": j.seed, "best_cost": list(j.best_history),
-             "mean_cost": list(j.mean_history)} for j in mine]
+             "mean_cost": list(j.mean_history), "evaluations": list(j.evaluation_history)} for j in mine]
         for t, mine in by_tuner.items()
     }
+    problems = list(dict.fromkeys(su.problem for su in setups))
     return {
-        "job_ids": [j.job_id for j in jobs],
+        "job_ids": [j.job_id for j in loaded],
         "tuners": tuners,
-        "tuner_info": {t: {"algorithm": algorithm_of[t], "tuning_setup": setup_of[t]} for t in tuners},
-        "tuning_setups": sorted(set(setup_of.values())),
+        "tuner_info": {t: {"algorithm": by_name[t].tuner.algorithm, "tuning_setup": labels[by_name[t].problem],
+                           "setup_key": by_name[t].key, "problem_key": by_name[t].problem.key,
+                           **by_name[t].tuner.as_dict(),
+                           "job_ids": [j.job_id for j in by_tuner[t]], "seeds": [j.seed for j in by_tuner[t]]}
+                       for t in tuners},
+        "tuning_setups": sorted({labels[p] for p in problems}),
+        "problems": [{"key": p.key, "label": labels[p], "fields": p.as_dict(),
+                      "tuners": [t for t in tuners if by_name[t].problem == p]} for p in problems],
+        "duplicates": duplicates,
+        "not_comparable": not_comparable,
         "metrics": list(METRIC_FIELDS),
         "groups": out_groups,
         "pvalues": pvalues,
@@ -153,7 +190,7 @@ def _oriented(entry: dict | None, a: str) -> dict | None:
 
 def pair_stats(cmp: dict, scenario: str, wind: bool, metric: str, a: str, b: str) -> dict | None:
     """p-value, smallest reachable p, A = P(a lower) and median difference a − b of one metric, or
-    None when the two were not compared (different tuning set-ups, or no flights)."""
+    None when the two were not compared (not comparable set-ups, or no flights)."""
     pair = {a, b}
     entry = next((p for p in cmp["pvalues"]
                   if (p["scenario"], p["wind"], p["metric"]) == (scenario, wind, metric) and {p["a"], p["b"]} == pair),
@@ -173,7 +210,8 @@ def pvalue(cmp: dict, scenario: str, wind: bool, metric: str, a: str, b: str) ->
 
 
 def tuner_for(cmp: dict, algorithm: str, setup: str) -> str | None:
-    """The tuner name of ``algorithm`` tuned on ``setup`` in this comparison (None when absent)."""
+    """The set-up name of ``algorithm`` on the problem labelled ``setup`` in this comparison (None
+    when absent; the first by name when several budgets or hyper-parameters share the problem)."""
     return next((t for t, info in cmp["tuner_info"].items()
                  if info["algorithm"] == algorithm and info["tuning_setup"] == setup), None)
 

@@ -41,9 +41,10 @@ ALGORITHM_COLOURS: dict[str, str] = {"fpa": PALETTE[0], "pso": PALETTE[1], "cmae
 
 
 def algorithm_colour(name: str, index: int = 0) -> str:
-    """The colour of a series named after an algorithm (``"pso"``, ``"pso@circle"``); any other name
-    gets the palette entry at ``index``."""
-    return ALGORITHM_COLOURS.get(name.split("@", 1)[0].lower(), PALETTE[index % len(PALETTE)])
+    """The colour of a series named after an algorithm (``"pso"``, ``"pso@circle"``, a comparison's
+    set-up name ``"pso · 16 × 8"``); any other name gets the palette entry at ``index``."""
+    head = name.split("@", 1)[0].split(" ", 1)[0]
+    return ALGORITHM_COLOURS.get(head.lower(), PALETTE[index % len(PALETTE)])
 
 
 def rgb(hex_colour: str) -> tuple[int, int, int]:

@@ -14,10 +14,10 @@ export function usePalette(colours, algorithmColours = {}) {
   Object.assign(ALGORITHM_COLOURS, algorithmColours);
 }
 
-/** The colour of a series named after an algorithm ("pso", "pso@circle"): the algorithm's own, as in
+/** The colour of a series named after an algorithm ("pso", "pso@circle", "pso · 16 × 8"): the algorithm's own, as in
  * the reports and quadtune.defaults.algorithm_colour; any other name gets the palette entry at `i`. */
 export function colourOf(name, i) {
-  return ALGORITHM_COLOURS[String(name ?? "").split("@")[0].toLowerCase()] ?? COLORS[i % COLORS.length];
+  return ALGORITHM_COLOURS[String(name ?? "").split(/[@ ·]/)[0].toLowerCase()] ?? COLORS[i % COLORS.length];
 }
 export const DASHES = ["solid", "dash", "dot", "dashdot", "longdash", "longdashdot"];
 export const SYMBOLS = ["circle", "square", "diamond", "triangle-up", "x", "cross", "star", "triangle-down"];

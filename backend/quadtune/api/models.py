@@ -143,8 +143,43 @@ class CostSummaryPublic(SummaryPublic):
 
 
 class TunerInfoPublic(_Public):
+    """One set-up of the comparison (``quadtune.setups``): its tuner part, its problem's label."""
+
     algorithm: str
-    tuning_setup: str
+    tuning_setup: str = Field(description="its problem's label (``problems[].label``), e.g. \"step · α 5\"")
+    setup_key: str = Field("", description="a stable id of the whole set-up (configuration except the seed)")
+    problem_key: str = Field("", description="a stable id of its problem (``problems[].key``)")
+    population: int = 0
+    iterations: int = 0
+    budget: int = Field(0, description="objective evaluations of a run: population × iterations")
+    hyper: dict[str, float] = Field(default_factory=dict)
+    job_ids: list[int] = Field(default_factory=list, description="the jobs counted (repeats left out)")
+    seeds: list[int] = Field(default_factory=list)
+
+
+class ProblemPublic(_Public):
+    """What a set-up minimised: every config field but the seed and the tuner's."""
+
+    key: str
+    label: str = Field(description="its scenario label, then what differs from the other problems")
+    fields: dict[str, Any]
+    tuners: list[str] = Field(description="the set-ups (``tuners``) tuned on it")
+
+
+class DuplicatePublic(_Public):
+    """A (set-up, seed) run more than once: the earliest job counts, the others do not."""
+
+    setup: str
+    setup_key: str
+    seed: int
+    kept: int
+    dropped: list[int]
+
+
+class NotComparablePublic(_Public):
+    a: str
+    b: str
+    reason: str = Field(description="different problems (which fields) or different budgets")
 
 
 class GroupPublic(_Public):
@@ -192,6 +227,7 @@ class CurvePublic(_Public):
     seed: int
     best_cost: list[float | None]
     mean_cost: list[float | None]
+    evaluations: list[int] = Field(default_factory=list, description="objective evaluations after each iteration")
 
 
 class ComparisonPublic(_Public):
@@ -200,7 +236,10 @@ class ComparisonPublic(_Public):
     job_ids: list[int]
     tuners: list[str]
     tuner_info: dict[str, TunerInfoPublic]
-    tuning_setups: list[str]
+    tuning_setups: list[str] = Field(description="the problems' labels")
+    problems: list[ProblemPublic] = Field(default_factory=list)
+    duplicates: list[DuplicatePublic] = Field(default_factory=list)
+    not_comparable: list[NotComparablePublic] = Field(default_factory=list)
     metrics: list[str]
     groups: list[GroupPublic]
     pvalues: list[MetricPairPublic]

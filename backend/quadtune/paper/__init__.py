@@ -40,15 +40,14 @@ def protocol_jobs(config: ProtocolConfig) -> list[tuple[dict, str]]:
     tested trajectory), then the robust row (``config.robust``: the step under several wind seeds).
     Every job is evaluated on ``scenarios`` without and with wind ``wind_seed`` by the worker's
     ``run_job``, exactly like a job submitted to the service."""
-    from quadtune.comparison import tuning_setup
     from quadtune.jobs import normalize_config
-    from quadtune.scenarios import get_scenario
+    from quadtune.setups import scenario_label
 
     def job(alg: str, scen: str, seed: int, wind_seeds=()) -> tuple[dict, str]:
         cfg = normalize_config(alg, [scen], config.population, config.iterations, seed, wind_seeds=wind_seeds,
                                alpha=config.alpha, hyper=config.hyper.get(alg), eval_scenarios=config.scenarios,
                                eval_wind_seed=config.wind_seed)
-        return cfg, f"{alg} {tuning_setup([get_scenario(scen).name], wind_seeds)} seed {seed}"
+        return cfg, f"{alg} {scenario_label([scen], wind_seeds)} seed {seed}"
 
     out = [job(alg, scen, seed)
            for scen in config.tuning_scenarios for alg in config.algorithms for seed in config.seeds]

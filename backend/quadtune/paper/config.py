@@ -16,7 +16,6 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, ClassVar
 
-from quadtune.comparison import tuning_setup
 from quadtune.defaults import (
     ITERATIONS,
     POPULATION,
@@ -32,6 +31,7 @@ from quadtune.optim import OPTIMIZERS
 from quadtune.optim.base import validate_hyper
 from quadtune.rules import SEED_MAX, SEEDS_MAX, WORKERS_MAX, budget_errors, seed_errors
 from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
+from quadtune.setups import scenario_label
 from quadtune.tuning import DEFAULT_ALPHA
 
 EXPERIMENTS_DIR = Path(__file__).resolve().parents[3] / "experiments"
@@ -72,8 +72,8 @@ class RobustRow:
 
     @property
     def setup(self) -> str:
-        """The row's tuning set-up name (``quadtune.comparison.tuning_setup``), e.g. "step+wind"."""
-        return tuning_setup([get_scenario(self.scenario).name], self.wind_seeds)
+        """The row's tuning set-up name (``quadtune.setups.scenario_label``), e.g. "step+wind"."""
+        return scenario_label([self.scenario], self.wind_seeds)
 
     def problems(self, protocol_algorithms: tuple[str, ...], eval_wind_seed: int) -> list[str]:
         out = []

@@ -7,9 +7,9 @@ from collections import defaultdict
 
 from sqlalchemy.orm import Session
 
-from quadtune.comparison import JobOutcome, compare, tuning_setup
+from quadtune.comparison import JobOutcome, compare
 from quadtune.names import METRIC_FIELDS
-from quadtune.scenarios import get_scenario
+from quadtune.setups import setup_of
 from quadtune.store import repository as repo
 from quadtune.store.status import JobStatus
 
@@ -24,17 +24,20 @@ def load_outcomes(s: Session, job_ids: list[int]) -> list[JobOutcome]:
                                   "diverged": bool(r.diverged), **{m: getattr(r, m) for m in METRIC_FIELDS}})
     best: dict[int, list[float]] = defaultdict(list)
     mean: dict[int, list[float]] = defaultdict(list)
+    done: dict[int, list[int]] = defaultdict(list)
     for c in repo.convergence(s, ids):
         best[c.job_id].append(c.best_cost)
         mean[c.job_id].append(c.mean_cost)
+        done[c.job_id].append(int(c.evaluations))
     out = []
     for j, d in zip(jobs, repo.jobs_dicts(s, jobs)):
+        setup = setup_of(d["config"], d["engine_version"])
         out.append(JobOutcome(
             job_id=j.id, algorithm=j.algorithm, seed=j.seed, cost=float(d["best_cost"]),
-            tuning_scenario=tuning_setup([get_scenario(sc).name for sc in d["config"]["scenarios"]],
-                                         d["config"].get("wind_seeds") or ()),
+            tuning_scenario=setup.problem.scenario_label, setup=setup,
             gains=tuple(d["gains"] or ()), evaluations=tuple(flights.get(j.id, ())),
             best_history=tuple(best.get(j.id, ())), mean_history=tuple(mean.get(j.id, ())),
+            evaluation_history=tuple(done.get(j.id, ())),
             wall_s=float(j.elapsed_s or 0.0), extra={"config": d["config"]},
         ))
     return out

@@ -18,8 +18,9 @@ import { configDiffPanel, exportPanel, gainsAnalysisPanel } from "./compare/runs
 import { boxesPanel, convergencePanel, stepsPanel } from "./compare/plots.js";
 import { analysisPanel } from "./compare/analysis.js";
 import { costPanel, metricTablesPanel } from "./compare/tables.js";
+import { setupsPanel } from "./compare/setups.js";
 
-export const COMPARE_PANELS = [exportPanel, costPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel,
+export const COMPARE_PANELS = [exportPanel, setupsPanel, costPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel,
   stepsPanel, gainsAnalysisPanel, configDiffPanel];
 
 export async function mount(root, _params, query) {
@@ -72,7 +73,8 @@ function renderComparison(body, cmp, { asked, experiment }) {
   const intro = h("p", { id: "compare-summary" },
     experiment ? `Experiment #${experiment.id} ${experiment.name || ""}: ` : "",
     `${cmp.job_ids.length} succeeded job(s)` + (asked ? ` of ${asked.length} asked` : ""),
-    tuners.length ? ` · tuners: ${tuners.join(", ")}` : "",
+    tuners.length ? ` · set-ups: ${tuners.join(", ")}` : "",
+    cmp.duplicates?.length ? ` · ${cmp.duplicates.length} repeated run(s) counted once` : "",
     ". Values are mean ± standard deviation over seeds (n = seeds); ★ marks the best mean; lower is better everywhere.");
   if (!cmp.job_ids.length || !cmp.groups?.length) {
     fill(body, intro, h("p", { class: "empty" }, "Nothing to compare yet: only succeeded jobs count."));
