@@ -44,3 +44,26 @@ def test_the_service_starts_without_scipy_stats():
             "st.ranksum_pvalue([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]); assert 'scipy.stats' in sys.modules")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
+
+
+def test_the_service_starts_without_numba_or_viser():
+    """``quadtune serve`` imports the app and builds it before it answers. numba (the kernel's JIT:
+    ~1.5 s to import) runs in the worker processes only, and viser (~1 s) only once the viewer
+    starts or an export is asked for: neither loads with the service's modules, an app built over
+    a store, or the answers of /api/meta, /api/info and /api/jobs."""
+    code = """
+import sys, tempfile
+import quadtune.api.server, quadtune.api.app, quadtune.cli
+from quadtune.api import Settings, create_app
+from fastapi.testclient import TestClient
+app = create_app(Settings(data_dir=tempfile.mkdtemp(), viewer=False))
+client = TestClient(app, base_url="http://127.0.0.1")  # no lifespan: the worker pool is not started
+for path in ("/api/meta", "/api/info", "/api/jobs", "/api/viewer/info"):
+    assert client.get(path).status_code == 200, path
+loaded = [m for m in ("numba", "viser", "quadtune.jit", "quadtune.sim.core") if m in sys.modules]
+assert not loaded, f"loaded at start-up: {loaded}"
+import quadtune.viewer.export
+assert "viser" in sys.modules  # the probe above can see viser load
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr

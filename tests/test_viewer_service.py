@@ -49,3 +49,28 @@ def test_service_runs_the_viewer_over_its_store(served):
         assert r.status_code == 404 and r.json()["detail"].startswith("job 999 not found"), (path, r.text)
     page = client.get("/viewer", params=both)  # the page shows the job it has and names the other
     assert page.status_code == 200 and "not found: job 999" in page.text
+
+
+def test_a_taken_viewer_port_is_one_line_naming_it_and_the_option(tmp_path):
+    """viser would silently move to the next port (links and a published container port would
+    point at something else): ``quadtune serve`` refuses with exit status 2 and one line."""
+    import socket
+    import subprocess
+    import sys
+
+    from quadtune.errors import ConfigError
+    from quadtune.viewer import MemoryViewerSource, start_viewer
+    from tests.support.live_server import free_port
+
+    with socket.socket() as held:
+        held.bind(("127.0.0.1", 0))
+        held.listen()
+        port = held.getsockname()[1]
+        r = subprocess.run([sys.executable, "-m", "quadtune.cli", "serve", "--host", "127.0.0.1",
+                            "--port", str(free_port()), "--viser-port", str(port), "--data-dir", str(tmp_path / "d")],
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2, r.stderr
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and f"port {port}" in lines[0] and "--viser-port" in lines[0], r.stderr
+        with pytest.raises(ConfigError, match=f"port {port} .*--viser-port"):
+            start_viewer(MemoryViewerSource(), port=port)

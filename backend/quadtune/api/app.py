@@ -48,6 +48,8 @@ def _start_viewer(app: FastAPI, settings: Settings) -> None:
 
     try:
         app.state.viewer = start_viewer(app.state.viewer_source, host=settings.host, port=settings.viser_port)
+    except ConfigError as exc:  # its port is taken (quadtune serve checks it before it starts)
+        log.error("the 3-D viewer did not start: %s", exc)
     except Exception:  # the service is useful without playback
         log.exception("the 3-D viewer did not start")
 

@@ -167,6 +167,10 @@ def serve_cli(args) -> int:
         if problem:
             print(f"quadtune: error: {problem}", file=sys.stderr)
             return EXIT_USAGE
+    if settings.viewer:  # one line and exit status 2, not a viewer on another port (viser moves silently)
+        from quadtune.viewer.server import check_viewer_port
+
+        check_viewer_port(settings.host, settings.viser_port)
     app = create_app(settings)
     # a short graceful window for slow requests (open SSE streams end at once: closing_server)
     config = uvicorn.Config(app, host=settings.host, port=settings.port, log_level="info",

@@ -9,10 +9,8 @@ from typing import Any
 from quadtune import defaults, rules
 from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.errors import ConfigError
-from quadtune.evaluation import DEFAULT_WIND_SEED
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
-from quadtune.tuning import DEFAULT_ALPHA
 
 # Budget limits (docs/api.md): one request cannot occupy the machine for days.
 POPULATION_MIN, POPULATION_MAX = rules.POPULATION_MIN, 1000
@@ -41,7 +39,7 @@ def unseen_wind_seed(wind_seeds: Sequence[int]) -> int:
     use. A robust job evaluated under a wind it was tuned on would measure its fit to that wind,
     not its robustness (the paper protocol's rule, docs/paper.md)."""
     used = set(wind_seeds)
-    seed = DEFAULT_WIND_SEED
+    seed = defaults.WIND_SEED
     while seed in used:
         seed += 1
     return seed
@@ -55,7 +53,7 @@ def normalize_config(
     seed: int,
     *,
     wind_seeds: Sequence[int] = (),
-    alpha: float = DEFAULT_ALPHA,
+    alpha: float = defaults.ALPHA,
     duration: float | None = None,
     hyper: dict | None = None,
     lower: Sequence[float] | None = None,

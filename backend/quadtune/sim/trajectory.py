@@ -8,11 +8,12 @@ from __future__ import annotations
 
 import io
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from quadtune.sim.core import SimResult
+if TYPE_CHECKING:  # a stored flight is read without the kernel (the service, the viewer)
+    from quadtune.sim.core import SimResult
 
 FIELDS = ("t", "position", "reference", "attitude", "wind_force", "control")
 

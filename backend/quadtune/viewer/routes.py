@@ -26,7 +26,6 @@ from fastapi.responses import HTMLResponse, Response
 from quadtune.api.deps import ID_MAX, parse_ids
 from quadtune.api.models import READ, ViewerInfoPublic, json_responses, responses
 from quadtune.errors import NotFound
-from quadtune.viewer.export import export_playback
 from quadtune.viewer.source import Selection
 
 router = APIRouter(tags=["viewer"])
@@ -232,6 +231,8 @@ def viewer_export(request: Request, jobs: str | None = None, job: ViewerJob = No
         raise HTTPException(422, [{"loc": ["query", "job"], "msg": "give job or jobs", "type": "value_error"}])
     _require_jobs(request, sel)  # not a recording of the other jobs only
     try:
+        from quadtune.viewer.export import export_playback  # viser loads on the first export, not at start-up
+
         data = export_playback(source, sel, fmt=format)
     except LookupError as exc:  # the jobs have flights, but none of this scenario and wind
         raise NotFound(str(exc)) from exc

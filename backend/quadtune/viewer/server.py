@@ -1,10 +1,13 @@
 """The live viser playback server: one independent scene, GUI and clock per browser tab.
 
 ``start_viewer(source)`` starts a ``viser.ViserServer`` on its own port (viser cannot be mounted
-inside FastAPI and silently moves to the next free port, so the real one is read back with
-``server.get_port()``). Every connecting client gets a :class:`ClientSession`: its own scene
-(``client.scene``), its own controls (``client.gui``) and, only while it plays, its own playback
-thread. ``on_client_disconnect`` stops that thread, so a closed tab leaves no work running.
+inside FastAPI). viser silently moves to the next free port when its own is taken, which leaves
+links, a published container port and a firewall rule pointing at the wrong server; a taken port is
+therefore a ``ConfigError`` naming it and ``--viser-port`` (:func:`check_viewer_port`; port 0 asks
+the OS for any free one, read back with ``server.get_port()``). Every connecting client gets a
+:class:`ClientSession`: its own scene (``client.scene``), its own controls (``client.gui``) and,
+only while it plays, its own playback thread. ``on_client_disconnect`` stops that thread, so a
+closed tab leaves no work running.
 
 Pre-selection (how ``/viewer?jobs=1,2&scenario=lemniscate&wind=0`` reaches the right tab): viser
 1.1.1 tells the server nothing about a client's page URL (viser issue #365), but its client opens
@@ -21,6 +24,7 @@ it cannot be read the tab simply opens with the default selection and the GUI st
 
 from __future__ import annotations
 
+import socket
 import threading
 import time
 import uuid
@@ -30,6 +34,7 @@ from typing import Any
 import numpy as np
 import viser
 
+from quadtune.errors import ConfigError
 from quadtune.viewer.scene import RunSpec, Scene, build_scene, camera_framing, run_colour, stable_colours, wind_text
 from quadtune.viewer.source import Selection, ViewerSource, available, has_trajectory, resolve, tab_from_path
 
@@ -295,9 +300,35 @@ class ViewerHandle:
         self.server.stop()
 
 
+def port_taken(host: str, port: int) -> str:
+    """The one line for a viewer port that something else holds."""
+    return (f"the 3-D viewer's port {port} on {host} is in use: choose another with --viser-port "
+            "(QUADTUNE_VISER_PORT), or start without the viewer (--no-viewer)")
+
+
+def check_viewer_port(host: str, port: int) -> None:
+    """``ConfigError`` (exit status 2 on the CLI) when ``port`` cannot be bound on ``host``; port 0
+    (any free port) always can. The probe binds as asyncio's server does (``SO_REUSEADDR``), so a
+    port left in TIME_WAIT by the last run is not reported as taken."""
+    if port == 0:
+        return
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind((host, port))
+        except OSError:
+            raise ConfigError(port_taken(host, port)) from None
+
+
 def start_viewer(source: ViewerSource, host: str = "127.0.0.1", port: int = 8080) -> ViewerHandle:
-    """Start the viser server that plays back ``source``'s stored trajectories."""
+    """Start the viser server that plays back ``source``'s stored trajectories on ``port``
+    (``ConfigError`` when it is taken: viser itself would move to another one)."""
+    check_viewer_port(host, port)
     server = viser.ViserServer(host=host, port=port, label="quadtune playback", verbose=False)
+    if port and int(server.get_port()) != port:  # taken between the check and viser's bind
+        server.stop()
+        raise ConfigError(port_taken(host, port))
     server.scene.set_up_direction("+z")
     handle = ViewerHandle(server, source, "127.0.0.1" if host in ("0.0.0.0", "::", "") else host)
 

@@ -8,8 +8,8 @@ from quadtune import defaults
 from quadtune.api.models import READ, InfoPublic, MetaPublic, responses
 from quadtune.api.schemas import SPREAD_MAX, STUDY_SAMPLES_MAX, RobustnessCreate
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
-from quadtune.evaluation import METRIC_FIELDS
 from quadtune.jobs import config as jc
+from quadtune.names import METRIC_FIELDS
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import PAPER_SCENARIOS, SCENARIOS
 from quadtune.store.status import ACTIVE, FINISHED, RETRYABLE, JobStatus
