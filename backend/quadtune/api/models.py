@@ -107,7 +107,13 @@ class ExperimentPublic(_Public):
     config: dict[str, Any]
     job_ids: list[int]
     status_counts: dict[str, int]
-    jobs: list[JobPublic] | None = Field(None, description="with POST and GET /api/experiments/{id}")
+
+
+class ExperimentDetailPublic(ExperimentPublic):
+    """One experiment with its jobs (``POST /api/experiments``, ``GET /api/experiments/{id}``); the
+    list and ``PATCH`` answer the experiment alone."""
+
+    jobs: list[JobPublic]
 
 
 # -- the comparison (``quadtune.comparison.compare``; docs/api.md "Comparison") ---------------------

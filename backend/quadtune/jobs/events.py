@@ -7,9 +7,20 @@ import contextlib
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
+from enum import StrEnum
 
 SUBSCRIBER_BACKLOG = 2000  # a client that falls this far behind loses events rather than memory
 CLOSED = "closed"  # the kind ``close`` sends: not an event, the end of a subscriber's stream
+
+
+class EventKind(StrEnum):
+    """Every kind of event the service publishes (``event:`` of /api/events; docs/api.md "Live
+    progress"): ``publish`` refuses any other, so the documented list is the whole list."""
+
+    JOB = "job"  # a job object: created, its status changed, annotated, or finished with its result
+    PROGRESS = "progress"  # a running job completed an iteration
+    DELETED = "deleted"  # {"job_id"}: a job (alone or with its experiment) was deleted
+    ROBUSTNESS = "robustness"  # {"job_id", "analysis"}: a robustness study was queued, started or ended
 
 
 @dataclass
@@ -43,7 +54,9 @@ class EventBus:
                 self._subs.remove(sub)
 
     def publish(self, kind: str, data: dict) -> None:
-        """Thread-safe: from any thread, to every subscriber's event loop."""
+        """Thread-safe: from any thread, to every subscriber's event loop. ``kind`` is an
+        ``EventKind`` (or its value; anything else is a ValueError)."""
+        kind = EventKind(kind)
         job_id = data.get("job_id", data.get("id"))
         with self._lock:
             subs = list(self._subs)

@@ -181,7 +181,9 @@ class JobManager:
                     case Stopped(reason=StopReason.SHUTDOWN):
                         repo.set_status(s, job_id, JobStatus.QUEUED, (JobStatus.RUNNING,))
                     case Stopped():
-                        repo.finish_job(s, job_id, JobStatus.CANCELLED)
+                        if not repo.finish_job(s, job_id, JobStatus.CANCELLED):
+                            self._forget(job_id)  # ``cancel`` ended it and published it: no second event
+                            continue
                     case Failed(error=error, trace=trace):
                         if trace:
                             log.error("job %d failed: %s\n%s", job_id, error, trace.rstrip())

@@ -16,6 +16,10 @@ from quadtune.jobs.events import CLOSED
 
 router = APIRouter(prefix="/api", tags=["events"])
 KEEPALIVE_S = 15.0
+# comment lines of the stream (EventSource ignores them): the first tells a client it is subscribed
+# (events published from then on reach it), the other keeps idle connections and proxies open
+CONNECTED = ": connected"
+KEEPALIVE = ": keep-alive"
 
 
 def _finite(value):
@@ -46,14 +50,14 @@ async def events(request: Request, job_id: Annotated[int | None, Query(ge=1, le=
 
     async def stream():
         try:
-            yield ": connected\n\n"
+            yield CONNECTED + "\n\n"
             while True:
                 try:
                     kind, data = await asyncio.wait_for(sub.queue.get(), timeout=KEEPALIVE_S)
                 except TimeoutError:
                     if await request.is_disconnected():
                         return
-                    yield ": keep-alive\n\n"
+                    yield KEEPALIVE + "\n\n"
                     continue
                 if kind == CLOSED:  # the server is stopping
                     return

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ExperimentId, ManagerDep, SessionDep, parse_ids
-from quadtune.api.models import READ, WRITE, ComparisonPublic, ExperimentPublic, responses
+from quadtune.api.models import READ, WRITE, ComparisonPublic, ExperimentDetailPublic, ExperimentPublic, responses
 from quadtune.api.schemas import ExperimentCreate, ExperimentUpdate
 from quadtune.api.validation import field_error
 from quadtune.jobs import normalize_config
@@ -23,7 +23,7 @@ def _exp_or_404(s: Session, exp_id: int) -> Experiment:
     return repo.require_experiment(s, exp_id)
 
 
-@router.post("/experiments", response_model=ExperimentPublic, status_code=201, responses=responses(*WRITE))
+@router.post("/experiments", response_model=ExperimentDetailPublic, status_code=201, responses=responses(*WRITE))
 def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
     jobs = []
     for scen in body.scenarios:  # queued in this order: scenario, algorithm, seed
@@ -46,7 +46,7 @@ def list_experiments(s: SessionDep) -> list[dict]:
     return [repo.experiment_dict(s, e) for e in repo.list_experiments(s)]
 
 
-@router.get("/experiments/{exp_id}", response_model=ExperimentPublic, responses=responses(*READ, 404))
+@router.get("/experiments/{exp_id}", response_model=ExperimentDetailPublic, responses=responses(*READ, 404))
 def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
     exp = _exp_or_404(s, exp_id)
     out = repo.experiment_dict(s, exp)

@@ -35,13 +35,16 @@ def _jobs(s: Session, experiment_id: int | None, jobs: str | None):
     return found
 
 
-def _job_rows(s: Session, jobs) -> list[dict]:
+def _job_rows(s: Session, jobs, fmt: str) -> list[dict]:
+    """One flat row per job. The CSV's cells are scalars (wind seeds space-joined, tags
+    comma-joined); the JSON keeps both as lists, as the job object has them."""
     rows = []
     for d in repo.jobs_dicts(s, jobs):
         gains = d["gains"] or [None] * len(GAIN_NAMES)
         row = {k: d[k] for k in JOB_COLUMNS if k in d}
-        row["wind_seeds"] = " ".join(map(str, d["wind_seeds"]))
-        row["tags"] = ", ".join(d["tags"])  # tags hold no commas (JobUpdate)
+        if fmt == "csv":
+            row["wind_seeds"] = " ".join(map(str, d["wind_seeds"]))
+            row["tags"] = ", ".join(d["tags"])  # tags hold no commas (JobUpdate)
         row.update(dict(zip(GAIN_NAMES, gains, strict=True)))
         rows.append({k: row.get(k) for k in JOB_COLUMNS})
     return rows
@@ -76,7 +79,7 @@ def export(kind: Literal["jobs", "convergence", "metrics"], fmt: Literal["csv", 
            experiment_id: ExperimentFilter = None, jobs: str | None = None) -> Response:
     found = _jobs(s, experiment_id, jobs)
     if kind == "jobs":
-        rows = _job_rows(s, found)
+        rows = _job_rows(s, found, fmt)
     elif kind == "convergence":
         rows = [{"job_id": r.job_id, **convergence_to_dict(r)} for r in repo.convergence(s, [j.id for j in found])]
     else:

@@ -11,7 +11,7 @@ from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.jobs import config as jc
 from quadtune.names import METRIC_FIELDS
 from quadtune.optim import OPTIMIZERS
-from quadtune.scenarios import PAPER_SCENARIOS, SCENARIOS
+from quadtune.scenarios import PAPER_SCENARIOS, SCENARIOS, get_scenario
 from quadtune.store.status import ACTIVE, FINISHED, RETRYABLE, JobStatus
 from quadtune.version import ENGINE_VERSION, __version__, code_version
 
@@ -62,8 +62,7 @@ def meta(request: Request) -> dict:
         },
         "defaults": dict(jc.DEFAULTS),
         "dt": defaults.DT,
-        "scenario_durations": {name: cls.default_duration for name, cls in SCENARIOS.items()
-                               if isinstance(cls.default_duration, float)},
+        "scenario_durations": {name: get_scenario(name).default_duration for name in SCENARIOS},
         "palette": list(defaults.PALETTE),
         "algorithm_colours": dict(defaults.ALGORITHM_COLOURS),
         "presets": {"paper": dict(jc.PAPER_PRESET)},
