@@ -41,4 +41,8 @@ def test_compare_page_keeps_the_seven_jobs_set_ups_apart(page, browser, server, 
     reasons = page.eval_on_selector_all("#not-comparable li", "els => els.map(e => e.textContent)")
     assert "fpa vs fpa · 16 × 8: different budgets: 32 vs 128 evaluations (8 × 4 vs 16 × 8)" in reasons
     assert len(reasons) == 5
+    # statistics of the one fair pair, with the warning that two seeds a side cannot show anything
+    pair = page.locator("#stats-pairs tr[data-pair='fpa|pso']")
+    assert pair.count() == 1 and page.locator("#stats-pairs tbody tr").count() == 1
+    assert "smallest possible p is 0.333" in pair.locator("td.warning").text_content()
     browser.screenshot(page, "compare-seven-jobs")

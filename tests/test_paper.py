@@ -305,7 +305,8 @@ def test_comparison_and_tables_on_hand_made_outcomes():
     assert t3.rows[1][1] == "overshoot [%]" and t3.rows[1][5] == "2.3" and t3.rows[1][10] == "43"
     assert "no cell of this table can reach" not in t3.note  # 4 seeds a side can reach 0.029
     eff = effect_table(v).rows
-    assert eff[0][:2] == ["step", "FPA vs PSO"] and eff[0][4] == "1.00 (large)" and eff[0][5].startswith("-4 [")
+    assert eff[0][:2] == ["step", "FPA vs PSO"] and eff[0][4] == "1.00 (large)"
+    assert eff[0][5] == "-4; HL -4 [-7, -1] at 97.1 %"  # 4 a side: the whole range, at 1 - 2/70
     # Reversed roles: the cell names the other algorithm, and A flips.
     v2 = View.of(compare(_fake_outcomes({"fpa": pso, "pso": fpa})), ["fpa", "pso"], 4)
     row2 = next(r for r in table4(v2, ["circle"], False, "step").rows if r[1].startswith("RMSE"))

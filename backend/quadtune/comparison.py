@@ -26,7 +26,7 @@ from typing import Any
 from quadtune.names import METRIC_FIELDS
 from quadtune.reference import paper_values
 from quadtune.setups import Problem, Setup, Tuner, not_comparable_reason, problem_labels, setup_names
-from quadtune.stats import compare_samples, summarize
+from quadtune.stats import compare_samples, friedman, kruskal_dunn, summarize
 
 
 @dataclass(frozen=True)
@@ -137,6 +137,8 @@ def compare(outcomes: Sequence[JobOutcome]) -> dict:
         {"a": a, "b": b, **compare_samples(values(cost[a]), values(cost[b]))}
         for a, b in pairs(cost)
     ]
+    multi = _kruskal_dunn(tuners, by_name, labels, cost, per_metric)
+    ranks = _friedman(setups, names, labels, cost)
     not_comparable = [{"a": a, "b": b, "reason": reason} for a, b in combinations(tuners, 2)
                       if (reason := not_comparable_reason(by_name[a], by_name[b])) is not None]
     convergence = {
@@ -163,8 +165,60 @@ def compare(outcomes: Sequence[JobOutcome]) -> dict:
         "pvalues": pvalues,
         "cost": cost,
         "cost_pvalues": cost_pvalues,
+        "kruskal": multi,
+        "friedman": ranks,
         "convergence": convergence,
     }
+
+
+def _kruskal_dunn(tuners: list[str], by_name: dict[str, Setup], labels: dict[Problem, str], cost: dict,
+                  per_metric: dict[tuple[str, bool, str], dict[str, list]]) -> list[dict]:
+    """Three or more set-ups on one problem at one budget: Kruskal–Wallis and Dunn's Holm-corrected
+    pairs (``quadtune.stats.kruskal_dunn``) on the final J and on every metric of every flight."""
+    classes: dict[tuple[Problem, int], list[str]] = defaultdict(list)
+    for t in tuners:
+        classes[(by_name[t].problem, by_name[t].tuner.budget)].append(t)
+    out = []
+    for (problem, budget), names in classes.items():
+        if len(names) < 3:
+            continue
+        measures: list[tuple[str, str | None, bool | None, dict]] = [
+            ("cost", None, None, {t: values(cost[t]) for t in names})]
+        for (flight, windy, m), vals in sorted(per_metric.items()):
+            present = {t: vals[t] for t in names if t in vals}
+            if len(present) >= 3:
+                measures.append((m, flight, windy, present))
+        for metric, scen, wind, samples in measures:
+            kd = kruskal_dunn(samples)
+            if kd is not None:
+                out.append({"problem": labels[problem], "budget": budget, "metric": metric, "scenario": scen,
+                            "wind": wind, **kd})
+    return out
+
+
+def _friedman(setups: list[Setup], names: dict[Setup, str], labels: dict[Problem, str], cost: dict) -> list[dict]:
+    """Across problems (the blocks), per budget: the Friedman test of the tuners that ran on at least
+    two problems, over the problems on which all of them ran, on each set-up's median final J
+    (``quadtune.stats.friedman``: mean ranks, Nemenyi's critical difference, CD-diagram cliques)."""
+    blank = Problem((), "")
+    tuner_names = setup_names([Setup(blank, su.tuner) for su in setups])
+    label = {su.tuner: tuner_names[Setup(blank, su.tuner)] for su in setups}
+    median = {(su.problem, su.tuner): cost[names[su]]["median"] for su in setups}
+    out = []
+    for budget in sorted({su.tuner.budget for su in setups}):
+        mine = [su for su in setups if su.tuner.budget == budget]
+        problems = list(dict.fromkeys(su.problem for su in mine))
+        tuners = [t for t in dict.fromkeys(su.tuner for su in mine)
+                  if sum((p, t) in median for p in problems) >= 2]
+        blocks = [p for p in problems if all(median.get((p, t)) is not None for t in tuners)]
+        if len(tuners) < 2 or len(blocks) < 2:
+            continue
+        table = [[median[(p, t)] for t in tuners] for p in blocks]
+        result = friedman(table, [label[t] for t in tuners])
+        if result is not None:
+            out.append({"budget": budget, "tuners": [label[t] for t in tuners], "problems": [labels[p] for p in blocks],
+                        "values": table, **result})
+    return out
 
 
 # -- lookups on a comparison (for renderers) ----------------------------------------------------

@@ -204,9 +204,11 @@ class GroupPublic(_Public):
 
 
 class MedianDiffPublic(_Public):
-    diff: float | None
-    low: float | None
+    diff: float | None = Field(description="median(a) − median(b)")
+    hl: float | None = Field(None, description="the Hodges–Lehmann shift: the median of the differences aᵢ − bⱼ")
+    low: float | None = Field(description="the Hodges–Lehmann interval (inverting the rank-sum test)")
     high: float | None
+    confidence: float | None = Field(None, description="the level the interval reaches (0.95, or less with few seeds)")
 
 
 class PairStatsPublic(_Public):
@@ -217,6 +219,7 @@ class PairStatsPublic(_Public):
     p: float | None = Field(description="two-sided rank-sum p-value; null when undefined")
     n: list[int] = Field(description="finite values of a, of b")
     min_p: float | None = Field(description="the smallest p these sample sizes allow")
+    warning: str | None = Field(None, description="set when n is too small for any p below 0.05")
     a_lower: float | None = Field(description="Vargha-Delaney A = P(a lower) + 1/2 P(tie)")
     magnitude: str
     median_diff: MedianDiffPublic
@@ -226,6 +229,48 @@ class MetricPairPublic(PairStatsPublic):
     scenario: str
     wind: bool
     metric: str
+
+
+class DunnPairPublic(_Public):
+    a: str
+    b: str
+    z: float
+    p: float
+    p_holm: float = Field(description="Holm-adjusted over the pairs of this test")
+
+
+class KruskalPublic(_Public):
+    """Three or more set-ups on one problem at one budget: Kruskal–Wallis, then Dunn's pairs."""
+
+    problem: str
+    budget: int
+    metric: str = Field(description="\"cost\" (final J) or a metric name")
+    scenario: str | None = Field(description="the flight's scenario (null for the cost)")
+    wind: bool | None
+    h: float
+    p: float
+    df: int
+    n: dict[str, int]
+    mean_ranks: dict[str, float]
+    dunn: list[DunnPairPublic]
+
+
+class FriedmanPublic(_Public):
+    """Tuners across problems (the blocks) at one budget, on each set-up's median final J."""
+
+    budget: int
+    tuners: list[str]
+    problems: list[str]
+    values: list[list[float]] = Field(description="median final J, problems × tuners")
+    chi2: float
+    df: int
+    p: float
+    n_blocks: int
+    k: int
+    mean_ranks: dict[str, float] = Field(description="1 = best")
+    cd: float = Field(description="Nemenyi's critical difference of mean ranks (Demšar 2006)")
+    alpha: float
+    cliques: list[list[str]] = Field(description="runs of tuners whose mean ranks differ by less than cd")
 
 
 class CurvePublic(_Public):
@@ -251,6 +296,8 @@ class ComparisonPublic(_Public):
     pvalues: list[MetricPairPublic]
     cost: dict[str, CostSummaryPublic] = Field(description="tuner → its final best costs (eq. 6) over seeds")
     cost_pvalues: list[PairStatsPublic]
+    kruskal: list[KruskalPublic] = Field(default_factory=list)
+    friedman: list[FriedmanPublic] = Field(default_factory=list)
     convergence: dict[str, list[CurvePublic]]
 
 

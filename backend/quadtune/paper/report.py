@@ -171,6 +171,7 @@ def tables_for(v: View, config, outcomes: list[JobOutcome] | None = None) -> lis
     steps = [s for s in scenarios if get_scenario(s).kind == "step"]
     setups = v.setups
     out = [T.cost_table(v), T.effect_table(v)]
+    out += [t for t in (T.kruskal_table(v), T.friedman_table(v)) if t is not None]
     if "step" in setups:
         for s in steps:
             out += [T.table3(v, False, s), T.table3(v, True, s)]

@@ -259,7 +259,7 @@ def cost_table(v: View) -> Table:
 
 def effect_table(v: View) -> Table:
     """Per tuning set-up and pair of algorithms: the J rank-sum p-value, A and the median difference
-    with its seeded bootstrap 95 % interval."""
+    with the Hodges–Lehmann shift's interval."""
     rows = []
     for setup in v.setups:
         for a, b in v.pairs:
@@ -268,13 +268,51 @@ def effect_table(v: View) -> Table:
             if st is None:
                 continue
             md = st["median_diff"]
-            ci = "—" if md["diff"] is None else f"{fmt(md['diff'])} [{fmt(md['low'])}, {fmt(md['high'])}]"
+            ci = "—" if md["diff"] is None else (f"{fmt(md['diff'])}; HL {fmt(md['hl'])} [{fmt(md['low'])}, "
+                                                  f"{fmt(md['high'])}] at {100 * md['confidence']:.1f} %")
             a12 = "—" if st["a_lower"] is None else f"{st['a_lower']:.2f} ({st['magnitude']})"
             rows.append([setup, f"{a.upper()} vs {b.upper()}", fmt_p(st["p"]), fmt_p(st["min_p"]), a12, ci])
-    note = ("Median difference first − second with a percentile bootstrap 95 % interval (2,000 resamples, "
-            "seeded). " + stats_note(v.n_seeds))
+    note = ("Median difference first − second; HL: the Hodges–Lehmann shift (the median of all pairwise "
+            "differences) with its distribution-free interval, which inverts the rank-sum test: 95 %, or the "
+            "level the seeds allow (the whole range of differences, 1 − 2/C(2n, n)). " + stats_note(v.n_seeds))
     return Table("Tuned J: algorithms compared within each tuning set-up",
-                 ["tuned on", "pair", "p", "smallest possible p", "A", "median difference [95 % CI]"], rows, note)
+                 ["tuned on", "pair", "p", "smallest possible p", "A", "median difference; HL [interval]"], rows, note)
+
+
+def kruskal_table(v: View) -> Table | None:
+    """Three or more algorithms on one problem: Kruskal–Wallis on the tuned J and Dunn's pairs with
+    Holm's correction (the comparison's ``kruskal`` entries whose metric is the cost)."""
+    rows = []
+    for e in v.cmp.get("kruskal", []):
+        if e["metric"] != "cost":
+            continue
+        dunn = "; ".join(f"{d['a']} vs {d['b']}: z = {d['z']:.2f}, p_Holm = {fmt_p(d['p_holm'])}" for d in e["dunn"])
+        rows.append([e["problem"], str(e["budget"]), f"{e['h']:.3f}", fmt_p(e["p"]), dunn])
+    if not rows:
+        return None
+    return Table("Tuned J, three or more algorithms on one problem: Kruskal–Wallis and Dunn (Holm)",
+                 ["tuned on", "evaluations", "H", "p", "Dunn pairs"], rows,
+                 "Dunn's z on the pooled mid-ranks (tie-corrected), two-sided, Holm-adjusted over the pairs of "
+                 "each row. Every metric of every flight has the same test in the comparison's JSON (kruskal).")
+
+
+def friedman_table(v: View) -> Table | None:
+    """Algorithms across problems (the tuning set-ups as blocks): Friedman on the median tuned J,
+    mean ranks, Nemenyi's critical difference and the groups a CD diagram joins (Demšar 2006)."""
+    rows = []
+    for f in v.cmp.get("friedman", []):
+        ranks = ", ".join(f"{t} {f['mean_ranks'][t]:.2f}" for t in sorted(f["mean_ranks"], key=f["mean_ranks"].get))
+        cliques = "; ".join("{" + ", ".join(c) + "}" for c in f["cliques"]) or "none"
+        rows.append([", ".join(f["problems"]), str(f["budget"]), f"{f['chi2']:.3f}", fmt_p(f["p"]), ranks,
+                     f"{f['cd']:.3f}", cliques])
+    if not rows:
+        return None
+    return Table("Across problems: Friedman test, mean ranks and critical difference",
+                 ["problems (blocks)", "evaluations", "χ²_F", "p", "mean rank (1 = best)", "CD (α = 0.05)",
+                  "not significantly different"], rows,
+                 "Each block ranks the algorithms by their median tuned J over seeds on that problem. Two "
+                 "algorithms whose mean ranks differ by less than CD (Nemenyi) are not told apart; with a few "
+                 "problems as blocks the test is weak (Demšar 2006).")
 
 
 def convergence_table(v: View) -> Table:

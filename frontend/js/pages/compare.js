@@ -19,8 +19,9 @@ import { boxesPanel, convergencePanel, stepsPanel } from "./compare/plots.js";
 import { analysisPanel } from "./compare/analysis.js";
 import { costPanel, metricTablesPanel } from "./compare/tables.js";
 import { setupsPanel } from "./compare/setups.js";
+import { statsPanel } from "./compare/stats.js";
 
-export const COMPARE_PANELS = [exportPanel, setupsPanel, costPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel,
+export const COMPARE_PANELS = [exportPanel, setupsPanel, costPanel, statsPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel,
   stepsPanel, gainsAnalysisPanel, configDiffPanel];
 
 export async function mount(root, _params, query) {
