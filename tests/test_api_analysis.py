@@ -129,7 +129,7 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     page.wait_for_selector("#live-status[data-state='live']")
     verdict = page.wait_for_selector("#stability-verdict")
     assert verdict.get_attribute("data-stable") == str(stab["stable"]).lower()
-    page.wait_for_function("document.getElementById('pole-map').data?.length === 2")
+    page.wait_for_function("() => document.getElementById('pole-map').data?.length === 2")
     n_poles = page.evaluate("document.getElementById('pole-map').data[1].x.length")
     assert n_poles == len(stab["eigenvalues"])
     assert page.locator("#margins-table tbody tr").count() == 6
@@ -143,23 +143,23 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     # a bad request: the service's 422 message is shown beside the form
     page.fill("#rob-samples", "0")
     page.click("#rob-start")
-    page.wait_for_function("document.getElementById('rob-message').textContent.includes('samples')")
+    page.wait_for_function("() => document.getElementById('rob-message').textContent.includes('samples')")
     # a study started from the page: its result arrives pushed, without reloading
     page.fill("#rob-samples", "12")
     page.select_option("#rob-scenario", "step")  # the job's own tuning scenario: its tiny budget flies it
     page.uncheck("#rob-wind")
     page.click("#rob-start")
-    page.wait_for_function("/Study #\\d+ queued/.test(document.getElementById('rob-message').textContent)")
+    page.wait_for_function("() => /Study #\\d+ queued/.test(document.getElementById('rob-message').textContent)")
     study_id = int(page.inner_text("#rob-message").split("#")[1].split()[0])
     caption = "(document.querySelector('#rob-quantiles caption')?.textContent ?? '')"
-    page.wait_for_function(f"{caption}.startsWith('Study #{study_id}:')", timeout=120_000)
+    page.wait_for_function(f"() => {caption}.startsWith('Study #{study_id}:')", timeout=120_000)
     success = page.wait_for_selector("#rob-success")
     latest = client.get(f"/api/jobs/{job['id']}/robustness/{study_id}").json()
     assert latest["status"] == "succeeded" and latest["config"]["scenario"] == "step"
     assert latest["config"]["wind"] is False
     rate = latest["summary"]["success_rate"]
     assert float(success.get_attribute("data-rate")) == rate
-    page.wait_for_function("document.getElementById('rob-itae').data?.length === 1")
+    page.wait_for_function("() => document.getElementById('rob-itae').data?.length === 1")
     finished = page.evaluate("document.getElementById('rob-itae').data[0].x.length")
     assert finished == round(rate * 12)
     assert page.locator("#rob-quantiles tbody tr").count() == 4

@@ -46,7 +46,7 @@ def _narrow(page, browser, name: str) -> None:
     """A phone-sized screen: the page itself must not scroll sideways (wide tables scroll in their box)."""
     page.set_viewport_size({"width": 390, "height": 800})
     with contextlib.suppress(PlaywrightTimeout):  # plotly redraws its plots a moment after a resize
-        page.wait_for_function("document.documentElement.scrollWidth <= window.innerWidth + 1", timeout=5_000)
+        page.wait_for_function("() => document.documentElement.scrollWidth <= window.innerWidth + 1", timeout=5_000)
     too_wide = page.evaluate("""() => document.documentElement.scrollWidth <= window.innerWidth + 1 ? [] :
       [...document.querySelectorAll('main *')].filter(e => e.getBoundingClientRect().right > window.innerWidth + 1)
         .slice(0, 8)
@@ -122,7 +122,7 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
     assert page.text_content("#job-steps") == f"{stored['steps_simulated']:,} RK4 steps"
 
     rows = client.get(f"/api/jobs/{job['id']}/convergence").json()
-    page.wait_for_function("document.getElementById('convergence-plot').data?.length === 2")
+    page.wait_for_function("() => document.getElementById('convergence-plot').data?.length === 2")
     plotted = page.evaluate("(() => { const d = document.getElementById('convergence-plot').data;"
                             " return [d[0].y, d[1].y]; })()")
     assert plotted[0] == [r["best_cost"] for r in rows]
@@ -130,7 +130,7 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
     assert len(plotted[0]) == SMALL["iterations"]
     assert page.is_checked("#conv-log")  # cost spans decades: log scale by default
     page.uncheck("#conv-log")
-    page.wait_for_function("document.getElementById('convergence-plot').layout.yaxis.type === 'linear'")
+    page.wait_for_function("() => document.getElementById('convergence-plot').layout.yaxis.type === 'linear'")
 
     evals = client.get(f"/api/jobs/{job['id']}/evaluations").json()
     assert len(evals) == 6
@@ -141,10 +141,10 @@ def test_job_page_shows_convergence_and_the_stored_gains(page, browser, server, 
     # each flight links to its 3-D playback
     links = page.eval_on_selector_all("#metrics-table a.viewer-link", "els => els.map(e => e.getAttribute('href'))")
     assert f"/viewer?jobs={job['id']}&scenario=circle&wind=1" in links and len(links) == 6
-    page.wait_for_function("document.getElementById('plot-3d').data?.length >= 2")
-    page.wait_for_function("document.getElementById('plot-axes').data?.length === 6")
+    page.wait_for_function("() => document.getElementById('plot-3d').data?.length >= 2")
+    page.wait_for_function("() => document.getElementById('plot-axes').data?.length === 6")
     page.click("#flights button[data-scenario='lemniscate'][data-wind='true']")
-    page.wait_for_function("(() => { const el = document.getElementById('plot-wind');"
+    page.wait_for_function("() => (() => { const el = document.getElementById('plot-wind');"
                            " return !el.hidden && el.data?.length === 3; })()")
     assert page.get_attribute("#flights button[data-scenario='lemniscate'][data-wind='true']", "aria-pressed") == "true"
     # the embedded playback loads only when opened, and follows the chosen flight
@@ -170,11 +170,11 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
     page.evaluate("""() => { const f = Plotly.extendTraces; window.__redraws = { n: 0, t0: performance.now() };
         Plotly.extendTraces = function (...a) { window.__redraws.n += 1; return f.apply(this, a); }; }""")
     page.wait_for_selector("#job-status .status[data-status='running']", timeout=30_000)
-    page.wait_for_function("document.getElementById('convergence-plot').data?.[0].x.length >= 3")
+    page.wait_for_function("() => document.getElementById('convergence-plot').data?.[0].x.length >= 3")
     n0 = page.evaluate("document.getElementById('convergence-plot').data[0].x.length")
     bar0 = int(page.get_attribute("#job-progress progress", "value"))
     # the curve grows from pushed progress events, with no reload of the page
-    page.wait_for_function(f"document.getElementById('convergence-plot').data[0].x.length >= {n0 + 10}")
+    page.wait_for_function(f"() => document.getElementById('convergence-plot').data[0].x.length >= {n0 + 10}")
     assert int(page.get_attribute("#job-progress progress", "value")) > bar0
     # at most one redraw per 250 ms however fast the events come (one per event froze the page)
     redraws, elapsed_ms = page.evaluate("[window.__redraws.n, performance.now() - window.__redraws.t0]")
@@ -192,7 +192,7 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
 
     # retry makes a new job with the same configuration and opens it
     page.click("#main button[data-action='retry']")
-    page.wait_for_function(f"/^#\\/jobs\\/\\d+$/.test(location.hash) && location.hash !== '#/jobs/{job_id}'")
+    page.wait_for_function(f"() => /^#\\/jobs\\/\\d+$/.test(location.hash) && location.hash !== '#/jobs/{job_id}'")
     retried = client.get(f"/api/jobs/{int(page.url.rsplit('/', 1)[1])}").json()
     assert retried["config"] == stored["config"] and retried["status"] in {"queued", "running"}
     page.wait_for_selector("#job-status .status[data-status='running']", timeout=30_000)
@@ -220,7 +220,7 @@ def test_compare_page_reads_the_metrics_of_two_jobs(page, browser, server, clien
     ids = [j["id"] for j in pair]
     _open(page, server, f"#/compare?jobs={ids[0]},{ids[1]}")
     page.wait_for_selector(".compare-table")
-    page.wait_for_function("document.getElementById('compare-convergence').data?.length === 6")
+    page.wait_for_function("() => document.getElementById('compare-convergence').data?.length === 6")
     checked = 0
     for job in pair:
         evals = {(e["scenario"], e["wind"]): e for e in client.get(f"/api/jobs/{job['id']}/evaluations").json()}
@@ -245,9 +245,9 @@ def test_compare_page_reads_the_metrics_of_two_jobs(page, browser, server, clien
                                       "els => els.map(e => e.dataset.metric)")
     assert sorted(stars) == sorted(set(stars)) and {"rmse", "mae", "iae", "itae"} <= set(stars)
     assert page.locator(".compare-table tr.pvalue").count() >= 3
-    page.wait_for_function("document.querySelectorAll('#box-plots .plotted').length >= 4")
+    page.wait_for_function("() => document.querySelectorAll('#box-plots .plotted').length >= 4")
     # step responses: 3 reference traces + 2 jobs × 3 axes
-    page.wait_for_function("document.getElementById('compare-steps').data?.length === 9")
+    page.wait_for_function("() => document.getElementById('compare-steps').data?.length === 9")
     browser.screenshot(page, "dashboard-compare")
     _narrow(page, browser, "dashboard-compare-narrow")
 
@@ -301,7 +301,7 @@ def test_invalid_form_shows_the_message_beside_the_field(page, browser, server, 
     page.fill("#f-upper-0", "8")
     page.fill("#f-duration", "500")
     page.click("#submit")
-    page.wait_for_function("document.getElementById('err-duration').textContent.length > 0")
+    page.wait_for_function("() => document.getElementById('err-duration').textContent.length > 0")
     body = {"algorithm": "fpa", "scenario": "step", "population": 20, "iterations": 5, "seed": 0, "duration": 500}
     r = client.post("/api/jobs", json=body)
     assert r.status_code == 422

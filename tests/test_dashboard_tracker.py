@@ -76,7 +76,7 @@ FITS = """() => {
 def _fits(page, browser, name: str) -> None:
     """Neither the page nor any table scrolls sideways; then a screenshot of the page."""
     with contextlib.suppress(PlaywrightTimeout):  # plotly redraws a moment after a resize
-        page.wait_for_function(f"({FITS})().length === 0", timeout=5_000)
+        page.wait_for_function(f"() => ({FITS})().length === 0", timeout=5_000)
     assert page.evaluate(FITS) == [], name
     browser.screenshot(page, name)
 
@@ -119,13 +119,13 @@ def test_job_page_edits_tags_and_notes_and_jobs_page_finds_them(page, browser, s
     page.fill("#job-tags", "tuned, keep")
     page.fill("#job-notes", NOTE)
     page.click("#save-notes")
-    page.wait_for_function(f"fetch('/api/jobs/{job_id}').then(r => r.json()).then(j => j.notes === '{NOTE}')")
+    page.wait_for_function(f"() => fetch('/api/jobs/{job_id}').then(r => r.json()).then(j => j.notes === '{NOTE}')")
     stored = client.get(f"/api/jobs/{job_id}").json()
     assert (stored["tags"], stored["notes"]) == (["tuned", "keep"], NOTE)
     # shown as a column and searchable, and the search lands in the URL
     _open(page, server.url, "#/jobs")
     page.fill("#filter-text", "keep")
-    page.wait_for_function("document.querySelectorAll('#jobs-table tbody tr[data-job-id]').length === 1")
+    page.wait_for_function("() => document.querySelectorAll('#jobs-table tbody tr[data-job-id]').length === 1")
     row = page.locator(f"#jobs-table tr[data-job-id='{job_id}']")
     cell = row.locator(".tags-cell").inner_text()
     assert "tuned" in cell and NOTE in cell
@@ -152,7 +152,7 @@ def test_filters_and_sort_come_from_the_url_and_go_back_into_it(page, server, ru
     shown = page.locator("#jobs-table tbody tr[data-job-id]").evaluate_all("rows => rows.map(r => r.dataset.jobId)")
     assert sorted(map(int, shown)) == sorted([runs["pair"][1], runs["robust"]])
     page.select_option("#filter-status", "succeeded")
-    page.wait_for_function("location.hash.includes('status=succeeded')")
+    page.wait_for_function("() => location.hash.includes('status=succeeded')")
     assert "algorithm=pso" in page.url and "sort=best_cost" in page.url
 
 
@@ -214,7 +214,7 @@ def test_bulk_cancel_of_selected_jobs(page, server, client):
 def test_compare_page_draws_the_gain_analysis_and_the_config_diff(page, browser, server, runs):
     ids = [*runs["pair"], runs["robust"]]
     _open(page, server.url, f"#/compare?jobs={','.join(map(str, ids))}")
-    page.wait_for_function("document.querySelector('#gains-slice')?.data?.length > 0")
+    page.wait_for_function("() => document.querySelector('#gains-slice')?.data?.length > 0")
     dims = page.evaluate("document.querySelector('#gains-parcoords').data[0].dimensions.map(d => d.label)")
     assert len(dims) == 19 and dims[0] == "kp_x" and dims[-1] == "log₁₀ J"  # 18 gains + the cost
     costs = page.evaluate("document.querySelector('#gains-parcoords').data[0].line.color")
@@ -240,10 +240,11 @@ def test_form_says_when_the_job_to_copy_is_gone_and_never_shows_minus_zero(page,
     _open(page, server.url, "#/new?from=9999")
     assert "No job 9999" in page.locator("#from-missing").inner_text()
     page.fill("#f-population", "-5")
-    page.wait_for_function("document.getElementById('budget-hint').textContent.includes('positive whole numbers')")
+    page.wait_for_function("() => document.getElementById('budget-hint').textContent"
+                           ".includes('positive whole numbers')")
     assert "-0" not in page.locator("#budget-hint").inner_text()
     page.fill("#f-population", "20")
-    page.wait_for_function("/^[0-9,.\\s]+ simulations per job/"
+    page.wait_for_function("() => /^[0-9,.\\s]+ simulations per job/"
                            ".test(document.getElementById('budget-hint').textContent)")
 
 
@@ -252,8 +253,8 @@ def test_an_algorithm_keeps_its_colour_on_the_compare_page(page, server, client,
     the only algorithm and so the first series."""
     pso = client.get("/api/meta").json()["algorithm_colours"]["pso"]
     _open(page, server.url, f"#/compare?jobs={runs['pair'][1]},{runs['robust']}")
-    page.wait_for_function("document.querySelector('#gains-slice')?.data?.length > 0")
-    page.wait_for_function("document.querySelector('#compare-convergence')?.data?.length > 0")
+    page.wait_for_function("() => document.querySelector('#gains-slice')?.data?.length > 0")
+    page.wait_for_function("() => document.querySelector('#compare-convergence')?.data?.length > 0")
     slice_colours = page.evaluate("[...new Set(document.querySelector('#gains-slice').data.map(t => t.marker.color))]")
     medians = page.evaluate("document.querySelector('#compare-convergence').data"
                             ".filter(t => t.name?.includes('median')).map(t => t.line.color)")
@@ -271,10 +272,11 @@ def test_experiments_page_renames_notes_and_deletes_with_its_jobs(page, browser,
     card = page.locator(f"section.experiment[data-experiment-id='{exp['id']}']")
     card.locator("input[type=text]").fill("renamed in the page")
     card.locator("button[data-action='rename']").click()
-    page.wait_for_function(f"document.querySelector('#h-exp-{exp['id']}').textContent.includes('renamed in the page')")
+    page.wait_for_function(f"() => document.querySelector('#h-exp-{exp['id']}').textContent"
+                           ".includes('renamed in the page')")
     card.locator("textarea").fill("notes from the page")
     card.locator("button[data-action='save-notes']").click()
-    page.wait_for_function(f"fetch('/api/experiments/{exp['id']}').then(r => r.json())"
+    page.wait_for_function(f"() => fetch('/api/experiments/{exp['id']}').then(r => r.json())"
                            ".then(e => e.notes === 'notes from the page')")
     assert client.get(f"/api/experiments/{exp['id']}").json()["name"] == "renamed in the page"
     link = card.locator("a", has_text="Open its comparison")
@@ -298,7 +300,7 @@ def test_no_page_scrolls_sideways_at_390_and_1400_px(page, browser, server, runs
         if route is None:
             page.goto(f"{server.url}/viewer?jobs={runs['pair'][0]}&scenario=step&wind=0")
             page.wait_for_selector("#export-html")
-            page.wait_for_function("document.getElementById('viser')?.src")
+            page.wait_for_function("() => document.getElementById('viser')?.src")
             page.wait_for_load_state("load")
         else:
             _open(page, server.url, route)
@@ -323,7 +325,7 @@ def test_dark_theme_follows_the_system_and_the_toggle(page, browser, server, run
     page.click("#theme-button")
     assert page.text_content("#theme-button").endswith("light")
     assert page.evaluate("getComputedStyle(document.documentElement).backgroundColor") == "rgb(246, 248, 250)"
-    page.wait_for_function("document.querySelector('#convergence-plot')._fullLayout.paper_bgcolor === '#ffffff'")
+    page.wait_for_function("() => document.querySelector('#convergence-plot')._fullLayout.paper_bgcolor === '#ffffff'")
 
 
 def test_viewer_says_when_a_job_is_not_found(page, server):
@@ -365,7 +367,7 @@ def test_pages_and_viewer_recover_after_a_restart(browser, tmp_path):
     p.evaluate(f"location.hash = '#/compare?jobs={job_id}'")
     p.wait_for_selector("main[data-state='unreachable']")
     assert p.text_content("main h1") == "The service is unreachable"
-    viewer.wait_for_function("document.getElementById('conn').textContent.includes('unreachable')")
+    viewer.wait_for_function("() => document.getElementById('conn').textContent.includes('unreachable')")
     with live_server(data, workers=1, viewer=True, port=port, viser_port=viser_port) as srv:
         p.wait_for_selector("#cost-table", timeout=60_000)  # the compare page came back by itself
         assert p.text_content("main h1") == "Compare"
@@ -383,7 +385,7 @@ def _tab_of(viewer) -> str:
 
 def _wait_new_viewer_tab(viewer, old: str) -> str:
     """The /viewer page reloads its iframe once it sees the new server instance (same token, new load)."""
-    viewer.wait_for_function("document.getElementById('conn').textContent === ''", timeout=60_000)
+    viewer.wait_for_function("() => document.getElementById('conn').textContent === ''", timeout=60_000)
     return _tab_of(viewer)
 
 

@@ -55,7 +55,7 @@ def test_swagger_ui_renders_offline(server):
 
         page.route("**/*", only_local)
         page.goto(f"{server.url}/docs")
-        page.wait_for_function("document.querySelectorAll('.opblock').length > 10", timeout=60_000)
+        page.wait_for_function("() => document.querySelectorAll('.opblock').length > 10", timeout=60_000)
         assert "/api/jobs/{job_id}/cancel" in page.content()
         browser.screenshot(page, "docs-offline")
         errors = browser.log(page).errors

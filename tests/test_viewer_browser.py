@@ -136,7 +136,7 @@ def test_link_opens_selection_slider_poses_and_tabs_clean_up(stack, browser, art
         # Unticking job 2 inside the viewer: the page's header and export links follow (its 2-s poll).
         frame.get_by_label("#2 stiffer", exact=True).click()
         wait_until(lambda: session.selection.jobs == (1,), 20, "the viewer to drop job 2")
-        page.wait_for_function("document.getElementById('sel').textContent.startsWith('jobs 1 ')", timeout=20_000)
+        page.wait_for_function("() => document.getElementById('sel').textContent.startsWith('jobs 1 ')", timeout=20_000)
         assert "jobs=1&" in page.get_attribute("#export-html", "href")
     finally:
         browser.close_page(page)

@@ -47,11 +47,18 @@ def _start_viewer(app: FastAPI, settings: Settings) -> None:
     from quadtune.viewer import start_viewer  # viser is a dependency; imported only when the viewer is wanted
 
     try:
-        app.state.viewer = start_viewer(app.state.viewer_source, host=settings.host, port=settings.viser_port)
+        app.state.viewer = start_viewer(app.state.viewer_source, host=settings.host, port=settings.viser_port,
+                                        allowed_hosts=served_hosts(settings))
     except ConfigError as exc:  # its port is taken (quadtune serve checks it before it starts)
         log.error("the 3-D viewer did not start: %s", exc)
     except Exception:  # the service is useful without playback
         log.exception("the 3-D viewer did not start")
+
+
+def served_hosts(settings: Settings) -> tuple[str, ...]:
+    """The host names the service and its viser port answer to (beside IPs and localhost)."""
+    bound = () if settings.host in ("0.0.0.0", "::", "") else (settings.host,)
+    return (*bound, *settings.allowed_hosts)
 
 
 #: The domain errors the routers raise, and the HTTP status each becomes (one place, not per route).
@@ -148,8 +155,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
 
     app.add_exception_handler(RequestValidationError, validation_error_handler)  # type: ignore[arg-type]  # Starlette types handlers for Exception
     app.add_exception_handler(OperationalError, storage_error_handler)
-    bound = () if settings.host in ("0.0.0.0", "::", "") else (settings.host,)
-    app.add_middleware(Guards, allowed_hosts=(*bound, *settings.allowed_hosts), max_body_bytes=settings.max_body_bytes)
+    app.add_middleware(Guards, allowed_hosts=served_hosts(settings), max_body_bytes=settings.max_body_bytes)
 
     add_docs(app)  # Swagger UI and ReDoc from the service's own files (no CDN)
     for r in (info.router, jobs.router, experiments.router, events.router, export.router):

@@ -15,7 +15,15 @@ from fastapi import FastAPI, HTTPException
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
 from fastapi.responses import FileResponse, HTMLResponse
 
+from quadtune.api.guards import page_policy
+
 VENDOR = "/vendor/docs"
+
+
+def _own_scripts(page: HTMLResponse) -> HTMLResponse:
+    """The page's Content-Security-Policy allows its inline start-up script (by hash), no other."""
+    page.headers["Content-Security-Policy"] = page_policy(bytes(page.body).decode())
+    return page
 FILES = {"swagger-ui-bundle.js": "application/javascript", "swagger-ui.css": "text/css",
          "redoc.standalone.js": "application/javascript", "favicon.png": "image/png"}
 
@@ -37,23 +45,23 @@ def add_docs(app: FastAPI) -> None:
         if folder is None:
             return HTMLResponse("<p>Swagger UI's files are missing from the fastapi-offline package; the schema is at "
                                 "<a href='/openapi.json'>/openapi.json</a>.</p>", status_code=503)
-        return get_swagger_ui_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
-                                   swagger_js_url=f"{VENDOR}/swagger-ui-bundle.js",
-                                   swagger_css_url=f"{VENDOR}/swagger-ui.css",
-                                   swagger_favicon_url=f"{VENDOR}/favicon.png",
-                                   oauth2_redirect_url="/docs/oauth2-redirect")
+        return _own_scripts(get_swagger_ui_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
+                                                swagger_js_url=f"{VENDOR}/swagger-ui-bundle.js",
+                                                swagger_css_url=f"{VENDOR}/swagger-ui.css",
+                                                swagger_favicon_url=f"{VENDOR}/favicon.png",
+                                                oauth2_redirect_url="/docs/oauth2-redirect"))
 
     @app.get("/docs/oauth2-redirect", include_in_schema=False)
     def swagger_ui_redirect() -> HTMLResponse:
-        return get_swagger_ui_oauth2_redirect_html()
+        return _own_scripts(get_swagger_ui_oauth2_redirect_html())
 
     @app.get("/redoc", include_in_schema=False)
     def redoc() -> HTMLResponse:
         if folder is None:
             return HTMLResponse("<p>ReDoc's files are missing from the fastapi-offline package.</p>", status_code=503)
-        return get_redoc_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
-                              redoc_js_url=f"{VENDOR}/redoc.standalone.js", redoc_favicon_url=f"{VENDOR}/favicon.png",
-                              with_google_fonts=False)
+        return _own_scripts(get_redoc_html(openapi_url=app.openapi_url or "/openapi.json", title=title,
+                                           redoc_js_url=f"{VENDOR}/redoc.standalone.js",
+                                           redoc_favicon_url=f"{VENDOR}/favicon.png", with_google_fonts=False))
 
     @app.get(VENDOR + "/{name}", include_in_schema=False)
     def docs_file(name: str) -> FileResponse:

@@ -8,13 +8,24 @@
    whose ``Content-Type`` is not JSON is refused with 415 — so a plain HTML form on another site
    (which cannot send JSON without a CORS preflight, and no CORS is granted) can change nothing.
 3. **Body limit**: a body over ``max_body_bytes`` is refused with 413 before it is parsed.
+4. **Response headers** on every answer (``SECURITY_HEADERS``): a Content-Security-Policy that runs
+   only the service's own scripts (an HTML page with inline scripts names their hashes,
+   ``page_policy``) and lets only the service's own pages frame it (``frame-ancestors 'self'``,
+   and ``X-Frame-Options: SAMEORIGIN`` for older browsers), ``nosniff``, and a Referrer-Policy that
+   never sends a page's URL (job ids, selections) to another site. The dashboard keeps the API
+   token in localStorage: a script injected from elsewhere is what would steal it.
+
+The viser playback port applies rules 1 and 2 to its own handshake (``quadtune.viewer.guard``).
 """
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import ipaddress
 import json
-from collections.abc import Iterable
+import re
+from collections.abc import Callable, Iterable
 from urllib.parse import urlsplit
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -24,7 +35,42 @@ MAX_BODY_BYTES = 1_048_576  # 1 MiB: ten 1,000-waypoint scenarios fit several ti
 LOOPBACK_NAMES = frozenset({"localhost", "localhost.localdomain"})
 
 
-def _host_name(host_header: str) -> str:
+# The policy of every page: the service's own files only. Styles may be inline (plotly and the
+# viewer page set them); scripts never are, unless ``page_policy`` names their hashes.
+CSP: dict[str, tuple[str, ...]] = {
+    "default-src": ("'self'",), "script-src": ("'self'",), "style-src": ("'self'", "'unsafe-inline'"),
+    "img-src": ("'self'", "data:", "blob:"), "font-src": ("'self'", "data:"), "connect-src": ("'self'",),
+    "worker-src": ("'self'", "blob:"), "frame-src": ("'self'",), "frame-ancestors": ("'self'",),
+    "object-src": ("'none'",), "base-uri": ("'none'",), "form-action": ("'self'",),
+}
+
+
+def content_security_policy(*, scripts: Iterable[str] = (), frames: Iterable[str] = ()) -> str:
+    """``CSP`` with extra script sources (``'sha256-…'`` of inline scripts) and frame sources."""
+    extra = {"script-src": tuple(scripts), "frame-src": tuple(frames)}
+    return "; ".join(f"{k} {' '.join(v + extra.get(k, ()))}" for k, v in CSP.items())
+
+
+_INLINE_SCRIPT = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.S | re.I)
+
+
+def page_policy(html: str, *, frames: Iterable[str] = ()) -> str:
+    """The policy of an HTML page whose inline scripts are its own: each one's hash is allowed
+    (a script injected into it would have another hash and not run)."""
+    hashes = [f"'sha256-{base64.b64encode(hashlib.sha256(m.encode()).digest()).decode()}'"
+              for m in _INLINE_SCRIPT.findall(html)]
+    return content_security_policy(scripts=hashes, frames=frames)
+
+
+SECURITY_HEADERS: tuple[tuple[bytes, bytes], ...] = (
+    (b"content-security-policy", content_security_policy().encode()),
+    (b"x-frame-options", b"SAMEORIGIN"),
+    (b"x-content-type-options", b"nosniff"),
+    (b"referrer-policy", b"same-origin"),
+)
+
+
+def host_name(host_header: str) -> str:
     """``example.org:8000`` → ``example.org``; ``[::1]:8000`` → ``::1`` (lower case)."""
     h = host_header.strip().lower()
     if h.startswith("["):
@@ -45,32 +91,55 @@ def _json_type(content_type: str) -> bool:
     return media == "application/json" or (media.startswith("application/") and media.endswith("+json"))
 
 
+def host_rule(allowed_hosts: Iterable[str] = ()) -> Callable[[str], bool]:
+    """Rule 1 as a predicate on a ``Host`` header (the service's and the viser port's)."""
+    names = {h.strip().lower().strip("[]") for h in allowed_hosts if h and h.strip()}
+    any_host = "*" in names
+    allowed = frozenset(names | LOOPBACK_NAMES)
+
+    def host_ok(host_header: str) -> bool:
+        name = host_name(host_header)
+        return any_host or name in allowed or _is_ip(name) or name.endswith(".localhost")
+
+    return host_ok
+
+
+def with_security_headers(send: Send) -> Send:
+    """``send`` that adds ``SECURITY_HEADERS`` to a response lacking them (a route may set its own
+    Content-Security-Policy, e.g. one that names its inline scripts)."""
+
+    async def wrapped(message: Message) -> None:
+        if message["type"] == "http.response.start":
+            headers = list(message.get("headers", ()))
+            present = {k.lower() for k, _ in headers}
+            headers += [(k, v) for k, v in SECURITY_HEADERS if k not in present]
+            message = {**message, "headers": headers}
+        await send(message)
+
+    return wrapped
+
+
 class Guards:
     def __init__(self, app: ASGIApp, *, allowed_hosts: Iterable[str] = (), max_body_bytes: int = MAX_BODY_BYTES):
         self.app = app
-        names = {h.strip().lower().strip("[]") for h in allowed_hosts if h and h.strip()}
-        self.any_host = "*" in names
-        self.allowed = frozenset(names | LOOPBACK_NAMES)
+        self.host_ok = host_rule(allowed_hosts)
         self.max_body = int(max_body_bytes)
-
-    def host_ok(self, host_header: str) -> bool:
-        name = _host_name(host_header)
-        return self.any_host or name in self.allowed or _is_ip(name) or name.endswith(".localhost")
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
+        send = with_security_headers(send)
         headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope["headers"]}
         host = headers.get("host", "")
         if not self.host_ok(host):
-            await _refuse(send, 421, f"host {_host_name(host)[:100]!r} is not served here; "
+            await _refuse(send, 421, f"host {host_name(host)[:100]!r} is not served here; "
                                      "start the service with --allowed-host NAME to allow it")
             return
         if scope["method"] in STATE_CHANGING:
             origin = headers.get("origin")
             if headers.get("sec-fetch-site") == "cross-site" or (
-                    origin is not None and not _same_origin(origin, host)):
+                    origin is not None and not same_origin(origin, host)):
                 await _refuse(send, 403, "cross-site requests may not change anything here")
                 return
             ctype = headers.get("content-type")
@@ -115,7 +184,7 @@ class Guards:
         await self.app(scope, replay, send)
 
 
-def _same_origin(origin: str, host_header: str) -> bool:
+def same_origin(origin: str, host_header: str) -> bool:
     """The page's origin names this service's host and port (the scheme may differ behind a TLS proxy)."""
     return urlsplit(origin).netloc.lower() == host_header.strip().lower() != ""
 

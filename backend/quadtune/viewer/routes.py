@@ -24,6 +24,7 @@ from fastapi import APIRouter, HTTPException, Query, Request
 from fastapi.responses import HTMLResponse, Response
 
 from quadtune.api.deps import ID_MAX, parse_ids
+from quadtune.api.guards import page_policy
 from quadtune.api.models import READ, ViewerInfoPublic, json_responses, responses
 from quadtune.errors import NotFound
 from quadtune.viewer.source import Selection
@@ -193,7 +194,7 @@ def viewer_page(request: Request, jobs: str | None = None, job: ViewerJob = None
                 "<a href='/#/jobs' target='_top'>Choose one on the jobs page.</a></p>")
         page = _PAGE.format(summary="", warning=warning, export="/api/viewer/export?", body=body,
                             cfg=json.dumps({"port": None, "path": sel.to_path()}))
-        return HTMLResponse(page, status_code=404)
+        return HTMLResponse(page, status_code=404, headers={"Content-Security-Policy": page_policy(page)})
     summary = (f"jobs {', '.join(map(str, sel.jobs)) or '(newest)'} · {sel.scenario or '(first scenario)'}"
                f" · wind {'on' if sel.wind else 'off'}")
     # the export links name only the jobs found: the export answers 404 for any other
@@ -208,7 +209,10 @@ def viewer_page(request: Request, jobs: str | None = None, job: ViewerJob = None
     page = _PAGE.format(summary=html.escape(summary), warning=warning,
                         export=html.escape("/api/viewer/export?" + query), body=body,
                         cfg=json.dumps(cfg).replace("</", "<\\/"))
-    return HTMLResponse(page)
+    # its script (hash allowed) frames the viser client on this host's playback port
+    name = request.url.hostname or "127.0.0.1"
+    frames = () if handle is None else (f"http://{f'[{name}]' if ':' in name else name}:{handle.port}",)
+    return HTMLResponse(page, headers={"Content-Security-Policy": page_policy(page, frames=frames)})
 
 
 EXPORT_TYPES: dict[int | str, dict[str, Any]] = {200: {

@@ -34,7 +34,9 @@ from typing import Any
 import numpy as np
 import viser
 
+from quadtune.api.guards import host_rule
 from quadtune.errors import ConfigError
+from quadtune.viewer.guard import guarded_serve
 from quadtune.viewer.scene import RunSpec, Scene, build_scene, camera_framing, run_colour, stable_colours, wind_text
 from quadtune.viewer.source import Selection, ViewerSource, available, has_trajectory, resolve, tab_from_path
 
@@ -321,11 +323,18 @@ def check_viewer_port(host: str, port: int) -> None:
             raise ConfigError(port_taken(host, port)) from None
 
 
-def start_viewer(source: ViewerSource, host: str = "127.0.0.1", port: int = 8080) -> ViewerHandle:
+def start_viewer(source: ViewerSource, host: str = "127.0.0.1", port: int = 8080,
+                 allowed_hosts: tuple[str, ...] = ()) -> ViewerHandle:
     """Start the viser server that plays back ``source``'s stored trajectories on ``port``
-    (``ConfigError`` when it is taken: viser itself would move to another one)."""
+    (``ConfigError`` when it is taken: viser itself would move to another one), its handshake under
+    the service's Host and Origin rules (``quadtune.viewer.guard``; ``allowed_hosts`` as the
+    service's ``--allowed-host``, the bound host name included)."""
     check_viewer_port(host, port)
-    server = viser.ViserServer(host=host, port=port, label="quadtune playback", verbose=False)
+    with guarded_serve(host_rule(allowed_hosts)) as guarded:
+        server = viser.ViserServer(host=host, port=port, label="quadtune playback", verbose=False)
+    if not guarded:  # a viser release that no longer starts through websockets' serve: refuse to run open
+        server.stop()
+        raise RuntimeError("viser started without quadtune's handshake guard (see quadtune.viewer.guard)")
     if port and int(server.get_port()) != port:  # taken between the check and viser's bind
         server.stop()
         raise ConfigError(port_taken(host, port))
