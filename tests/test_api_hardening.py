@@ -321,8 +321,9 @@ def test_405_names_the_allowed_methods_and_csv_is_documented(client):
                                 ("PUT", "/api/jobs/1", "DELETE, GET, HEAD, PATCH")):
         r = client.request(method, path)
         assert r.status_code == 405 and r.headers.get("allow") == allow, (method, path, r.headers)
-    export = client.get("/openapi.json").json()["paths"]["/api/export/{kind}.{fmt}"]["get"]
-    assert set(export["responses"]["200"]["content"]) == {"text/csv", "application/json"}
+    paths = client.get("/openapi.json").json()["paths"]  # one media type per export operation
+    assert set(paths["/api/export/jobs.csv"]["get"]["responses"]["200"]["content"]) == {"text/csv"}
+    assert set(paths["/api/export/jobs.json"]["get"]["responses"]["200"]["content"]) == {"application/json"}
     assert client.get("/api/export/jobs.csv").headers["content-type"].startswith("text/csv")
 
 

@@ -95,3 +95,58 @@ def test_the_comparison_model_describes_compare():
     assert cmp["pvalues"] and cmp["cost_pvalues"] and any(g["paper"] for g in cmp["groups"])
     assert_described(ComparisonPublic, cmp)
     assert_described(ComparisonPublic, compare([]))
+
+
+OPERATION_IDS = {
+    "get_info", "get_meta", "create_job", "list_jobs", "get_job", "update_job", "delete_job", "cancel_job",
+    "retry_job", "get_job_convergence", "get_job_evaluations", "get_job_trajectory", "get_job_analysis",
+    "create_robustness_study", "get_robustness_study", "list_experiments", "create_experiment", "get_experiment",
+    "update_experiment", "delete_experiment", "get_experiment_comparison", "compare_jobs", "stream_events",
+    "export_jobs_csv", "export_jobs_json", "export_convergence_csv", "export_convergence_json",
+    "export_metrics_csv", "export_metrics_json", "get_viewer_info", "get_viewer_page", "export_viewer_playback"}
+
+
+def _nodes(node):
+    if isinstance(node, dict):
+        yield node
+        for v in node.values():
+            yield from _nodes(v)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _nodes(v)
+
+
+def test_the_schema_is_what_a_generator_needs(tmp_path):
+    """What openapi-python-client needs to generate every operation typed (tests/test_client_generated
+    generates one): short stable operation ids, named enums, shared $ref'd scenario specs, date-time
+    timestamps, integer bounds on integers, one schema per media type, no inline error models."""
+    from quadtune.api import Settings, create_app
+
+    schema = create_app(Settings(data_dir=tmp_path, viewer=False)).openapi()
+    ops = [(p, m, op) for p, item in schema["paths"].items() for m, op in item.items()]
+    ids = [op["operationId"] for _, _, op in ops]
+    assert len(ids) == len(set(ids)) and all(re.fullmatch(r"[a-z]+(_[a-z]+)*", i) for i in ids), ids
+    assert OPERATION_IDS <= set(ids), OPERATION_IDS - set(ids)  # stable: a renamed one is missed here
+    comps = schema["components"]["schemas"]
+    assert comps["JobPublic"]["properties"]["status"] == {"$ref": "#/components/schemas/JobStatus"}
+    assert comps["JobPublic"]["properties"]["algorithm"] == {"$ref": "#/components/schemas/Algorithm"}
+    assert comps["JobStatus"]["enum"] == ["queued", "running", "succeeded", "failed", "cancelled"]
+    assert comps["JobPublic"]["properties"]["created_at"]["anyOf"][0] == {"type": "string", "format": "date-time"}
+    one, many = comps["JobCreate"]["properties"]["scenario"], comps["JobCreate"]["properties"]["scenarios"]
+    refs = [b["$ref"].rsplit("/", 1)[1] for b in one["oneOf"]]
+    assert refs == ["NamedScenario", "StepScenario", "CircleScenario", "LemniscateScenario", "HelixScenario",
+                    "LissajousScenario", "WaypointsScenario"]
+    assert many["anyOf"][0]["items"]["oneOf"] == one["oneOf"]  # shared by $ref: no two schemas of one name
+    for node in _nodes(schema):
+        if node.get("type") == "integer":
+            assert all(isinstance(node[k], int) for k in ("minimum", "maximum") if k in node), node
+    for path, _method, op in ops:
+        for status, resp in op["responses"].items():
+            content = resp.get("content", {})
+            assert len(content) <= 1 or path == "/api/viewer/export", (path, status, list(content))
+            if status != "200":  # every error is JSON, named by $ref
+                for media, body in content.items():
+                    assert media == "application/json" and "$ref" in body["schema"] or path == "/viewer", (
+                        path, status, body)
+    assert schema["paths"]["/viewer"]["get"]["responses"]["422"]["content"]["application/json"]["schema"] == {
+        "$ref": "#/components/schemas/ValidationErrorPublic"}

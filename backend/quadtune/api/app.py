@@ -15,7 +15,7 @@ from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import OperationalError
 
 from quadtune.api.deps import STATE_CHANGING, token_ok
-from quadtune.api.docs import add_docs
+from quadtune.api.docs import add_docs, add_schema_fixes
 from quadtune.api.guards import Guards
 from quadtune.api.routers import events, experiments, export, info, jobs
 from quadtune.api.settings import Settings
@@ -135,7 +135,10 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
                     app.state.viewer.stop()
             engine.dispose()
 
+    # every route names its operation (``create_job``...: short, stable, what a generated client
+    # calls); one that does not gets its function's name, never FastAPI's long path-derived id
     app = FastAPI(title="quadtune", version=__version__, lifespan=lifespan, docs_url=None, redoc_url=None,
+                  generate_unique_id_function=lambda route: route.name,
                   description="Tune a quadrotor's cascaded PID gains; track and compare tuning runs.")
     app.state.settings = settings
     app.state.engine = engine
@@ -158,6 +161,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     app.add_middleware(Guards, allowed_hosts=served_hosts(settings), max_body_bytes=settings.max_body_bytes)
 
     add_docs(app)  # Swagger UI and ReDoc from the service's own files (no CDN)
+    add_schema_fixes(app)
     for r in (info.router, jobs.router, experiments.router, events.router, export.router):
         app.include_router(r)
     app.include_router(viewer_router)

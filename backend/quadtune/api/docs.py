@@ -1,4 +1,5 @@
-"""``/docs`` (Swagger UI) and ``/redoc`` served from the service itself, never from a CDN.
+"""``/docs`` (Swagger UI) and ``/redoc`` served from the service itself, never from a CDN; and the
+OpenAPI document's one repair (``add_schema_fixes``: integer bounds written as integers).
 
 FastAPI's built-in pages load Swagger UI's script, stylesheet and favicon from a CDN, so they are
 blank offline. This is FastAPI's self-hosting recipe: the same pages, with the files the
@@ -10,12 +11,14 @@ from __future__ import annotations
 
 from importlib.resources import files
 from pathlib import Path
+from typing import Any
 
 from fastapi import FastAPI, HTTPException
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
 from fastapi.responses import FileResponse, HTMLResponse
 
 from quadtune.api.guards import page_policy
+from quadtune.store.models import ID_MAX
 
 VENDOR = "/vendor/docs"
 
@@ -69,3 +72,42 @@ def add_docs(app: FastAPI) -> None:
             raise HTTPException(404, f"no docs asset {name!r}")
         return FileResponse(folder / name, media_type=FILES[name],
                             headers={"Cache-Control": "public, max-age=86400"})
+
+
+# -- the schema itself ------------------------------------------------------------------------
+BOUNDS = ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum")
+
+
+def _exact_int(value: float) -> int:
+    """The integer bound a float stands for. FastAPI's OpenAPI models hold bounds as floats, which
+    writes ``"minimum": 4.0`` on an integer and rounds ID_MAX (2^63 − 1) up to 2^63; every other
+    bound quadtune sets is an integer below 2^53, exact as a float."""
+    return ID_MAX if value == float(ID_MAX) else int(value)
+
+
+def integer_bounds(node: Any) -> None:
+    """Every bound of an ``integer`` schema in ``node`` (the OpenAPI document) as an integer, in place."""
+    if isinstance(node, dict):
+        if node.get("type") == "integer":
+            for key in BOUNDS:
+                if isinstance(node.get(key), float) and node[key].is_integer():
+                    node[key] = _exact_int(node[key])
+        for value in node.values():
+            integer_bounds(value)
+    elif isinstance(node, list):
+        for value in node:
+            integer_bounds(value)
+
+
+def add_schema_fixes(app: FastAPI) -> None:
+    """``app.openapi()`` as FastAPI builds it (once, cached), with integer bounds written as integers."""
+    build = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            schema = build()
+            integer_bounds(schema)
+            app.openapi_schema = schema
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]  # FastAPI's documented way to customise it

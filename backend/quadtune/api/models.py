@@ -11,9 +11,25 @@ store's 503, and per route 404/409.
 
 from __future__ import annotations
 
-from typing import Any
+from enum import StrEnum
+from typing import TYPE_CHECKING, Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema, create_model
+
+from quadtune.api.schemas import Algorithm, NamedScenario, ScenarioSpecModel
+from quadtune.names import GAIN_NAMES, METRIC_FIELDS
+from quadtune.sim.exits import EXIT_LABELS
+from quadtune.store.status import JobStatus
+
+if TYPE_CHECKING:
+    FlightExit = str
+else:
+    FlightExit = StrEnum("FlightExit", {label: label for label in EXIT_LABELS}, module=__name__)
+    FlightExit.__doc__ = "How a flight ended (quadtune.sim.exits.ExitReason's labels)."
+
+# ISO 8601 UTC as the store writes it (``"2025-01-01T12:00:00.123456+00:00"``), typed as a
+# date-time so a generated client parses it
+Timestamp = Annotated[str, WithJsonSchema({"type": "string", "format": "date-time"})]
 
 
 class _Public(BaseModel):
@@ -38,10 +54,10 @@ class JobPublic(_Public):
     id: int
     experiment_id: int | None = None
     label: str
-    status: str = Field(description="queued | running | succeeded | failed | cancelled")
-    algorithm: str
-    scenario: str
-    scenarios: list[Any]
+    status: JobStatus
+    algorithm: Algorithm
+    scenario: NamedScenario = Field(description="the type of its first tuning scenario")
+    scenarios: list[ScenarioSpecModel] = Field(description="its tuning scenarios as full specs")
     population: int
     iterations: int
     seed: int
@@ -51,9 +67,9 @@ class JobPublic(_Public):
     hyper: dict[str, float]
     lower: list[float]
     upper: list[float]
-    created_at: str | None = None
-    started_at: str | None = None
-    finished_at: str | None = None
+    created_at: Timestamp | None = None
+    started_at: Timestamp | None = None
+    finished_at: Timestamp | None = None
     iteration: int | None = None
     evaluations: int | None = None
     elapsed_s: float | None = None
@@ -84,18 +100,64 @@ class ConvergenceRowPublic(_Public):
     elapsed_s: float | None = None
 
 
-class EvaluationRowPublic(_Public):
-    """One evaluation flight's metrics (``metric_fields`` of /api/meta; ``null`` where undefined)."""
+def _nullable_floats(names: tuple[str, ...]) -> dict[str, Any]:
+    """``create_model`` fields: each name a number, null where undefined or not yet known."""
+    return {name: (float | None, None) for name in names}
 
-    scenario: str
+
+class _JobExportRow(_Public):
+    id: int
+    experiment_id: int | None = None
+    label: str
+    tags: list[str]
+    notes: str
+    status: JobStatus
+    algorithm: Algorithm
+    scenario: NamedScenario
+    population: int
+    iterations: int
+    seed: int
+    alpha: float
+    wind_seeds: list[int]
+    created_at: Timestamp | None = None
+    started_at: Timestamp | None = None
+    finished_at: Timestamp | None = None
+    elapsed_s: float | None = None
+    evaluations: int | None = None
+    best_cost: float | None = None
+    code_version: str | None = None
+
+
+JobExportRowPublic = create_model(
+    "JobExportRowPublic", __base__=_JobExportRow,
+    __doc__="One row of GET /api/export/jobs.json: the job, its 18 gains as columns (null before it succeeded).",
+    **_nullable_floats(GAIN_NAMES))
+
+
+class ConvergenceExportRowPublic(ConvergenceRowPublic):
+    """One row of GET /api/export/convergence.json."""
+
+    job_id: int
+
+
+class _EvaluationRow(_Public):
+    scenario: NamedScenario
     wind: bool
     wind_seed: int | None = None
     diverged: bool
+    exit_reason: FlightExit | None = Field(None, description="null for jobs stored before it was recorded")
+
+
+# One evaluation flight's metrics (``metric_fields`` of /api/meta, each ``null`` where undefined:
+# a step figure off a step, a diverged flight's value); the metric fields come from quadtune.names.
+EvaluationRowPublic = create_model(
+    "EvaluationRowPublic", __base__=_EvaluationRow, __doc__="One evaluation flight of a job's best gains.",
+    **_nullable_floats(METRIC_FIELDS))
 
 
 class TrajectoryPublic(_Public):
     job_id: int
-    scenario: str
+    scenario: NamedScenario
     wind: bool
 
 
@@ -103,7 +165,7 @@ class ExperimentPublic(_Public):
     id: int
     name: str
     preset: str | None = None
-    created_at: str | None = None
+    created_at: Timestamp | None = None
     config: dict[str, Any]
     job_ids: list[int]
     status_counts: dict[str, int]
@@ -396,8 +458,8 @@ class AnalysisPublic(_Public):
     summary: RobustnessSummaryPublic | None = Field(description="once it succeeded")
     error: str | None
     code_version: str | None
-    created_at: str | None
-    finished_at: str | None
+    created_at: Timestamp | None
+    finished_at: Timestamp | None
 
 
 class AnalysisDataPublic(AnalysisPublic):
@@ -483,14 +545,24 @@ def responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
 
 
 CSV: dict[int | str, dict[str, Any]] = {200: {
-    "content": {"text/csv": {"schema": {"type": "string"}},
-                "application/json": {"schema": {"type": "array", "items": {"type": "object"}}}},
-    "description": "rows as CSV (.csv) or as a JSON array of objects (.json)"}}
-
+    "content": {"text/csv": {"schema": {"type": "string"}}},
+    "description": "the rows as CSV, a header row first"}}
 
 
 def json_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
-    """Like ``responses`` for a route whose success is not JSON (an HTML page): its errors still are."""
+    """Like ``responses`` for a route whose success is not JSON (an HTML page): its errors still are.
+    FastAPI would document a ``model`` under the route's own media type (text/html), so these
+    name the models' components by ``$ref`` under application/json (ErrorPublic and
+    ValidationErrorPublic are components: every JSON route documents them)."""
     return {st: {"description": ERRORS[st]["description"],
-                 "content": {"application/json": {"schema": {"type": "object", "properties": {"detail": {}}}}}}
+                 "content": {"application/json": {"schema": {
+                     "$ref": f"#/components/schemas/{ERRORS[st]['model'].__name__}"}}}}
             for st in sorted(set(statuses))}
+
+
+class MetricsExportRowPublic(EvaluationRowPublic):
+    """One row of GET /api/export/metrics.json: an evaluation flight, with its job's algorithm and seed."""
+
+    job_id: int
+    algorithm: Algorithm
+    seed: int

@@ -8,15 +8,20 @@ worker, the results insert or a later JSON export.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from enum import Enum, StrEnum
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import (
     AfterValidator,
     BaseModel,
     ConfigDict,
+    Discriminator,
     Field,
+    PlainSerializer,
+    Strict,
+    Tag,
     ValidationInfo,
-    WithJsonSchema,
+    create_model,
     field_validator,
     model_validator,
 )
@@ -47,12 +52,30 @@ N = len(GAIN_NAMES)
 BOUND_ABS_MAX = 1.0e6
 HYPER_KEYS_MAX = 20
 
-if TYPE_CHECKING:  # built from the registries at run time; a plain name to the type checker
-    AlgorithmName = str
-    ScenarioName = str
+if TYPE_CHECKING:  # built from the registries at run time; plain names to the type checker
+    Algorithm = str
+    NamedScenario = str
 else:
-    AlgorithmName = Literal[tuple(OPTIMIZERS)]
-    ScenarioName = Literal[tuple(SCENARIOS)]
+    # Named enums (one OpenAPI component each, so a generated client has one Algorithm type), built
+    # from the registries that are their one home. StrEnum members are their values (``"fpa"``).
+    Algorithm = StrEnum("Algorithm", {name: name for name in OPTIMIZERS}, module=__name__)
+    Algorithm.__doc__ = "A tuner (quadtune.optim.OPTIMIZERS)."
+    NamedScenario = StrEnum("NamedScenario", {name: name for name in SCENARIOS}, module=__name__)
+    NamedScenario.__doc__ = "A scenario by name, with its default parameters (quadtune.scenarios.SCENARIOS)."
+
+
+def _plain(value: Any) -> Any:
+    """An enum member as its plain value: configs, rows and labels hold ``"fpa"``, not a member of
+    a class built here (a worker process unpickling one would import the API)."""
+    return str(value.value) if isinstance(value, Enum) else value
+
+
+# The bodies are strict, and a strict enum field takes only enum members from Python: FastAPI
+# validates the parsed JSON as Python, so these are lax (the values, ``"fpa"``, and nothing else).
+# The schema names the enum; the value kept is the plain string.
+AlgorithmName = Annotated[Algorithm, Strict(False), AfterValidator(_plain), PlainSerializer(_plain, return_type=str)]
+ScenarioName = Annotated[NamedScenario, Strict(False), AfterValidator(_plain),
+                         PlainSerializer(_plain, return_type=str)]
 Seed = Annotated[int, Field(ge=0, le=SEED_MAX)]
 HYPER_KEY_MAX = 40
 
@@ -77,14 +100,6 @@ HyperKey = Annotated[str, Field(max_length=HYPER_KEY_MAX), AfterValidator(_line)
 Bound = Annotated[float, Field(ge=-BOUND_ABS_MAX, le=BOUND_ABS_MAX)]
 
 
-def _shape_schema(shape: str) -> dict:
-    number = {"type": "number", "minimum": -PARAM_ABS_MAX, "maximum": PARAM_ABS_MAX}
-    vector = {"type": "array", "items": number, "minItems": 3, "maxItems": 3}
-    return {"number": number, "vector3": vector,
-            "numbers": {"type": "array", "items": number, "minItems": 2, "maxItems": POINTS_MAX},
-            "vectors3": {"type": "array", "items": vector, "minItems": 2, "maxItems": POINTS_MAX}}[shape]
-
-
 def _wind_seeds_field() -> Any:
     return Field(default_factory=list, max_length=WIND_SEEDS_MAX, json_schema_extra={"uniqueItems": True})
 
@@ -95,25 +110,78 @@ def _distinct(values: list[int], name: str) -> list[int]:
     return values
 
 
-def scenario_json_schema() -> dict:
-    """A scenario name, or a spec object of one type with its own parameters (from the dataclasses)."""
-    specs = [{"type": "object", "title": f"{name} scenario", "additionalProperties": False, "required": ["type"],
-              "properties": {"type": {"const": name},
-                             **{k: _shape_schema(v) for k, v in parameter_shapes(cls).items()}}}
-             for name, cls in SCENARIOS.items()]
-    return {"oneOf": [{"type": "string", "enum": list(SCENARIOS)}, *specs]}
+# -- scenario specs: one model per scenario type, from its dataclass ------------------------------
+_Number = Annotated[float, Field(ge=-PARAM_ABS_MAX, le=PARAM_ABS_MAX)]
+_Vector3 = Annotated[list[_Number], Field(min_length=3, max_length=3)]
+SHAPE_TYPES: dict[str, Any] = {
+    "number": _Number, "vector3": _Vector3,
+    "numbers": Annotated[list[_Number], Field(min_length=2, max_length=POINTS_MAX)],
+    "vectors3": Annotated[list[_Vector3], Field(min_length=2, max_length=POINTS_MAX)],
+}
 
 
-# validated by ``get_scenario`` (the one home of what a spec may hold), documented by the schema above
-ScenarioSpec = Annotated[str | dict[str, Any], WithJsonSchema(scenario_json_schema())]
+class _Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
 
-def _check_scenario(spec: str | dict[str, Any]) -> str | dict[str, Any]:
+def _spec_model(name: str, cls: type) -> type[BaseModel]:
+    """``{"type": name, **its parameters}`` with the dataclass's defaults: a named component
+    (``HelixScenario``...) that every body and answer holding a spec shares by ``$ref``."""
+    defaults = cls().to_dict()
+    fields: dict[str, Any] = {"type": (Literal[name], ...)}
+    fields.update({k: (SHAPE_TYPES[shape], defaults[k]) for k, shape in parameter_shapes(cls).items()})
+    return create_model(f"{name.capitalize()}Scenario", __base__=_Spec, __doc__=cls.__doc__, **fields)
+
+
+SCENARIO_SPECS: dict[str, type[BaseModel]] = {name: _spec_model(name, cls) for name, cls in SCENARIOS.items()}
+NAME_TAG = "name"  # the branch of a scenario given by name
+_NOT_A_SCENARIO = (f"a scenario is a name ({', '.join(SCENARIOS)}) or an object whose \"type\" is one of them, "
+                   "with that type's parameters")
+
+
+def _spec_tag(value: Any) -> str | None:
+    """Which branch validates a scenario: a string is a name, an object its ``type``'s spec. So a
+    422 names the spec's field under its type (``["body", "scenario", "circle", "radius"]``), not
+    every branch the value failed."""
+    if isinstance(value, str):
+        return NAME_TAG
+    if isinstance(value, dict):
+        kind = value.get("type")
+        return kind if isinstance(kind, str) else None
+    return None
+
+
+def spec_value(spec: Any) -> str | dict[str, Any]:
+    """A validated name or spec as the engine takes it: the name, or the spec's given fields."""
+    if isinstance(spec, BaseModel):
+        return spec.model_dump(exclude_unset=True)
+    return spec
+
+
+def _check_scenario(spec: Any) -> str | dict[str, Any]:
+    """The spec's meaning, checked by ``get_scenario`` (the one home of what a spec may hold: times
+    increasing, a positive radius...); the body keeps the plain name or dict."""
+    value = spec_value(spec)
     try:
-        get_scenario(spec)
+        get_scenario(value)
     except (ValueError, TypeError) as exc:  # the message may quote the spec: printable (pydantic fails on a surrogate)
         raise ValueError(printable(str(exc))) from None
-    return spec
+    return value
+
+
+# A scenario name or a spec: typed by the models above (the schema, and pydantic's shape checks),
+# then ``_check_scenario``; the body holds it as ``str | dict`` (what ``normalize_config`` takes).
+if TYPE_CHECKING:
+    ScenarioSpec = str | dict[str, Any]
+    ScenarioSpecModel = BaseModel
+else:
+    ScenarioSpecModel = Annotated[Union[tuple(Annotated[m, Tag(n)] for n, m in SCENARIO_SPECS.items())],  # noqa: UP007
+                                  Discriminator(_spec_tag, custom_error_type="scenario",
+                                                custom_error_message=_NOT_A_SCENARIO)]
+    ScenarioSpec = Annotated[
+        Union[(Annotated[ScenarioName, Tag(NAME_TAG)], *(Annotated[m, Tag(n)] for n, m in SCENARIO_SPECS.items()))],  # noqa: UP007
+        Discriminator(_spec_tag, custom_error_type="scenario", custom_error_message=_NOT_A_SCENARIO),
+        AfterValidator(_check_scenario), PlainSerializer(lambda v: v, return_type=Any)]
 
 
 def _check_hyper(algorithm: str | None, hyper: dict[str, float]) -> None:
@@ -185,15 +253,9 @@ class JobCreate(_Strict):
     lower: list[Bound] | None = _bounds_field()
     upper: list[Bound] | None = _bounds_field(upper=True)
     label: Line | None = Field(None, max_length=200)
-    experiment_id: int | None = Field(None, ge=1, le=ID_MAX)
+    experiment_id: Annotated[int, Field(ge=1, le=ID_MAX)] | None = None
 
-    _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))
     _winds = field_validator("wind_seeds")(classmethod(lambda cls, v: _distinct(v, "wind_seeds")))
-
-    @field_validator("scenarios")
-    @classmethod
-    def _scenarios(cls, v):
-        return None if v is None else [_check_scenario(s) for s in v]
 
     @field_validator("hyper")
     @classmethod
@@ -245,7 +307,7 @@ class ExperimentCreate(_Strict):
         n = len(info.data.get("algorithms") or [1]) * len(info.data.get("seeds") or [1]) * len(v)
         if n > BATCH_JOBS_MAX:
             raise ValueError(f"the batch would make {n} jobs; the limit is {BATCH_JOBS_MAX}")
-        return [_check_scenario(s) for s in v]
+        return v
 
     @field_validator("hyper")
     @classmethod
@@ -268,8 +330,6 @@ class RobustnessCreate(_Strict):
     spread: (Annotated[float, Field(ge=0, le=SPREAD_MAX)]
              | dict[str, Annotated[float, Field(ge=0, le=SPREAD_MAX)]]) = ROBUSTNESS_SPREAD
     wind: bool = True
-
-    _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))
 
     @field_validator("spread")
     @classmethod

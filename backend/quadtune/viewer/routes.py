@@ -73,7 +73,8 @@ def _require_jobs(request: Request, sel: Selection) -> None:
         raise NotFound(_not_found(missing))
 
 
-@router.get("/api/viewer/info", response_model=ViewerInfoPublic, responses=responses(*READ, 404))
+@router.get("/api/viewer/info", operation_id="get_viewer_info",
+            response_model=ViewerInfoPublic, responses=responses(*READ, 404))
 def viewer_info(request: Request, jobs: str | None = None, job: ViewerJob = None, scenario: str | None = None,
                 wind: str | None = None, tab: str | None = None) -> dict:
     """Whether playback runs, its port, and the iframe URL for a selection (host as requested);
@@ -174,7 +175,8 @@ PAGE_NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {
     "description": "none of the jobs asked for has a stored flight: a page naming them"}}
 
 
-@router.get("/viewer", response_class=HTMLResponse, responses={**json_responses(*READ), **PAGE_NOT_FOUND})
+@router.get("/viewer", operation_id="get_viewer_page",
+            response_class=HTMLResponse, responses={**json_responses(*READ), **PAGE_NOT_FOUND})
 def viewer_page(request: Request, jobs: str | None = None, job: ViewerJob = None, scenario: str | None = None,
                 wind: str | None = None) -> HTMLResponse:
     """The page dashboard links open: the viser client in an iframe with the selection made.
@@ -221,7 +223,8 @@ EXPORT_TYPES: dict[int | str, dict[str, Any]] = {200: {
     "description": "a .viser recording, or its standalone HTML page"}}
 
 
-@router.get("/api/viewer/export", response_class=Response, responses={**EXPORT_TYPES, **responses(*READ, 404)})
+@router.get("/api/viewer/export", operation_id="export_viewer_playback",
+            response_class=Response, responses={**EXPORT_TYPES, **responses(*READ, 404)})
 def viewer_export(request: Request, jobs: str | None = None, job: ViewerJob = None,
                   scenario: str = Query(..., min_length=1), wind: str | None = None,
                   format: Literal["viser", "html"] = "viser") -> Response:  # query name

@@ -43,7 +43,8 @@ EVENT_STREAM: dict[int | str, dict] = {200: {
     "description": "server-sent events: `job`, `progress`, `deleted`, `robustness` (docs/api.md)"}}
 
 
-@router.get("/events", response_class=StreamingResponse, responses={**EVENT_STREAM, **responses(*READ)})
+@router.get("/events", operation_id="stream_events",
+            response_class=StreamingResponse, responses={**EVENT_STREAM, **responses(*READ)})
 async def events(request: Request, job_id: Annotated[int | None, Query(ge=1, le=ID_MAX)] = None) -> StreamingResponse:
     bus = request.app.state.manager.events
     sub = bus.subscribe(job_id)

@@ -23,7 +23,8 @@ def _exp_or_404(s: Session, exp_id: int) -> Experiment:
     return repo.require_experiment(s, exp_id)
 
 
-@router.post("/experiments", response_model=ExperimentDetailPublic, status_code=201, responses=responses(*WRITE))
+@router.post("/experiments", operation_id="create_experiment",
+             response_model=ExperimentDetailPublic, status_code=201, responses=responses(*WRITE))
 def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
     jobs = []
     for scen in body.scenarios:  # queued in this order: scenario, algorithm, seed
@@ -41,12 +42,14 @@ def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
     return m.submit_batch(body.name, body.preset, body.model_dump(), jobs)
 
 
-@router.get("/experiments", response_model=list[ExperimentPublic], responses=responses(*READ))
+@router.get("/experiments", operation_id="list_experiments",
+            response_model=list[ExperimentPublic], responses=responses(*READ))
 def list_experiments(s: SessionDep) -> list[dict]:
     return [repo.experiment_dict(s, e) for e in repo.list_experiments(s)]
 
 
-@router.get("/experiments/{exp_id}", response_model=ExperimentDetailPublic, responses=responses(*READ, 404))
+@router.get("/experiments/{exp_id}", operation_id="get_experiment",
+            response_model=ExperimentDetailPublic, responses=responses(*READ, 404))
 def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
     exp = _exp_or_404(s, exp_id)
     out = repo.experiment_dict(s, exp)
@@ -55,7 +58,8 @@ def get_experiment(exp_id: ExperimentId, s: SessionDep) -> dict:
     return out
 
 
-@router.patch("/experiments/{exp_id}", response_model=ExperimentPublic, responses=responses(*WRITE, 404))
+@router.patch("/experiments/{exp_id}", operation_id="update_experiment",
+              response_model=ExperimentPublic, responses=responses(*WRITE, 404))
 def update_experiment(exp_id: ExperimentId, body: ExperimentUpdate, s: SessionDep) -> dict:
     """Rename an experiment or set its notes."""
     exp = _exp_or_404(s, exp_id)
@@ -64,20 +68,22 @@ def update_experiment(exp_id: ExperimentId, body: ExperimentUpdate, s: SessionDe
     return repo.experiment_dict(s, exp)
 
 
-@router.delete("/experiments/{exp_id}", status_code=204, response_class=Response, responses=responses(*WRITE, 404, 409))
+@router.delete("/experiments/{exp_id}", operation_id="delete_experiment",
+               status_code=204, response_class=Response, responses=responses(*WRITE, 404, 409))
 def delete_experiment(exp_id: ExperimentId, m: ManagerDep) -> Response:
     m.delete_experiment(exp_id)
     return Response(status_code=204)
 
 
-@router.get("/experiments/{exp_id}/comparison", response_model=ComparisonPublic, responses=responses(*READ, 404))
+@router.get("/experiments/{exp_id}/comparison", operation_id="get_experiment_comparison",
+            response_model=ComparisonPublic, responses=responses(*READ, 404))
 def experiment_comparison(exp_id: ExperimentId, s: SessionDep) -> dict:
     _exp_or_404(s, exp_id)
     jobs, _ = repo.list_jobs(s, experiment_id=exp_id, limit=10_000)
     return compare_jobs(s, [j.id for j in jobs])
 
 
-@router.get("/compare", response_model=ComparisonPublic, responses=responses(*READ, 404))
+@router.get("/compare", operation_id="compare_jobs", response_model=ComparisonPublic, responses=responses(*READ, 404))
 def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> dict:
     ids = parse_ids(jobs) or []
     repo.require_jobs(s, ids)

@@ -1,23 +1,33 @@
-"""``/api/export/{jobs,convergence,metrics}.{csv,json}``: the stored rows, flat, for other tools."""
+"""``/api/export/{jobs,convergence,metrics}.{csv,json}``: the stored rows, flat, for other tools
+(six operations: each export as CSV and as typed JSON)."""
 
 from __future__ import annotations
 
 import csv
 import io
-from typing import Literal
+from types import GenericAlias
+from typing import Annotated
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ExperimentFilter, SessionDep, parse_ids
-from quadtune.api.models import CSV, READ, responses
+from quadtune.api.models import (
+    CSV,
+    READ,
+    ConvergenceExportRowPublic,
+    JobExportRowPublic,
+    MetricsExportRowPublic,
+    responses,
+)
 from quadtune.control import GAIN_NAMES
 from quadtune.store import repository as repo
 from quadtune.store.models import EVALUATION_FIELDS
 from quadtune.store.serialize import CONVERGENCE_FIELDS, convergence_to_dict
 
 router = APIRouter(prefix="/api/export", tags=["export"])
+JobsFilter = Annotated[str | None, Query(description="only these jobs: a comma list of ids")]
 JOB_COLUMNS = ("id", "experiment_id", "label", "tags", "notes", "status", "algorithm", "scenario", "population",
                "iterations", "seed", "alpha", "wind_seeds", "created_at", "started_at", "finished_at", "elapsed_s",
                "evaluations", "best_cost", *GAIN_NAMES, "code_version")
@@ -74,16 +84,41 @@ def _render(rows: list[dict], fmt: str, name: str) -> Response:
                     headers={"Content-Disposition": f'attachment; filename="{name}.csv"'})
 
 
-@router.get("/{kind}.{fmt}", response_class=Response, responses={**CSV, **responses(*READ, 404)})
-def export(kind: Literal["jobs", "convergence", "metrics"], fmt: Literal["csv", "json"], s: SessionDep,
-           experiment_id: ExperimentFilter = None, jobs: str | None = None) -> Response:
+def _rows(s: Session, kind: str, fmt: str, experiment_id: int | None, jobs: str | None) -> list[dict]:
     found = _jobs(s, experiment_id, jobs)
     if kind == "jobs":
-        rows = _job_rows(s, found, fmt)
-    elif kind == "convergence":
-        rows = [{"job_id": r.job_id, **convergence_to_dict(r)} for r in repo.convergence(s, [j.id for j in found])]
-    else:
-        by_id = {j.id: j for j in found}
-        rows = [{"job_id": r.job_id, "algorithm": by_id[r.job_id].algorithm, "seed": by_id[r.job_id].seed,
-                 **r.to_dict()} for r in repo.evaluations(s, list(by_id))]
-    return _render(rows, fmt, kind)
+        return _job_rows(s, found, fmt)
+    if kind == "convergence":
+        return [{"job_id": r.job_id, **convergence_to_dict(r)} for r in repo.convergence(s, [j.id for j in found])]
+    by_id = {j.id: j for j in found}
+    return [{"job_id": r.job_id, "algorithm": by_id[r.job_id].algorithm, "seed": by_id[r.job_id].seed,
+             **r.to_dict()} for r in repo.evaluations(s, list(by_id))]
+
+
+#: Each export's JSON row model; every export is two operations, one per media type, so each has
+#: one response schema (``export_jobs_csv``: text/csv; ``export_jobs_json``: a typed array).
+ROW_MODELS = {"jobs": JobExportRowPublic, "convergence": ConvergenceExportRowPublic,
+              "metrics": MetricsExportRowPublic}
+WHAT = {"jobs": "one row per job, its gains as columns", "convergence": "one row per job and completed iteration",
+        "metrics": "one row per evaluation flight of the jobs' best gains"}
+
+
+def _add_exports(kind: str) -> None:
+    def export_csv(s: SessionDep, experiment_id: ExperimentFilter = None, jobs: JobsFilter = None) -> Response:
+        return _render(_rows(s, kind, "csv", experiment_id, jobs), "csv", kind)
+
+    def export_json(s: SessionDep, experiment_id: ExperimentFilter = None, jobs: JobsFilter = None) -> Response:
+        return _render(_rows(s, kind, "json", experiment_id, jobs), "json", kind)
+
+    rows = GenericAlias(list, (ROW_MODELS[kind],))  # list[the row model], the model chosen at run time
+    for fmt, endpoint in (("csv", export_csv), ("json", export_json)):
+        csv_only = fmt == "csv"
+        router.add_api_route(f"/{kind}.{fmt}", endpoint, methods=["GET"], operation_id=f"export_{kind}_{fmt}",
+                             summary=f"Export {kind} as {fmt.upper()}", description=WHAT[kind] + ".",
+                             response_class=Response if csv_only else JSONResponse,
+                             response_model=None if csv_only else rows,
+                             responses={**CSV, **responses(*READ, 404)} if csv_only else responses(*READ, 404))
+
+
+for _kind in COLUMNS:
+    _add_exports(_kind)

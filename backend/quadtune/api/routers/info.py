@@ -18,7 +18,7 @@ from quadtune.version import ENGINE_VERSION, __version__, code_version
 router = APIRouter(prefix="/api", tags=["info"])
 
 
-@router.get("/info", response_model=InfoPublic, responses=responses(*READ))
+@router.get("/info", operation_id="get_info", response_model=InfoPublic, responses=responses(*READ))
 def info(request: Request) -> dict:
     st = request.app.state
     viewer = getattr(st, "viewer", None)
@@ -40,7 +40,7 @@ def info(request: Request) -> dict:
     }
 
 
-@router.get("/meta", response_model=MetaPublic, responses=responses(*READ))
+@router.get("/meta", operation_id="get_meta", response_model=MetaPublic, responses=responses(*READ))
 def meta(request: Request) -> dict:
     return {
         "algorithms": {name: {"defaults": dict(cls.defaults)} for name, cls in OPTIMIZERS.items()},

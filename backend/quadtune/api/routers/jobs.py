@@ -44,7 +44,7 @@ def _job_or_404(s: Session, job_id: int):
     return job
 
 
-@router.post("", response_model=JobPublic, status_code=201, responses=responses(*WRITE, 404))
+@router.post("", operation_id="create_job", response_model=JobPublic, status_code=201, responses=responses(*WRITE, 404))
 def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> dict:
     if body.experiment_id is not None and s.get(Experiment, body.experiment_id) is None:
         raise NotFound(f"experiment {body.experiment_id} not found")
@@ -58,7 +58,7 @@ def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> d
     return m.submit(cfg, experiment_id=body.experiment_id, label=body.label or "")
 
 
-@router.get("", response_model=JobListPublic, responses=responses(*READ))
+@router.get("", operation_id="list_jobs", response_model=JobListPublic, responses=responses(*READ))
 def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: AlgorithmName | None = None,
               scenario: ScenarioName | None = None,
               experiment_id: ExperimentFilter = None, limit: int = Query(100, ge=1, le=500),
@@ -68,46 +68,52 @@ def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: Algorit
     return {"items": repo.jobs_dicts(s, jobs), "total": total, "limit": limit, "offset": offset}
 
 
-@router.get("/{job_id}", response_model=JobPublic, responses=responses(*READ, 404))
+@router.get("/{job_id}", operation_id="get_job", response_model=JobPublic, responses=responses(*READ, 404))
 def get_job(job_id: JobId, s: SessionDep) -> dict:
     return repo.job_dict(s, _job_or_404(s, job_id))
 
 
-@router.patch("/{job_id}", response_model=JobPublic, responses=responses(*WRITE, 404))
+@router.patch("/{job_id}", operation_id="update_job", response_model=JobPublic, responses=responses(*WRITE, 404))
 def annotate(job_id: JobId, body: JobUpdate, m: ManagerDep) -> dict:
     """Label, tags and notes, editable after submission (nothing that decides the result)."""
     return m.annotate(job_id, label=body.label, tags=body.tags, notes=body.notes)
 
 
-@router.post("/{job_id}/cancel", response_model=JobPublic, responses=responses(*WRITE, 404, 409))
+@router.post("/{job_id}/cancel", operation_id="cancel_job",
+             response_model=JobPublic, responses=responses(*WRITE, 404, 409))
 def cancel(job_id: JobId, m: ManagerDep) -> dict:
     return m.cancel(job_id)
 
 
-@router.post("/{job_id}/retry", response_model=JobPublic, status_code=201, responses=responses(*WRITE, 404, 409))
+@router.post("/{job_id}/retry", operation_id="retry_job",
+             response_model=JobPublic, status_code=201, responses=responses(*WRITE, 404, 409))
 def retry(job_id: JobId, m: ManagerDep) -> dict:
     return m.retry(job_id)
 
 
-@router.delete("/{job_id}", status_code=204, response_class=Response, responses=responses(*WRITE, 404, 409))
+@router.delete("/{job_id}", operation_id="delete_job",
+               status_code=204, response_class=Response, responses=responses(*WRITE, 404, 409))
 def delete(job_id: JobId, m: ManagerDep) -> Response:
     m.delete(job_id)
     return Response(status_code=204)
 
 
-@router.get("/{job_id}/convergence", response_model=list[ConvergenceRowPublic], responses=responses(*READ, 404))
+@router.get("/{job_id}/convergence", operation_id="get_job_convergence",
+            response_model=list[ConvergenceRowPublic], responses=responses(*READ, 404))
 def convergence(job_id: JobId, s: SessionDep) -> list[dict]:
     _job_or_404(s, job_id)
     return [convergence_to_dict(r) for r in repo.convergence(s, [job_id])]
 
 
-@router.get("/{job_id}/evaluations", response_model=list[EvaluationRowPublic], responses=responses(*READ, 404))
+@router.get("/{job_id}/evaluations", operation_id="get_job_evaluations",
+            response_model=list[EvaluationRowPublic], responses=responses(*READ, 404))
 def evaluations(job_id: JobId, s: SessionDep) -> list[dict]:
     _job_or_404(s, job_id)
     return [r.to_dict() for r in repo.evaluations(s, [job_id])]
 
 
-@router.get("/{job_id}/trajectory", response_model=TrajectoryPublic, responses=responses(*READ, 404))
+@router.get("/{job_id}/trajectory", operation_id="get_job_trajectory",
+            response_model=TrajectoryPublic, responses=responses(*READ, 404))
 def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wind: bool = False) -> dict:
     _job_or_404(s, job_id)
     blob = repo.trajectory_blob(s, job_id, scenario, wind)
@@ -116,7 +122,8 @@ def trajectory(job_id: JobId, s: SessionDep, scenario: ScenarioName = "step", wi
     return {"job_id": job_id, "scenario": scenario, "wind": wind, **Trajectory.from_bytes(blob).to_json()}
 
 
-@router.get("/{job_id}/analysis", response_model=JobAnalysesPublic, responses=responses(*READ, 404))
+@router.get("/{job_id}/analysis", operation_id="get_job_analysis",
+            response_model=JobAnalysesPublic, responses=responses(*READ, 404))
 def analysis(job_id: JobId, s: SessionDep) -> dict:
     """The stability summary stored with the job's result (null before it succeeded, or for a job
     from before the analyses existed) and its robustness studies (summaries, no per-sample data)."""
@@ -127,7 +134,8 @@ def analysis(job_id: JobId, s: SessionDep) -> dict:
             "robustness": [repo.analysis_dict(a) for a in rows if a.kind == repo.AnalysisKind.ROBUSTNESS]}
 
 
-@router.post("/{job_id}/robustness", response_model=AnalysisPublic, status_code=202,
+@router.post("/{job_id}/robustness", operation_id="create_robustness_study",
+             response_model=AnalysisPublic, status_code=202,
              responses=responses(*WRITE, 404, 409))
 def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, request: Request) -> dict:
     """Queue a Monte Carlo study of the job's best gains; progress arrives as ``robustness`` events."""
@@ -136,7 +144,8 @@ def start_robustness(job_id: JobId, body: RobustnessCreate, s: SessionDep, reque
     return request.app.state.studies.submit(job_id, body.model_dump())
 
 
-@router.get("/{job_id}/robustness/{analysis_id}", response_model=AnalysisDataPublic, responses=responses(*READ, 404))
+@router.get("/{job_id}/robustness/{analysis_id}", operation_id="get_robustness_study",
+            response_model=AnalysisDataPublic, responses=responses(*READ, 404))
 def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> dict:
     """One study with its per-sample metrics, parameters and wind seeds."""
     _job_or_404(s, job_id)
