@@ -14,6 +14,7 @@ from quadtune.version import __version__, code_version
 _LAZY = {
     "RobustnessResult": "quadtune.analysis", "StabilityResult": "quadtune.analysis",
     "robustness": "quadtune.analysis", "stability": "quadtune.analysis",
+    "CrosscheckResult": "quadtune.external", "crosscheck": "quadtune.external",
     "control_effort": "quadtune.metrics", "step_metrics": "quadtune.metrics", "tracking_metrics": "quadtune.metrics",
     "QuadParams": "quadtune.model", "RotorParams": "quadtune.model", "WindConfig": "quadtune.model",
     "get_scenario": "quadtune.scenarios",
@@ -22,14 +23,14 @@ _LAZY = {
 }
 
 __all__ = [
-    "Objective", "QuadParams", "RobustnessResult", "RotorParams", "SimResult", "StabilityResult", "TuneResult",
-    "WindConfig",
-    "__version__", "code_version", "control_effort", "get_scenario", "robustness", "simulate", "stability",
-    "step_metrics", "tracking_metrics", "tune",
+    "CrosscheckResult", "Objective", "QuadParams", "RobustnessResult", "RotorParams", "SimResult", "StabilityResult",
+    "TuneResult", "WindConfig", "__version__", "code_version", "control_effort", "crosscheck", "get_scenario",
+    "robustness", "simulate", "stability", "step_metrics", "tracking_metrics", "tune",
 ]
 
 if TYPE_CHECKING:
     from quadtune.analysis import RobustnessResult, StabilityResult, robustness, stability
+    from quadtune.external import CrosscheckResult, crosscheck
     from quadtune.metrics import control_effort, step_metrics, tracking_metrics
     from quadtune.model import QuadParams, RotorParams, WindConfig
     from quadtune.scenarios import get_scenario

@@ -1,4 +1,4 @@
-"""The ``quadtune`` command line: tune, evaluate, analyze, paper, serve.
+"""The ``quadtune`` command line: tune, evaluate, analyze, crosscheck, paper, serve.
 
 Bad arguments get a one-line message on stderr and exit status 2, as argparse's convention, but
 without the usage dump. Only the user-facing errors of ``quadtune.errors`` (``USER_ERRORS``) are
@@ -232,6 +232,31 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _cmd_crosscheck(args) -> int:
+    from quadtune.external import crosscheck
+
+    gains = _load_gains(args.gains)
+    res = crosscheck(gains, _scenario_arg(args.scenario), sim=args.sim, mode=args.mode, wind=args.wind,
+                     duration=args.duration)
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2, allow_nan=False))
+        return 0
+    wind = "no wind" if res.wind is None else f"wind seed {res.wind['seed']}"
+    print(f"{res.scenario['type']}, {res.duration:g} s, {wind}: "
+          f"{res.sim.value} {res.mode.value} model (rotorpy {res.simulator_version}, {res.wall_s:.1f} s) "
+          f"against quadtune's prediction")
+    cols = ("survived", "exit", "t_exit s", "rmse", "mae", "iae", "itae", "saturated")
+    print(f"{'':<10}" + "".join(f"{c:>12}" for c in cols))
+    for name, f in (("rotorpy", res.rotorpy), ("quadtune", res.quadtune)):
+        sat = "-" if f.saturated_fraction is None else f"{100 * f.saturated_fraction:.1f} %"
+        cells = ("yes" if f.survived else "NO", f.exit_reason.label, f"{f.exit_time_s:.2f}", f"{f.rmse:.6f}",
+                 f"{f.mae:.6f}", f"{f.iae:.6f}", f"{f.itae:.6f}", sat)
+        print(f"{name:<10}" + "".join(f"{c:>12}" for c in cells))
+    ratios = "" if res.rmse_ratio is None else f"; RMSE ratio {res.rmse_ratio:.4f}, ITAE ratio {res.itae_ratio:.4f}"
+    print(f"largest position gap {res.max_gap_m:.3g} m{ratios}")
+    return 0
+
+
 def _cmd_paper(args) -> int:
     from quadtune.paper import run_paper_cli
 
@@ -245,6 +270,7 @@ def _cmd_serve(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from quadtune.external.modes import CrosscheckMode, Simulator
     from quadtune.optim import OPTIMIZERS
 
     p = _Parser(prog="quadtune", description="Tune a quadrotor's cascaded PID with metaheuristics.")
@@ -297,6 +323,20 @@ def build_parser() -> argparse.ArgumentParser:
                     help=f"the study's seed: vehicles and winds (default {defaults.SEED})")
     an.add_argument("--json", action="store_true", help="print JSON instead of tables")
     an.set_defaults(func=_cmd_analyze)
+
+    x = sub.add_parser("crosscheck", help="fly gains in RotorPy beside quadtune's prediction (quadtune[rotorpy])")
+    x.add_argument("gains", help="JSON: a list of 18 gains, {axis: {kp, ki, kd}} or a tune result")
+    x.add_argument("--sim", default=Simulator.ROTORPY.value, choices=[v.value for v in Simulator],
+                   help=f"the independent simulator (default {Simulator.ROTORPY.value})")
+    x.add_argument("--mode", default=CrosscheckMode.FULL.value, choices=[v.value for v in CrosscheckMode],
+                   help="ideal: the paper's actuators and drag in RotorPy's rigid body; full: RotorPy's motors, "
+                        f"speed limits and rotor drag (default {CrosscheckMode.FULL.value})")
+    x.add_argument("--scenario", "-s", default=defaults.SCENARIO,
+                   help=f"scenario to fly; name, inline JSON or .json file (default {defaults.SCENARIO})")
+    x.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
+    x.add_argument("--wind", type=_wind, default=None, help="wind seed, or 'none' (default)")
+    x.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    x.set_defaults(func=_cmd_crosscheck)
 
     pp = sub.add_parser("paper", help="reproduce the paper's protocol and write a report folder")
     pp.add_argument("--quick", action="store_true",

@@ -1,0 +1,147 @@
+"""quadtune.crosscheck: the tuned gains flown in RotorPy (the ``rotorpy`` extra, which ``make test``
+installs) beside quadtune's own prediction, and ``quadtune crosscheck`` on the command line.
+
+Flights are a few seconds long; RotorPy integrates each 10-ms step with DOP853 (~0.25 s of CPU per
+flown second)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from quadtune import QuadParams, simulate, stability
+from quadtune.cli import main
+from quadtune.errors import ConfigError
+from quadtune.external import (
+    ROTORPY_VERSION,
+    CrosscheckMode,
+    RotorConstants,
+    crosscheck,
+    rotor_constants,
+    rotorpy_available,
+)
+from quadtune.sim.exits import ExitReason
+from tests.test_stability import PSO_STEP
+
+# eq. 1's Euler-angle attitude dynamics against RotorPy's body rates: the gap grows with the cube of
+# the step (docs/engine.md, "Cross-checking in RotorPy"). Measured with PSO_STEP over 3 s: 3.9e-3 m
+# on the paper's step, ~4e-6 m on one ten times smaller. Until quadtune flies a rigid-body model
+# of its own (where the adapter must agree to ~1e-7 m), the ideal mode is held to these.
+PAPER_STEP_GAP_M = 1e-2
+SMALL_STEP = {"type": "step", "target": [0.1, 0.05, 0.1]}
+SMALL_STEP_GAP_M = 2e-5
+# A yaw the step never excites in quadtune (ψ ≡ 0) but unstable at hover: ki_ψ = 2, kp_ψ = kd_ψ = 0,
+# inside Table 2's box. RotorPy's rotor drag turns the vehicle during the step's transient, the yaw
+# grows, the yaw moment saturates the rotors and the vehicle drifts away (too_far at ~13 s).
+YAW_UNSTABLE = PSO_STEP.copy()
+YAW_UNSTABLE[15:18] = [0.0, 2.0, 0.0]
+
+
+def test_rotorpy_is_installed_at_the_pinned_version():
+    assert rotorpy_available() is None, "make test installs quadtune[rotorpy]"
+    from importlib.metadata import version
+
+    assert version("rotorpy") == ROTORPY_VERSION
+
+
+def test_the_rotor_constants_lift_their_thrust_to_weight():
+    p = QuadParams()
+    rc = rotor_constants(p)
+    assert isinstance(rc, RotorConstants)
+    assert 4 * rc.k_eta * rc.speed_max(p) ** 2 == pytest.approx(rc.thrust_to_weight * p.m * p.g, rel=1e-12)
+    assert 4 * rc.k_eta * rc.hover_speed(p) ** 2 == pytest.approx(p.m * p.g, rel=1e-12)
+    assert 1000 < rc.speed_max(p) < 1200 and rc.tau_m == 0.03
+
+
+@pytest.mark.parametrize(("scenario", "tolerance"), [("step", PAPER_STEP_GAP_M), (SMALL_STEP, SMALL_STEP_GAP_M)])
+def test_ideal_mode_agrees_with_quadtunes_prediction(scenario, tolerance):
+    res = crosscheck(PSO_STEP, scenario, mode="ideal", duration=3.0)
+    assert res.mode == CrosscheckMode.IDEAL and res.rotorpy.survived and res.quadtune.survived
+    assert res.rotorpy.exit_reason == ExitReason.COMPLETED and res.rotorpy.exit_time_s == 3.0
+    assert res.rotorpy.saturated_fraction == 0.0  # no limits in the ideal mode
+    assert 0 < res.max_gap_m < tolerance, res.max_gap_m
+    for name in ("rmse", "mae", "iae", "itae"):
+        assert getattr(res.rotorpy, name) == pytest.approx(getattr(res.quadtune, name), rel=1e-3, abs=tolerance)
+    # the prediction beside it is quadtune's own flight of the same gains
+    ours = simulate(PSO_STEP, scenario, duration=3.0)
+    assert res.quadtune.rmse == pytest.approx(float(np.sqrt(np.trapezoid(
+        np.sum(ours.error ** 2, axis=1), ours.t) / 3.0)), rel=1e-12)
+
+
+def test_the_gap_shrinks_with_the_cube_of_the_step():
+    """The paper's step against one ten times smaller: what is left is the Euler-angle model (third
+    order in the angles), not the adapter, which would leave a gap proportional to the step."""
+    big = crosscheck(PSO_STEP, "step", mode="ideal", duration=1.0).max_gap_m
+    small = crosscheck(PSO_STEP, SMALL_STEP, mode="ideal", duration=1.0).max_gap_m
+    assert 300 < big / small < 3000, (big, small)
+
+
+def test_ideal_mode_carries_the_paper_wind_force_and_drag():
+    calm = crosscheck(PSO_STEP, SMALL_STEP, mode="ideal", duration=2.0)
+    windy = crosscheck(PSO_STEP, SMALL_STEP, mode="ideal", duration=2.0, wind=3)
+    assert windy.wind is not None and windy.wind["seed"] == 3
+    # the same force reaches both simulators: the wind moves the vehicle far more than they differ
+    moved = abs(windy.quadtune.rmse - calm.quadtune.rmse)
+    assert windy.max_gap_m < 1e-4 and moved > 10 * windy.max_gap_m, (windy.max_gap_m, moved)
+
+
+def test_full_mode_flight_of_a_yaw_unstable_vector_fails_where_quadtune_sees_nothing():
+    assert stability(YAW_UNSTABLE).unstable_axes == ("psi",)
+    res = crosscheck(YAW_UNSTABLE, "step", mode="full", duration=14.0)
+    assert res.quadtune.survived and res.quadtune.exit_reason == ExitReason.COMPLETED
+    assert not res.rotorpy.survived
+    assert res.rotorpy.exit_reason == ExitReason.TOO_FAR, res.rotorpy
+    assert 5.0 < res.rotorpy.exit_time_s < 14.0
+    assert res.rotorpy.saturated_fraction > 0.3  # the spinning vehicle's rotors sit at their limits
+    assert res.rmse_ratio is None and res.itae_ratio is None  # ratios are for survivors
+    d = res.to_dict()
+    assert d["rotorpy"]["exit_reason"] == "too_far" and d["quadtune"]["exit_reason"] == "completed"
+    json.dumps(d, allow_nan=False)
+
+
+def test_full_mode_keeps_the_motors_and_a_stable_vector_transfers():
+    res = crosscheck(PSO_STEP, "step", mode="full", duration=3.0)
+    assert res.rotorpy.survived and res.quadtune.survived
+    assert 0 <= res.rotorpy.saturated_fraction < 0.2  # tuned for the paper model, it rarely meets the limits
+    assert 1.0 < res.rmse_ratio < 1.1 and res.itae_ratio is not None
+    ideal = crosscheck(PSO_STEP, "step", mode="ideal", duration=3.0)
+    assert res.max_gap_m > 3 * ideal.max_gap_m  # the 30-ms motors and rotor drag are there
+
+
+def test_attitude_loops_without_damping_tilt_in_rotorpy_too():
+    g = PSO_STEP.copy()
+    g[10], g[11], g[13], g[14] = 0.5, 0.0, 0.5, 0.0  # attitude kd = 0 with an integral: unstable
+    res = crosscheck(g, "step", mode="full", duration=3.0)
+    assert res.rotorpy.exit_reason == ExitReason.TILT and res.quadtune.exit_reason == ExitReason.TILT
+    assert res.rotorpy.exit_time_s < 3.0 and math.isfinite(res.rotorpy.rmse)
+
+
+@pytest.mark.parametrize(("kwargs", "word"), [({"sim": "gazebo"}, "sim"), ({"mode": "real"}, "mode"),
+                                              ({"duration": -1.0}, "duration")])
+def test_bad_arguments_are_config_errors(kwargs, word):
+    with pytest.raises(ConfigError, match=word):
+        crosscheck(PSO_STEP, "step", **kwargs)
+    with pytest.raises(ConfigError, match="18 gains"):
+        crosscheck([1.0, 2.0], "step")
+
+
+def test_cli_prints_both_flights_and_exits_2_on_bad_input(tmp_path, capsys):
+    path = tmp_path / "gains.json"
+    path.write_text(json.dumps({"gains": PSO_STEP.tolist()}))
+    assert main(["crosscheck", str(path), "--sim", "rotorpy", "--mode", "full", "--duration", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert "rotorpy" in out and "quadtune" in out and "completed" in out
+    assert main(["crosscheck", str(path), "--mode", "ideal", "--duration", "0.5", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["mode"] == "ideal" and doc["rotorpy"]["survived"] and doc["max_gap_m"] < 1e-3
+    (tmp_path / "bad.json").write_text("[1, 2, 3]")
+    assert main(["crosscheck", str(tmp_path / "bad.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "18 gains" in err
+    assert main(["crosscheck", str(path), "--duration", "0"]) == 2
+    with pytest.raises(SystemExit) as exc:
+        main(["crosscheck", str(path), "--mode", "real"])
+    assert exc.value.code == 2
