@@ -97,6 +97,7 @@ export const api = {
   analysis: (id) => request(`/api/jobs/${id}/analysis`),
   startRobustness: (id, body) => request(`/api/jobs/${id}/robustness`, { method: "POST", body }),
   robustnessStudy: (id, studyId) => request(`/api/jobs/${id}/robustness/${studyId}`),
+  startCrosscheck: (id, body) => request(`/api/jobs/${id}/crosscheck`, { method: "POST", body }),
   experiments: () => request("/api/experiments"),
   experiment: (id) => request(`/api/experiments/${id}`),
   createExperiment: (body) => request("/api/experiments", { method: "POST", body }),

@@ -1,9 +1,9 @@
 /**
  * One EventSource on /api/events for the whole app: pages subscribe to `job`, `progress`,
- * `deleted` and `robustness` events while they are shown, so live updates arrive pushed (no polling).
+ * `deleted`, `robustness` and `crosscheck` events while they are shown, so live updates arrive pushed (no polling).
  */
 
-const TYPES = ["job", "progress", "deleted", "robustness"];
+const TYPES = ["job", "progress", "deleted", "robustness", "crosscheck"];
 const handlers = Object.fromEntries([...TYPES, "state"].map((t) => [t, new Set()]));
 let source = null;
 let state = "connecting";

@@ -23,7 +23,7 @@ from quadtune.api.validation import printable, validation_error_handler
 from quadtune.errors import ConfigError, Conflict, NotFound
 from quadtune.jobs import JobManager, make_executor
 from quadtune.jobs.journal import SuccessJournal, storage_reason
-from quadtune.jobs.studies import RobustnessStudies
+from quadtune.jobs.studies import Crosschecks, RobustnessStudies
 from quadtune.store import open_store
 from quadtune.store.viewer_source import StoreViewerSource
 from quadtune.version import __version__
@@ -119,17 +119,20 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
                          max_attempts=settings.max_attempts, heartbeat_s=settings.heartbeat_s,
                          journal=SuccessJournal(Path(settings.data_dir) / "succeeded.log"))
     studies = RobustnessStudies(factory, manager.events)
+    crosschecks = Crosschecks(factory, manager.events)
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI):
         manager.start()
         studies.start()
+        crosschecks.start()
         _start_viewer(app, settings)
         try:
             yield
         finally:
             manager.stop()  # running jobs checkpoint and return to the queue
             studies.stop()  # unfinished robustness studies run again at the next start
+            crosschecks.stop()  # so do unfinished cross-checks
             if app.state.viewer is not None:
                 with contextlib.suppress(Exception):
                     app.state.viewer.stop()
@@ -145,6 +148,7 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     app.state.session_factory = factory
     app.state.manager = manager
     app.state.studies = studies
+    app.state.crosschecks = crosschecks
     app.state.viewer = None
     app.state.viewer_source = StoreViewerSource(factory)
     add_error_handlers(app)

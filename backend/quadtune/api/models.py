@@ -468,12 +468,72 @@ class AnalysisDataPublic(AnalysisPublic):
     data: RobustnessDataPublic | None = Field(description="once it succeeded")
 
 
+class CrosscheckConfigPublic(_Public):
+    """The cross-check as asked for (``CrosscheckCreate``, defaults filled in)."""
+
+    sim: str
+    mode: str = Field(description="ideal | full")
+    scenario: str | dict[str, Any] = Field(description="a scenario name or spec")
+    duration: float | None
+    wind_seed: int | None
+
+
+class CrosscheckFlightPublic(_Public):
+    """One flight of a cross-check (``quadtune.external.FlightSummary``)."""
+
+    survived: bool
+    exit_reason: str = Field(description="completed | non_finite | tilt | too_far")
+    exit_time_s: float
+    rmse: float
+    mae: float
+    iae: float
+    itae: float
+    saturated_fraction: float | None = Field(description="steps with a rotor past its limits (null: no rotors)")
+
+
+class CrosscheckSummaryPublic(_Public):
+    """``quadtune.external.CrosscheckResult.to_dict()``."""
+
+    sim: str
+    mode: str
+    scenario: dict[str, Any]
+    duration: float
+    dt: float
+    wind: dict[str, Any] | None
+    params: dict[str, Any]
+    gains: list[float]
+    rotorpy: CrosscheckFlightPublic
+    quadtune: CrosscheckFlightPublic = Field(description="quadtune's own prediction of the same flight")
+    max_gap_m: float
+    rmse_ratio: float | None = Field(description="RotorPy / quadtune RMSE when both survived")
+    itae_ratio: float | None
+    wall_s: float
+    simulator_version: str
+
+
+class CrosscheckPublic(_Public):
+    """One cross-check of a job's best gains."""
+
+    id: int
+    job_id: int
+    kind: str = Field(description="crosscheck")
+    status: str = Field(description="queued | running | succeeded | failed")
+    config: CrosscheckConfigPublic
+    summary: CrosscheckSummaryPublic | None = Field(description="once it succeeded")
+    error: str | None
+    code_version: str | None
+    created_at: str | None
+    finished_at: str | None
+
+
 class JobAnalysesPublic(_Public):
-    """A job's stored analyses: its stability and its robustness studies (without their data)."""
+    """A job's stored analyses: its stability, its robustness studies (without their data) and its
+    RotorPy cross-checks."""
 
     job_id: int
     stability: StabilityPublic | None = Field(description="null before the job succeeded")
     robustness: list[AnalysisPublic]
+    crosschecks: list[CrosscheckPublic]
 
 
 class InfoPublic(_Public):
@@ -509,6 +569,8 @@ class MetaPublic(_Public):
     defaults: dict[str, Any]
     presets: dict[str, Any]
     robustness: dict[str, Any] = Field(description="the robustness study form: defaults, samples_max, spread_max")
+    crosscheck: dict[str, Any] = Field(description="the cross-check form: defaults, modes, duration_max, unavailable "
+                                                   "(null, or why this service cannot fly RotorPy)")
 
 
 class ViewerInfoPublic(_Public):

@@ -28,7 +28,7 @@ from pydantic import (
 
 from quadtune.api.validation import printable
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
-from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SEED
+from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SCENARIO, SEED
 from quadtune.jobs.config import (
     BATCH_JOBS_MAX,
     BUDGET_MAX,
@@ -342,6 +342,33 @@ class RobustnessCreate(_Strict):
                 raise ValueError(printable(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(PERTURBED)}"))
         return v
 
+
+CROSSCHECK_DURATION_MAX = 60.0  # s: a RotorPy flight is ~0.25 s of CPU per flown second
+
+
+class CrosscheckCreate(_Strict):
+    """A cross-check of a job's best gains in RotorPy (``quadtune.crosscheck``)."""
+
+    sim: Literal["rotorpy"] = "rotorpy"
+    mode: Literal["ideal", "full"] = "full"
+    scenario: ScenarioSpec = SCENARIO
+    duration: float | None = Field(None, ge=0.05, le=CROSSCHECK_DURATION_MAX, validate_default=True,
+                                   description="seconds of flight (default: the scenario's duration)")
+    wind_seed: Seed | None = Field(None, description="fly under this wind realisation (default: no wind)")
+
+    _scen = field_validator("scenario")(classmethod(lambda cls, v: _check_scenario(v)))
+
+    @field_validator("duration")
+    @classmethod
+    def _short_enough(cls, v: float | None, info: ValidationInfo) -> float | None:
+        """A scenario whose default duration is past the limit needs an explicit, shorter one."""
+        scenario = info.data.get("scenario")
+        if v is None and scenario is not None:
+            default = get_scenario(scenario).default_duration
+            if default > CROSSCHECK_DURATION_MAX:
+                raise ValueError(f"a cross-check flies at most {CROSSCHECK_DURATION_MAX:g} s and this scenario's "
+                                 f"default is {default:g} s: give a shorter duration")
+        return v
 
 TAG_MAX = 40
 TAGS_MAX = 20

@@ -21,6 +21,7 @@ class EventKind(StrEnum):
     PROGRESS = "progress"  # a running job completed an iteration
     DELETED = "deleted"  # {"job_id"}: a job (alone or with its experiment) was deleted
     ROBUSTNESS = "robustness"  # {"job_id", "analysis"}: a robustness study was queued, started or ended
+    CROSSCHECK = "crosscheck"  # {"job_id", "analysis"}: a RotorPy cross-check was queued, started or ended
 
 
 @dataclass

@@ -1,11 +1,14 @@
-"""Monte Carlo robustness studies of a job's best gains, as background work of the service.
+"""Studies of a job's best gains as background work of the service: Monte Carlo robustness studies
+and RotorPy cross-checks.
 
-A study is an ``analyses`` row (kind "robustness") that goes queued → running → succeeded | failed.
-It runs in one worker process of its own (spawned, so that the service's threads are not forked
-and the kernel never holds the service's GIL); only the service writes the row, from the result
-the worker returns, and publishes a ``robustness`` event (``{"job_id", "analysis"}``) on every
-change, which the SSE stream carries to dashboards. Studies left queued or running when the
-service stopped are run again when it starts (they are deterministic: same seed, same numbers).
+A study is an ``analyses`` row (kind "robustness" or "crosscheck") that goes queued → running →
+succeeded | failed. Each kind runs in one worker process of its own (spawned, so that the service's
+threads are not forked and the kernel never holds the service's GIL; a cross-check's RotorPy flight
+is seconds of Python that never waits behind a 500-vehicle study); only the service writes the row,
+from the result the worker returns, and publishes an event named after the kind (``{"job_id",
+"analysis"}``) on every change, which the SSE stream carries to dashboards. Studies left queued or
+running when the service stopped are run again when it starts (they are deterministic: same
+config, same numbers).
 """
 
 from __future__ import annotations
@@ -13,12 +16,13 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import threading
+from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 
 from sqlalchemy.orm import Session, sessionmaker
 
 from quadtune.errors import Conflict, public_error
-from quadtune.jobs.events import EventBus
+from quadtune.jobs.events import EventBus, EventKind
 from quadtune.store import repository as repo
 from quadtune.store.models import Analysis, Result
 from quadtune.store.status import JobStatus
@@ -26,8 +30,9 @@ from quadtune.version import code_version
 
 log = logging.getLogger("quadtune.studies")
 
-MAX_PENDING = 4  # queued + running studies at once; more is a 409 (a study is seconds of CPU)
-EVENT = "robustness"
+MAX_PENDING = 4  # queued + running studies of one kind at once; more is a 409 (a study is seconds of CPU)
+EVENT = EventKind.ROBUSTNESS
+CROSSCHECK_EVENT = EventKind.CROSSCHECK
 
 
 def run_study(gains: list[float], config: dict) -> tuple[dict, dict]:
@@ -41,8 +46,25 @@ def run_study(gains: list[float], config: dict) -> tuple[dict, dict]:
     return res.summary(), data
 
 
-class RobustnessStudies:
-    """Queue and run studies; ``submit`` is called by the API, results land through callbacks."""
+def run_crosscheck(gains: list[float], config: dict) -> tuple[dict, dict | None]:
+    """In the worker: fly the gains in RotorPy and in quadtune; the summary is the whole result."""
+    from quadtune.external import crosscheck
+
+    res = crosscheck(gains, config["scenario"], sim=config["sim"], mode=config["mode"],
+                     wind=config["wind_seed"], duration=config["duration"])
+    return res.to_dict(), None
+
+
+Runner = Callable[[list[float], dict], tuple[dict, dict | None]]
+
+
+class Studies:
+    """Queue and run the studies of one kind; ``submit`` is called by the API, results land through
+    callbacks."""
+
+    kind = repo.AnalysisKind.ROBUSTNESS
+    event = EVENT
+    label = "robustness studies"
 
     def __init__(self, session_factory: sessionmaker[Session], events: EventBus, max_pending: int = MAX_PENDING):
         self.factory = session_factory
@@ -55,7 +77,7 @@ class RobustnessStudies:
     def start(self) -> None:
         """Run again whatever was queued or running when the service last stopped."""
         with self.factory.begin() as s:
-            pending = [(a.id, a.job_id, a.config, _gains(s, a.job_id)) for a in repo.pending_studies(s)]
+            pending = [(a.id, a.job_id, a.config, _gains(s, a.job_id)) for a in repo.pending_studies(s, self.kind)]
         for analysis_id, job_id, config, gains in pending:
             self._launch(analysis_id, job_id, config, gains)
 
@@ -78,12 +100,12 @@ class RobustnessStudies:
             job = repo.get_job(s, job_id)
             if job is None or job.status != JobStatus.SUCCEEDED:
                 raise Conflict(f"job {job_id} has no result to study (status {getattr(job, 'status', None)})")
-            if len(repo.pending_studies(s)) >= self.max_pending:
-                raise Conflict(f"{self.max_pending} robustness studies are already queued or running; try later")
+            if len(repo.pending_studies(s, self.kind)) >= self.max_pending:
+                raise Conflict(f"{self.max_pending} {self.label} are already queued or running; try later")
             gains = _gains(s, job_id)
-            a = repo.create_study(s, job_id, config, code_version())
+            a = repo.create_study(s, job_id, config, code_version(), self.kind)
             data = repo.analysis_dict(a)
-        self.events.publish(EVENT, {"job_id": job_id, "analysis": data})
+        self.events.publish(self.event, {"job_id": job_id, "analysis": data})
         self._launch(data["id"], job_id, config, gains)
         return data
 
@@ -102,8 +124,8 @@ class RobustnessStudies:
             if a is not None:
                 a.status = JobStatus.RUNNING
                 data = repo.analysis_dict(a)
-        self.events.publish(EVENT, {"job_id": job_id, "analysis": data})
-        future = self._ensure_pool().submit(run_study, gains, config)
+        self.events.publish(self.event, {"job_id": job_id, "analysis": data})
+        future = self._ensure_pool().submit(self.runner(), gains, config)
         with self._lock:
             self._futures[analysis_id] = future
         future.add_done_callback(lambda f: self._done(analysis_id, job_id, f))
@@ -127,7 +149,33 @@ class RobustnessStudies:
             a = repo.finish_study(s, analysis_id, **outcome)
             data = None if a is None else repo.analysis_dict(a)
         if data is not None:
-            self.events.publish(EVENT, {"job_id": job_id, "analysis": data})
+            self.events.publish(self.event, {"job_id": job_id, "analysis": data})
+
+    def runner(self) -> Runner:
+        """The function the worker runs (module-level, so that the spawned process can import it)."""
+        return run_study
+
+
+class RobustnessStudies(Studies):
+    """Monte Carlo robustness studies (``quadtune.robustness``)."""
+
+
+class Crosschecks(Studies):
+    """RotorPy cross-checks (``quadtune.crosscheck``); refused with a 409 where rotorpy is missing."""
+
+    kind = repo.AnalysisKind.CROSSCHECK
+    event = CROSSCHECK_EVENT
+    label = "cross-checks"
+
+    def submit(self, job_id: int, config: dict) -> dict:
+        from quadtune.external import rotorpy_available
+
+        if (missing := rotorpy_available()) is not None:
+            raise Conflict(f"this service cannot cross-check: {missing}")
+        return super().submit(job_id, config)
+
+    def runner(self) -> Runner:
+        return run_crosscheck
 
 
 def _gains(s: Session, job_id: int) -> list[float] | None:

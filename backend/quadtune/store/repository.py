@@ -293,6 +293,7 @@ class AnalysisKind(StrEnum):
 
     STABILITY = "stability"
     ROBUSTNESS = "robustness"
+    CROSSCHECK = "crosscheck"  # a flight in RotorPy beside quadtune's prediction (quadtune.crosscheck)
 
 
 def analysis_dict(a: Analysis, *, data: bool = False) -> dict:
@@ -314,18 +315,19 @@ def get_analysis(s: Session, job_id: int, analysis_id: int) -> Analysis | None:
     return a if a is not None and a.job_id == job_id else None
 
 
-def create_study(s: Session, job_id: int, config: dict, code_version: str) -> Analysis:
-    """A queued robustness study of a job's best gains."""
-    a = Analysis(job_id=job_id, kind=AnalysisKind.ROBUSTNESS, status=JobStatus.QUEUED, config=config,
+def create_study(s: Session, job_id: int, config: dict, code_version: str,
+                 kind: AnalysisKind = AnalysisKind.ROBUSTNESS) -> Analysis:
+    """A queued study (robustness or cross-check) of a job's best gains."""
+    a = Analysis(job_id=job_id, kind=kind, status=JobStatus.QUEUED, config=config,
                  code_version=code_version)
     s.add(a)
     s.flush()
     return a
 
 
-def pending_studies(s: Session) -> list[Analysis]:
-    """Studies that were queued or running (e.g. when the service stopped), oldest first."""
-    return list(s.scalars(select(Analysis).where(Analysis.kind == AnalysisKind.ROBUSTNESS,
+def pending_studies(s: Session, kind: AnalysisKind = AnalysisKind.ROBUSTNESS) -> list[Analysis]:
+    """Studies of ``kind`` that were queued or running (e.g. when the service stopped), oldest first."""
+    return list(s.scalars(select(Analysis).where(Analysis.kind == kind,
                                                  Analysis.status.in_([JobStatus.QUEUED, JobStatus.RUNNING]))
                           .order_by(Analysis.id)))
 

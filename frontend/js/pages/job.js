@@ -25,6 +25,7 @@ import { mountPanels } from "../panels.js";
 import { purgeAll } from "../plots.js";
 import { configPanel } from "./job/config.js";
 import { convergencePanel } from "./job/convergence.js";
+import { crosscheckPanel } from "./job/crosscheck.js";
 import { evaluationsPanel } from "./job/evaluations.js";
 import { flightsPanel } from "./job/flights.js";
 import { gainsPanel } from "./job/gains.js";
@@ -34,7 +35,7 @@ import { robustnessPanel } from "./job/robustness.js";
 import { stabilityPanel } from "./job/stability.js";
 
 export const JOB_PANELS = [headerPanel, notesPanel, configPanel, gainsPanel, convergencePanel, evaluationsPanel, stabilityPanel,
-  robustnessPanel, flightsPanel];
+  robustnessPanel, crosscheckPanel, flightsPanel];
 
 export async function mount(root, params) {
   const id = Number(params.id);

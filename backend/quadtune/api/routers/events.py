@@ -40,7 +40,7 @@ def sse_json(data) -> str:
 
 EVENT_STREAM: dict[int | str, dict] = {200: {
     "content": {"text/event-stream": {"schema": {"type": "string"}}},
-    "description": "server-sent events: `job`, `progress`, `deleted`, `robustness` (docs/api.md)"}}
+    "description": "server-sent events: `job`, `progress`, `deleted`, `robustness`, `crosscheck` (docs/api.md)"}}
 
 
 @router.get("/events", operation_id="stream_events",

@@ -6,7 +6,13 @@ from fastapi import APIRouter, Request
 
 from quadtune import defaults
 from quadtune.api.models import READ, InfoPublic, MetaPublic, responses
-from quadtune.api.schemas import SPREAD_MAX, STUDY_SAMPLES_MAX, RobustnessCreate
+from quadtune.api.schemas import (
+    CROSSCHECK_DURATION_MAX,
+    SPREAD_MAX,
+    STUDY_SAMPLES_MAX,
+    CrosscheckCreate,
+    RobustnessCreate,
+)
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.jobs import config as jc
 from quadtune.names import METRIC_FIELDS
@@ -67,7 +73,19 @@ def meta(request: Request) -> dict:
         "algorithm_colours": dict(defaults.ALGORITHM_COLOURS),
         "presets": {"paper": dict(jc.PAPER_PRESET)},
         "robustness": _robustness_form(),
+        "crosscheck": _crosscheck_form(),
     }
+
+
+def _crosscheck_form() -> dict:
+    """The cross-check form's defaults and limits (``CrosscheckCreate``'s own) and whether this
+    service can fly RotorPy at all (null, or the reason it cannot)."""
+    from quadtune.external.modes import CrosscheckMode, rotorpy_available
+
+    fields = CrosscheckCreate.model_fields
+    return {"defaults": {name: fields[name].default for name in ("sim", "mode", "scenario", "duration", "wind_seed")},
+            "modes": [m.value for m in CrosscheckMode], "duration_max": CROSSCHECK_DURATION_MAX,
+            "unavailable": rotorpy_available()}
 
 
 def _robustness_form() -> dict:

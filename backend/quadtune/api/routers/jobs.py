@@ -1,5 +1,5 @@
 """``/api/jobs``: submit, list, read, cancel, retry, delete; convergence, evaluations, trajectory;
-stability and Monte Carlo robustness analyses of the best gains."""
+stability and Monte Carlo robustness analyses and RotorPy cross-checks of the best gains."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from quadtune.api.models import (
     AnalysisDataPublic,
     AnalysisPublic,
     ConvergenceRowPublic,
+    CrosscheckPublic,
     EvaluationRowPublic,
     JobAnalysesPublic,
     JobListPublic,
@@ -22,7 +23,14 @@ from quadtune.api.models import (
     TrajectoryPublic,
     responses,
 )
-from quadtune.api.schemas import AlgorithmName, JobCreate, JobUpdate, RobustnessCreate, ScenarioName
+from quadtune.api.schemas import (
+    AlgorithmName,
+    CrosscheckCreate,
+    JobCreate,
+    JobUpdate,
+    RobustnessCreate,
+    ScenarioName,
+)
 from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
 from quadtune.jobs import normalize_config
@@ -131,7 +139,8 @@ def analysis(job_id: JobId, s: SessionDep) -> dict:
     rows = repo.job_analyses(s, job_id)
     stab = next((a.summary for a in rows if a.kind == repo.AnalysisKind.STABILITY), None)
     return {"job_id": job_id, "stability": stab,
-            "robustness": [repo.analysis_dict(a) for a in rows if a.kind == repo.AnalysisKind.ROBUSTNESS]}
+            "robustness": [repo.analysis_dict(a) for a in rows if a.kind == repo.AnalysisKind.ROBUSTNESS],
+            "crosschecks": [repo.analysis_dict(a) for a in rows if a.kind == repo.AnalysisKind.CROSSCHECK]}
 
 
 @router.post("/{job_id}/robustness", operation_id="create_robustness_study",
@@ -153,3 +162,24 @@ def get_robustness(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_M
     if a is None or a.kind != repo.AnalysisKind.ROBUSTNESS:
         raise NotFound(f"job {job_id} has no robustness study {analysis_id}")
     return repo.analysis_dict(a, data=True)
+
+
+@router.post("/{job_id}/crosscheck", response_model=CrosscheckPublic, status_code=202,
+             responses=responses(*WRITE, 404, 409))
+def start_crosscheck(job_id: JobId, body: CrosscheckCreate, s: SessionDep, request: Request) -> dict:
+    """Queue a flight of the job's best gains in RotorPy beside quadtune's prediction (seconds of CPU
+    per flown second: background work); progress arrives as ``crosscheck`` events. 409 where the
+    service has no rotorpy (``pip install 'quadtune[rotorpy]'``)."""
+    _job_or_404(s, job_id)
+    s.close()
+    return request.app.state.crosschecks.submit(job_id, body.model_dump())
+
+
+@router.get("/{job_id}/crosscheck/{analysis_id}", response_model=CrosscheckPublic, responses=responses(*READ, 404))
+def get_crosscheck(job_id: JobId, analysis_id: Annotated[int, Path(ge=1, le=ID_MAX)], s: SessionDep) -> dict:
+    """One cross-check."""
+    _job_or_404(s, job_id)
+    a = repo.get_analysis(s, job_id, analysis_id)
+    if a is None or a.kind != repo.AnalysisKind.CROSSCHECK:
+        raise NotFound(f"job {job_id} has no cross-check {analysis_id}")
+    return repo.analysis_dict(a)
