@@ -8,17 +8,17 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from quadtune import QuadParams, simulate, stability
+from quadtune import QuadParams, RotorParams, simulate, stability
 from quadtune.cli import main
 from quadtune.errors import ConfigError
 from quadtune.external import (
     ROTORPY_VERSION,
     CrosscheckMode,
-    RotorConstants,
     crosscheck,
     rotor_constants,
     rotorpy_available,
@@ -33,11 +33,13 @@ from tests.test_stability import PSO_STEP
 PAPER_STEP_GAP_M = 1e-2
 SMALL_STEP = {"type": "step", "target": [0.1, 0.05, 0.1]}
 SMALL_STEP_GAP_M = 2e-5
-# A yaw the step never excites in quadtune (ψ ≡ 0) but unstable at hover: ki_ψ = 2, kp_ψ = kd_ψ = 0,
-# inside Table 2's box. RotorPy's rotor drag turns the vehicle during the step's transient, the yaw
-# grows, the yaw moment saturates the rotors and the vehicle drifts away (too_far at ~13 s).
+# A yaw no step excites in quadtune (ψ ≡ 0) but unstable at hover: kp_ψ = 4, ki_ψ = 2, kd_ψ = 0, inside
+# Table 2's box, on PSO_STEP's other loops. On a step to (2, 2, 1) m, RotorPy's rotor drag turns the
+# pitching-and-rolling vehicle a little, the yaw grows, its moment saturates the rotors and the
+# vehicle flips (tilt at 4.9 s); PSO_STEP itself, whose yaw is stable, flies the same step.
 YAW_UNSTABLE = PSO_STEP.copy()
-YAW_UNSTABLE[15:18] = [0.0, 2.0, 0.0]
+YAW_UNSTABLE[15:18] = [4.0, 2.0, 0.0]
+WIDE_STEP = {"type": "step", "target": [2.0, 2.0, 1.0]}
 
 
 def test_rotorpy_is_installed_at_the_pinned_version():
@@ -47,13 +49,14 @@ def test_rotorpy_is_installed_at_the_pinned_version():
     assert version("rotorpy") == ROTORPY_VERSION
 
 
-def test_the_rotor_constants_lift_their_thrust_to_weight():
+def test_the_rotor_constants_are_the_vehicles_own_or_rotorparams_defaults():
     p = QuadParams()
-    rc = rotor_constants(p)
-    assert isinstance(rc, RotorConstants)
-    assert 4 * rc.k_eta * rc.speed_max(p) ** 2 == pytest.approx(rc.thrust_to_weight * p.m * p.g, rel=1e-12)
-    assert 4 * rc.k_eta * rc.hover_speed(p) ** 2 == pytest.approx(p.m * p.g, rel=1e-12)
-    assert 1000 < rc.speed_max(p) < 1200 and rc.tau_m == 0.03
+    rc = rotor_constants(p)  # ideal actuators: RotorParams' defaults, rotor drag sized to Table 1's K
+    assert replace(rc, rotor_drag=0.0) == RotorParams()
+    omega_hover = math.sqrt(p.m * p.g / (4 * rc.thrust_coefficient))
+    assert 4 * omega_hover * rc.rotor_drag == pytest.approx(p.Kx, rel=1e-12)
+    own = RotorParams(thrust_to_weight=3.0, motor_time_constant=0.01)
+    assert rotor_constants(QuadParams(rotors=own)) is own
 
 
 @pytest.mark.parametrize(("scenario", "tolerance"), [("step", PAPER_STEP_GAP_M), (SMALL_STEP, SMALL_STEP_GAP_M)])
@@ -90,16 +93,19 @@ def test_ideal_mode_carries_the_paper_wind_force_and_drag():
 
 def test_full_mode_flight_of_a_yaw_unstable_vector_fails_where_quadtune_sees_nothing():
     assert stability(YAW_UNSTABLE).unstable_axes == ("psi",)
-    res = crosscheck(YAW_UNSTABLE, "step", mode="full", duration=14.0)
+    res = crosscheck(YAW_UNSTABLE, WIDE_STEP, mode="full", duration=6.0)
     assert res.quadtune.survived and res.quadtune.exit_reason == ExitReason.COMPLETED
     assert not res.rotorpy.survived
-    assert res.rotorpy.exit_reason == ExitReason.TOO_FAR, res.rotorpy
-    assert 5.0 < res.rotorpy.exit_time_s < 14.0
-    assert res.rotorpy.saturated_fraction > 0.3  # the spinning vehicle's rotors sit at their limits
+    assert res.rotorpy.exit_reason == ExitReason.TILT, res.rotorpy
+    assert 3.0 < res.rotorpy.exit_time_s < 6.0
+    assert res.rotorpy.saturated_fraction > 0.3  # the turning vehicle's rotors sit at their limits
     assert res.rmse_ratio is None and res.itae_ratio is None  # ratios are for survivors
     d = res.to_dict()
-    assert d["rotorpy"]["exit_reason"] == "too_far" and d["quadtune"]["exit_reason"] == "completed"
+    assert d["rotorpy"]["exit_reason"] == "tilt" and d["quadtune"]["exit_reason"] == "completed"
     json.dumps(d, allow_nan=False)
+    # the same gains with a stable yaw fly the same step in the same model
+    twin = crosscheck(PSO_STEP, WIDE_STEP, mode="full", duration=6.0)
+    assert twin.rotorpy.survived and twin.rotorpy.saturated_fraction < 0.2
 
 
 def test_full_mode_keeps_the_motors_and_a_stable_vector_transfers():

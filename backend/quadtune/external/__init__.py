@@ -15,18 +15,18 @@ from typing import TYPE_CHECKING, Any
 from quadtune.external.modes import ROTORPY_VERSION, CrosscheckMode, Simulator, rotorpy_available
 
 _LAZY = {name: "quadtune.external.flight" for name in (
-    "CrosscheckResult", "FlightSummary", "RotorConstants", "crosscheck", "fly_rotorpy", "rotor_constants")}
+    "CrosscheckResult", "FlightSummary", "crosscheck", "fly_rotorpy", "hover_rotor_drag", "rotor_constants")}
 
-__all__ = ["ROTORPY_VERSION", "CrosscheckMode", "CrosscheckResult", "FlightSummary", "RotorConstants", "Simulator",
-           "crosscheck", "fly_rotorpy", "rotor_constants", "rotorpy_available"]
+__all__ = ["ROTORPY_VERSION", "CrosscheckMode", "CrosscheckResult", "FlightSummary", "Simulator", "crosscheck",
+           "fly_rotorpy", "hover_rotor_drag", "rotor_constants", "rotorpy_available"]
 
 if TYPE_CHECKING:
     from quadtune.external.flight import (
         CrosscheckResult,
         FlightSummary,
-        RotorConstants,
         crosscheck,
         fly_rotorpy,
+        hover_rotor_drag,
         rotor_constants,
     )
 

@@ -4,13 +4,13 @@
 controller — ``quadtune.control.pid.cascaded_pid``, the function the kernel inlines, called here
 once per 10-ms step — as RotorPy's collective-thrust-and-body-moments controller (its ``cmd_ctbm``
 control abstraction) on a RotorPy ``Multirotor`` built from Table 1 (``QuadParams``) plus the rotor
-constants of ``rotor_constants``, and flies the same gains in quadtune beside it (docs/engine.md,
-"Cross-checking in RotorPy").
+constants of ``rotor_constants`` (a ``quadtune.RotorParams``), and flies the same gains in quadtune
+beside it (docs/engine.md, "Cross-checking in RotorPy").
 
 The controller reads what it reads in quadtune: Z-Y-X Euler angles from RotorPy's quaternion (yaw
 unwrapped, so that a turning vehicle's yaw error stays continuous), Euler-angle rates from its body
 rates, and the position and velocity; its U_z is the collective thrust and its U_φ, U_θ, U_ψ give the
-body moments L·U (eq. 1's lever reading; ``QuadParams(L=1)`` emulates §3.1's torque reading). The
+body moments L·U under eq. 1's lever reading, U under §3.1's torque reading (``QuadParams.attitude_input``). The
 command is held over each step, as quadtune's kernel holds it.
 
 Two modes:
@@ -22,8 +22,9 @@ Two modes:
   ``Multirotor._s_dot_fn`` (a private method: the extra pins rotorpy == ``ROTORPY_VERSION``). What
   is left differs from eq. 1 only by the attitude dynamics (body rates with Euler's equations, not
   Euler-angle accelerations), which is the rigid-body model's: this mode proves the adapter.
-- ``full``: RotorPy's model — first-order motors, per-rotor speed limits [0, ω_max], rotor drag
-  (sized so that the drag at hover equals Table 1's K) instead of the linear drag, plus the same
+- ``full``: RotorPy's model with the vehicle's rotors — first-order motors, per-rotor speed limits
+  [0, ω_max] (ω_max gives T_max), rotor drag (standing in for Table 1's horizontal drag; sized to it
+  at hover for a vehicle without rotors of its own), plus the linear vertical drag and the same
   wind force.
 
 A flight "survives" when it flies its whole duration without any of the kernel's exit reasons,
@@ -35,7 +36,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,7 +47,7 @@ from quadtune.errors import ConfigError
 from quadtune.external.modes import ROTORPY_VERSION, CrosscheckMode, Simulator, rotorpy_available
 from quadtune.metrics import tracking_metrics
 from quadtune.model.dynamics import attitude_trig, params_tuple
-from quadtune.model.params import QuadParams
+from quadtune.model.params import AttitudeInput, QuadParams, RotorLayout, RotorParams
 from quadtune.model.wind import WindConfig
 from quadtune.scenarios import Scenario
 from quadtune.sim.core import MAX_DISTANCE_M, SimResult, SimSetup, prepare, simulate
@@ -58,38 +59,36 @@ from quadtune.sim.kernel import divergence
 INTEGRATOR = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
 
 
-@dataclass(frozen=True)
-class RotorConstants:
-    """The rotor constants a RotorPy vehicle needs beyond Table 1: a "+" layout at arm length L
-    (rotor 1 on +x, then counter-clockwise; alternating spin), the thrust coefficient, the drag-torque
-    coefficient, the top speed from a thrust-to-weight ratio, the motor time constant and whether
-    rotor drag is on."""
-
-    k_eta: float = 5.0e-6  # N/(rad/s)^2: rotor thrust k_eta·ω² (a 1-kg, 0.25-m quadrotor's ~10-inch rotor)
-    k_m: float = 1.0e-7  # N·m/(rad/s)^2: rotor drag torque k_m·ω² (k_m/k_eta = 0.02 m)
-    thrust_to_weight: float = 2.47  # 4·k_eta·ω_max² / (m g): ω_max ≈ 1100 rad/s for Table 1's 1 kg
-    tau_m: float = 0.03  # s: first-order motor time constant (hobby brushless motors: 20-50 ms)
-    rotor_drag: bool = True  # RotorPy's H-force, sized so that the drag at hover is Table 1's K
-
-    def speed_max(self, params: QuadParams) -> float:
-        """ω_max in rad/s: four rotors at ω_max lift ``thrust_to_weight`` times the weight."""
-        return math.sqrt(self.thrust_to_weight * params.m * params.g / (4.0 * self.k_eta))
-
-    def hover_speed(self, params: QuadParams) -> float:
-        """ω at hover in rad/s: four rotors lift m g."""
-        return math.sqrt(params.m * params.g / (4.0 * self.k_eta))
+def hover_speed(params: QuadParams, rotors: RotorParams) -> float:
+    """ω at hover in rad/s: four rotors lift m g."""
+    return math.sqrt(params.m * params.g / (4.0 * rotors.thrust_coefficient))
 
 
-def rotor_constants(params: QuadParams) -> RotorConstants:
-    """The rotor constants of the vehicle ``params``: the one place the cross-check reads them
-    (a vehicle model with rotors of its own will hand its constants over here)."""
-    return RotorConstants()
+def speed_max(params: QuadParams, rotors: RotorParams) -> float:
+    """ω_max in rad/s: the speed at which a rotor gives its T_max."""
+    return math.sqrt(rotors.max_thrust(params.m, params.g) / rotors.thrust_coefficient)
+
+
+def hover_rotor_drag(params: QuadParams, rotors: RotorParams) -> float:
+    """The rotor drag k_d at which four rotors at hover drag like Table 1's K_x, K_y (their mean):
+    4·ω_hover·k_d = K."""
+    return 0.5 * (params.Kx + params.Ky) / (4.0 * hover_speed(params, rotors))
+
+
+def rotor_constants(params: QuadParams) -> RotorParams:
+    """The rotors RotorPy flies for the vehicle ``params``: its own (``QuadParams.rotors``), or, for
+    a vehicle with ideal actuators, ``quadtune.RotorParams``'s defaults with rotor drag sized to
+    Table 1's drag at hover (``hover_rotor_drag``). The one place the cross-check reads them."""
+    if params.rotors is not None:
+        return params.rotors
+    base = RotorParams()
+    return replace(base, rotor_drag=hover_rotor_drag(params, base))
 
 
 def moment_arm(params: QuadParams) -> float:
     """The factor from the controller's U_φ, U_θ, U_ψ to body moments in N·m: L under eq. 1's lever
-    reading (φ̈ = L·U_φ/I_x)."""
-    return params.L
+    reading (φ̈ = L·U_φ/I_x), 1 under §3.1's torque reading."""
+    return params.L if params.attitude_input is AttitudeInput.LEVER else 1.0
 
 
 @dataclass(frozen=True)
@@ -154,25 +153,26 @@ def _ratio(a: float, b: float) -> float | None:
     return a / b if b > 0 and math.isfinite(a) and math.isfinite(b) else None
 
 
-def _vehicle_params(params: QuadParams, rotors: RotorConstants, mode: CrosscheckMode) -> dict[str, Any]:
-    """RotorPy's ``quad_params`` dictionary for Table 1's vehicle with ``rotors``."""
-    L = params.L
+def _vehicle_params(params: QuadParams, rotors: RotorParams, mode: CrosscheckMode) -> dict[str, Any]:
+    """RotorPy's ``quad_params`` dictionary for Table 1's vehicle with ``rotors``: rotor 1 on +x
+    ("+") or at 45° ("x"), counter-clockwise, alternating spin, as ``quadtune.model.params.mixing_matrix``."""
     full = mode == CrosscheckMode.FULL
-    hover = rotors.hover_speed(params)
+    angles = np.arange(4) * (math.pi / 2.0) + (math.pi / 4.0 if rotors.layout is RotorLayout.X else 0.0)
+    x, y = params.L * np.cos(angles), params.L * np.sin(angles)
+    x[np.abs(x) < 1e-15 * params.L] = 0.0
+    y[np.abs(y) < 1e-15 * params.L] = 0.0
     return {
         "mass": params.m, "Ixx": params.Ix, "Iyy": params.Iy, "Izz": params.Iz, "Ixy": 0.0, "Ixz": 0.0, "Iyz": 0.0,
         "num_rotors": 4,
-        "rotor_pos": {"r1": np.array([L, 0.0, 0.0]), "r2": np.array([0.0, L, 0.0]),
-                      "r3": np.array([-L, 0.0, 0.0]), "r4": np.array([0.0, -L, 0.0])},
+        "rotor_pos": {f"r{i + 1}": np.array([x[i], y[i], 0.0]) for i in range(4)},
         "rotor_directions": np.array([1, -1, 1, -1]),
         "rotor_speed_min": 0.0 if full else -math.inf,
-        "rotor_speed_max": rotors.speed_max(params) if full else math.inf,
-        "k_eta": rotors.k_eta, "k_m": rotors.k_m,
-        # rotor drag H = −ω·k_d·v per rotor: four rotors at hover drag K·v, Table 1's linear drag
-        "k_d": 0.5 * (params.Kx + params.Ky) / (4.0 * hover) if full and rotors.rotor_drag else 0.0,
-        "k_z": params.Kz / (4.0 * hover) if full and rotors.rotor_drag else 0.0,
+        "rotor_speed_max": speed_max(params, rotors) if full else math.inf,
+        "k_eta": rotors.thrust_coefficient, "k_m": rotors.drag_torque_coefficient,
+        # RotorPy's H-force −ω·k_d·v per rotor in the rotor plane (RotorParams.rotor_drag); no inflow
+        "k_d": rotors.rotor_drag if full else 0.0, "k_z": 0.0,
         "k_h": 0.0, "k_flap": 0.0, "c_Dx": 0.0, "c_Dy": 0.0, "c_Dz": 0.0,
-        "tau_m": rotors.tau_m, "motor_noise_std": 0.0,
+        "tau_m": rotors.motor_time_constant, "motor_noise_std": 0.0,
     }
 
 
@@ -194,7 +194,11 @@ def _paper_multirotor_class():
             self.g = params.g
             self.weight = np.array([0.0, 0.0, -params.m * params.g])
             self.ideal = ideal
-            self.linear_drag = np.array([params.Kx, params.Ky, params.Kz]) if ideal else np.zeros(3)
+            # Rotor drag, where there is any, stands in for Table 1's horizontal drag (it is sized to
+            # it at hover: ``hover_rotor_drag``); the vertical drag stays linear
+            rotor_drag = not ideal and quad_params["k_d"] > 0
+            self.linear_drag = np.array([0.0 if rotor_drag else params.Kx, 0.0 if rotor_drag else params.Ky,
+                                         params.Kz])
             self.external_force = np.zeros(3)  # N, world frame, set before each step
 
         def _s_dot_fn(self, t, s, cmd_rotor_speeds):
@@ -257,7 +261,7 @@ def _summary(result: SimResult, saturated: float | None) -> FlightSummary:
 
 
 def fly_rotorpy(setup: SimSetup, gains: np.ndarray, mode: CrosscheckMode,
-                rotors: RotorConstants | None = None) -> tuple[SimResult, float]:
+                rotors: RotorParams | None = None) -> tuple[SimResult, float]:
     """Fly ``gains`` in RotorPy on ``setup``'s grid, reference and wind force; returns the flight as a
     ``SimResult`` (Euler-angle states, cut where it ended, like the kernel's) and the fraction of
     steps in which a rotor was commanded past its speed limits."""
@@ -266,7 +270,7 @@ def fly_rotorpy(setup: SimSetup, gains: np.ndarray, mode: CrosscheckMode,
     cls = _paper_multirotor_class()
     ideal = mode == CrosscheckMode.IDEAL
     quad = _vehicle_params(params, rotors, mode)
-    hover = rotors.hover_speed(params)
+    hover = hover_speed(params, rotors)
     start = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3),
              "wind": np.zeros(3), "rotor_speeds": np.full(4, hover)}
     vehicle = cls(quad, params, ideal, initial_state=start, control_abstraction="cmd_ctbm", aero=not ideal,
