@@ -10,7 +10,7 @@ import threading
 import httpx
 import pytest
 
-from quadtune.api.models import CrosscheckPublic, JobAnalysesPublic
+from quadtune.api.models import CrosscheckPublic, JobAnalysesPublic, TransferPublic
 from tests.support.browser import chromium_available
 from tests.support.contract import assert_described
 from tests.support.live_server import live_server, wait_job
@@ -92,6 +92,24 @@ def test_a_crosscheck_runs_in_the_background_is_stored_and_pushed_live(server, c
     assert summary["max_gap_m"] == local["max_gap_m"]
 
 
+def test_compare_transfer_table_reads_the_stored_full_mode_crosschecks(client, job):
+    other = client.post("/api/jobs", json={**SMALL, "seed": 3}).json()
+    assert wait_job(client, other["id"], timeout=120)["status"] == "succeeded"
+    r = client.get("/api/compare/transfer", params={"jobs": f"{job['id']},{other['id']}"})
+    assert r.status_code == 200, r.text
+    doc = r.json()
+    assert_described(TransferPublic, doc)
+    stored = client.get(f"/api/jobs/{job['id']}/analysis").json()["crosschecks"][-1]["summary"]
+    assert doc["missing"] == [{"job_id": other["id"], "scenario": "step"}]  # it has no cross-check yet
+    (row,) = doc["rows"]
+    assert (row["algorithm"], row["setup"], row["seeds"]) == ("pso", "step", 1)
+    assert row["model"] == "paper dynamics, lever reading, ideal actuators"
+    assert row["survived"] == int(stored["rotorpy"]["survived"]) and row["survival"] == row["survived"]
+    assert row["rmse_ratio_median"] == stored["rmse_ratio"]
+    assert doc["flights"][0]["job_id"] == job["id"]
+    assert client.get("/api/compare/transfer", params={"jobs": "999999"}).status_code == 404
+
+
 @pytest.mark.parametrize(
     ("body", "field"),
     [
@@ -142,3 +160,26 @@ def test_job_page_starts_a_crosscheck_and_shows_it_live(page, browser, server, c
     assert page.get_attribute(row, "data-exit") == stored["summary"]["rotorpy"]["exit_reason"]
     assert page.locator(f"#xc-table tr[data-id='{check_id}'][data-sim='quadtune']").count() == 1
     browser.screenshot(page, "job-crosscheck")
+
+
+@pytest.mark.browser
+@pytest.mark.skipif(not chromium_available(), reason="Debian's chromium is not installed (make chromium)")
+def test_compare_page_shows_the_transfer_table_and_flies_the_missing(page, browser, server, client, job):
+    jobs = client.get("/api/jobs", params={"limit": 50}).json()
+    ids = sorted(j["id"] for j in jobs["items"] if j["status"] == "succeeded")
+    assert len(ids) >= 2, ids
+    page.goto(f"{server.url}/#/compare?jobs={','.join(map(str, ids))}")
+    page.wait_for_selector("#cmp-transfer-table")
+    before = client.get("/api/compare/transfer", params={"jobs": ",".join(map(str, ids))}).json()
+    assert before["missing"]
+    cell = "#cmp-transfer-table tr[data-algorithm='pso'][data-setup='step'] td[data-metric='survived']"
+    row = before["rows"][0]
+    assert page.inner_text(cell) == f"{row['survived']}/{row['seeds']}"
+    page.fill("#cmp-transfer-duration", "0.3")
+    page.click("#cmp-transfer-fly")  # one background cross-check per missing job, then the table again
+    page.wait_for_function("() => document.getElementById('cmp-transfer-message')?.textContent.startsWith('Flew')",
+                           timeout=180_000)
+    after = client.get("/api/compare/transfer", params={"jobs": ",".join(map(str, ids))}).json()
+    assert after["missing"] == [] and after["rows"][0]["seeds"] == len(ids)
+    page.wait_for_function(f"() => document.querySelector(\"{cell}\")?.textContent.endsWith('/{len(ids)}')")
+    browser.screenshot(page, "compare-transfer")

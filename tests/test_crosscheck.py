@@ -151,3 +151,27 @@ def test_cli_prints_both_flights_and_exits_2_on_bad_input(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["crosscheck", str(path), "--mode", "real"])
     assert exc.value.code == 2
+
+
+def test_transfer_rows_group_by_algorithm_setup_and_model():
+    from quadtune.transfer import TransferEntry, flight_scenario, transfer_rows
+
+    def entry(alg, setup, seed, survived, ratio, model="paper", reason="completed"):
+        return TransferEntry(alg, setup, model, seed, None, survived, reason if not survived else "completed",
+                             ratio if survived else None, ratio if survived else None)
+
+    rows = transfer_rows([entry("fpa", "step", 0, True, 1.02), entry("fpa", "step", 1, False, None, reason="tilt"),
+                          entry("fpa", "step", 2, True, 1.06), entry("pso", "step", 0, True, 1.01),
+                          entry("fpa", "step", 3, True, 1.5, model="rigid-body")])
+    assert [(r.algorithm, r.setup, r.model, r.survived, r.seeds) for r in rows] == [
+        ("fpa", "step", "paper", 2, 3), ("pso", "step", "paper", 1, 1), ("fpa", "step", "rigid-body", 1, 1)]
+    assert rows[0].rmse_ratio_median == pytest.approx(1.04) and rows[0].rmse_ratio_max == 1.06
+    assert rows[0].failures == {"tilt": 1} and rows[0].survival == pytest.approx(2 / 3)
+    from quadtune.comparison import JobOutcome
+
+    def outcome(setup, config=None):
+        return JobOutcome(1, "fpa", setup, 0, 1.0, (), extra={} if config is None else {"config": config})
+
+    assert flight_scenario(outcome("step+circle+wind")) == "step"
+    wide = {"type": "step", "target": [2, 2, 1]}
+    assert flight_scenario(outcome("step", {"scenarios": [wide, "circle"]})) == wide

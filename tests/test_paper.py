@@ -20,7 +20,8 @@ from quadtune.reference import PAPER_TABLE3, PAPER_TABLE4
 # Two tuning set-ups (step, circle) and a one-algorithm robust row keep it small: 2 × 2 × 2 + 2 = 10 jobs.
 TINY = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 12, "iterations": 4,
         "tuning_scenarios": ["step", "circle"],
-        "robust": {"scenario": "step", "wind_seeds": [1, 2], "algorithms": ["pso"]}, "analysis_samples": 12}
+        "robust": {"scenario": "step", "wind_seeds": [1, 2], "algorithms": ["pso"]}, "analysis_samples": 12,
+        "transfer_duration": 0.3}
 N_JOBS = 10
 
 
@@ -39,8 +40,9 @@ def test_report_folder_has_tables_with_the_papers_numbers(report):
                   "Table 4 readings against the paper", "Robust tuning under unseen winds: step-tuned vs "
                   "step+wind-tuned", "Tuned J: algorithms compared within each tuning set-up",
                   "Differences from the paper", "Convergence", "## Configuration",
-                  "## Beyond the paper: stability margins and Monte Carlo robustness",
-                  "Stability margins of the step-tuned gains", "Monte Carlo robustness of each algorithm's best"):
+                  "## Beyond the paper: stability margins, Monte Carlo robustness, transfer to RotorPy",
+                  "Stability margins of the step-tuned gains", "Monte Carlo robustness of each algorithm's best",
+                  "Transfer to RotorPy's full model"):
         assert title in md, title
     # The paper's own values printed beside ours.
     assert f"| {fmt(PAPER_TABLE4['fpa']['lemniscate']['itae'])} |" in md
@@ -58,6 +60,10 @@ def test_report_folder_has_tables_with_the_papers_numbers(report):
     html_page = (report / "report.html").read_text()
     assert "<table>" in html_page and "Table 4 analogue" in html_page
     assert "0.1.0" in md  # code version recorded
+    # the transfer table: one row per algorithm × tuning set-up × model, every seed flown in RotorPy
+    transfer = [line for line in md.splitlines() if line.startswith(("| fpa | ", "| pso | ")) and "dynamics" in line]
+    assert len(transfer) == 5, transfer  # fpa × (step, circle), pso × (step, circle, step+wind)
+    assert all(re.search(r"\| [0-2]/2 \|", r) for r in transfer), transfer
 
 
 def test_figures_are_offline(report):

@@ -105,6 +105,7 @@ export const api = {
   removeExperiment: (id) => request(`/api/experiments/${id}`, { method: "DELETE" }),
   comparison: (experimentId) => request(`/api/experiments/${experimentId}/comparison`),
   compare: (jobIds) => request("/api/compare", { query: { jobs: jobIds.join(",") } }),
+  compareTransfer: (jobIds) => request("/api/compare/transfer", { query: { jobs: jobIds.join(",") } }),
 };
 
 /** Cached /api/meta and /api/info: both are fixed for the life of a server process. */

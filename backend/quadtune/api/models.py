@@ -526,6 +526,49 @@ class CrosscheckPublic(_Public):
     finished_at: str | None
 
 
+class TransferRowPublic(_Public):
+    """One algorithm × tuning set-up × model of the transfer table (``quadtune.transfer.TransferRow``)."""
+
+    algorithm: str
+    setup: str
+    model: str
+    seeds: int = Field(description="jobs (seeds) flown in RotorPy's full model")
+    survived: int
+    survival: float
+    rmse_ratio_median: float | None = Field(description="RotorPy / quadtune RMSE over the survivors")
+    rmse_ratio_max: float | None
+    itae_ratio_median: float | None
+    itae_ratio_max: float | None
+    failures: dict[str, int] = Field(description="exit reason → how many of the seeds met it")
+
+
+class TransferFlightPublic(_Public):
+    job_id: int | None
+    algorithm: str
+    setup: str
+    model: str
+    seed: int
+    survived: bool
+    exit_reason: str
+    rmse_ratio: float | None
+    itae_ratio: float | None
+
+
+class TransferMissingPublic(_Public):
+    job_id: int
+    scenario: str | dict[str, Any] = Field(description="the scenario (name or spec) its full-mode cross-check "
+                                                       "should fly: its first tuning scenario")
+
+
+class TransferPublic(_Public):
+    """``GET /api/compare/transfer``: the table, the flights it was drawn from, and the jobs that
+    have no full-mode cross-check of their set-up's scenario yet."""
+
+    rows: list[TransferRowPublic]
+    flights: list[TransferFlightPublic]
+    missing: list[TransferMissingPublic]
+
+
 class JobAnalysesPublic(_Public):
     """A job's stored analyses: its stability, its robustness studies (without their data) and its
     RotorPy cross-checks."""

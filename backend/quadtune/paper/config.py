@@ -120,6 +120,9 @@ class RobustRow:
         return cls(**fields_)
 
 
+TRANSFER_DURATION_MAX = 120.0  # s of RotorPy flight per tuned vector (~0.25 s of CPU per flown second)
+
+
 @dataclass(frozen=True)
 class ProtocolConfig:
     """Table 2's settings by default: FPA, PSO and CMA-ES, population 200, 300 iterations, 10
@@ -142,6 +145,9 @@ class ProtocolConfig:
     out: str | None = None  # report folder; None → reports/<name>-<UTC time>
     # vehicles of the report's Monte Carlo robustness study (±20 %, wind; 0: margins only)
     analysis_samples: int = ROBUSTNESS_SAMPLES
+    # seconds each tuned vector flies in RotorPy for the transfer table (quadtune.paper.transfer):
+    # None, each scenario's own duration; 0, no transfer table
+    transfer_duration: float | None = None
 
     def __post_init__(self):
         errors = self.problems()
@@ -170,6 +176,11 @@ class ProtocolConfig:
         out.extend(budget_errors(self.population, self.iterations))
         if not 0 <= self.analysis_samples <= 5000:
             out.append("analysis_samples must be in [0, 5000]")
+        if self.transfer_duration is not None and not (
+                isinstance(self.transfer_duration, (int, float)) and not isinstance(self.transfer_duration, bool)
+                and 0 <= self.transfer_duration <= TRANSFER_DURATION_MAX):
+            out.append(f"transfer_duration must be null or in [0, {TRANSFER_DURATION_MAX:g}] s, "
+                       f"not {self.transfer_duration!r}")
         if not self.tuning_scenarios:
             out.append("at least one tuning scenario is needed")
         if len(set(self.tuning_scenarios)) != len(self.tuning_scenarios):

@@ -16,6 +16,7 @@ from quadtune.paper import tables as T
 from quadtune.paper.analysis import analysis_tables
 from quadtune.paper.robust import robust_wind_table
 from quadtune.paper.tables import Table, View
+from quadtune.paper.transfer import transfer_table
 from quadtune.scenarios import get_scenario
 
 # The paper's figure numbers for its scenarios (without wind: 3, 4, 5; wind forces: 6, 8; with wind: 7, 9).
@@ -161,7 +162,9 @@ def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
 BEYOND_TEXT = (
     "The paper claims FPA's gains are the more robust. Two checks it does not make: the margins of the "
     "linearised closed loop at hover (docs/engine.md, \"Stability at hover\"), and each algorithm's best "
-    "step-tuned gains flown on perturbed vehicles under wind (docs/engine.md, \"Monte Carlo robustness\")."
+    "step-tuned gains flown on perturbed vehicles under wind (docs/engine.md, \"Monte Carlo robustness\"). "
+    "And one the paper cannot make: every tuned vector flown in an independent simulator, RotorPy, with "
+    "motors, speed limits and rotor drag (docs/engine.md, \"Cross-checking in RotorPy\")."
 )
 
 
@@ -218,6 +221,8 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
     folder.mkdir(parents=True, exist_ok=True)
     tables = tables_for(v, config, outcomes)
     beyond = analysis_tables(outcomes, list(config.algorithms), config.analysis_samples)
+    if config.transfer_duration != 0:  # 0: no RotorPy flights
+        beyond.append(transfer_table(outcomes, list(config.algorithms), config.transfer_duration))
     diffs = DIFFERENCES.format(alpha=config.alpha, wind_seed=config.wind_seed, durations=scenario_durations_text())
     config_json = json.dumps(meta["config"], indent=2)
 
@@ -226,7 +231,8 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
           "## Which reading of the paper", "", READING_TEXT]
     md += [t.markdown() for t in tables]
     if beyond:
-        md += ["## Beyond the paper: stability margins and Monte Carlo robustness", "", BEYOND_TEXT, ""]
+        md += ["## Beyond the paper: stability margins, Monte Carlo robustness, transfer to RotorPy", "",
+               BEYOND_TEXT, ""]
         md += [t.markdown() for t in beyond]
     md += ["## Figures", ""] + [f"- [{cap}]({path})" for cap, path in made] + [""]
     md += ["## Differences from the paper", "", diffs, "## Configuration", "", "```json", config_json, "```", ""]
@@ -241,7 +247,7 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
     body += ["<h2>Which reading of the paper</h2><p>" + html.escape(READING_TEXT.replace("**", "")) + "</p>"]
     body += [t.html() for t in tables]
     if beyond:
-        body += ["<h2>Beyond the paper: stability margins and Monte Carlo robustness</h2><p>"
+        body += ["<h2>Beyond the paper: stability margins, Monte Carlo robustness, transfer to RotorPy</h2><p>"
                  + html.escape(BEYOND_TEXT) + "</p>"]
         body += [t.html() for t in beyond]
     body += ["<h2>Figures</h2>"]

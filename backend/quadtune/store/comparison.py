@@ -8,7 +8,9 @@ from collections import defaultdict
 from sqlalchemy.orm import Session
 
 from quadtune.comparison import JobOutcome, compare
+from quadtune.external.modes import CrosscheckMode
 from quadtune.names import METRIC_FIELDS
+from quadtune.scenarios import get_scenario
 from quadtune.setups import setup_of
 from quadtune.store import repository as repo
 from quadtune.store.status import JobStatus
@@ -45,3 +47,29 @@ def load_outcomes(s: Session, job_ids: list[int]) -> list[JobOutcome]:
 
 def compare_jobs(s: Session, job_ids: list[int]) -> dict:
     return compare(load_outcomes(s, job_ids))
+
+
+def transfer_of_jobs(s: Session, job_ids: list[int]) -> dict:
+    """The transfer table (``quadtune.transfer``) of the succeeded jobs among ``job_ids``, from their
+    stored cross-checks: per job the latest succeeded one in RotorPy's full model on its set-up's
+    flight scenario without wind (``flight_scenario``), as the paper report flies them. Jobs without
+    one are listed in ``missing`` with the scenario to fly."""
+    from quadtune.transfer import TransferEntry, flight_scenario, transfer_rows
+
+    entries, missing = [], []
+    for o in load_outcomes(s, job_ids):
+        scenario = flight_scenario(o)
+        wanted = get_scenario(scenario).to_dict()
+        done = [a.summary for a in repo.job_analyses(s, o.job_id)
+                if a.kind == repo.AnalysisKind.CROSSCHECK and a.status == JobStatus.SUCCEEDED and a.summary
+                and a.config.get("mode") == CrosscheckMode.FULL and a.config.get("wind_seed") is None
+                and get_scenario(a.config["scenario"]).to_dict() == wanted]
+        if done and done[-1] is not None:
+            entries.append(TransferEntry.from_summary(o.algorithm, o.tuning_scenario, o.seed, done[-1], o.job_id))
+        else:
+            missing.append({"job_id": o.job_id, "scenario": scenario})
+    return {"rows": [r.to_dict() for r in transfer_rows(entries)],
+            "flights": [{"job_id": e.job_id, "algorithm": e.algorithm, "setup": e.setup, "model": e.model,
+                         "seed": e.seed, "survived": e.survived, "exit_reason": e.exit_reason,
+                         "rmse_ratio": e.rmse_ratio, "itae_ratio": e.itae_ratio} for e in entries],
+            "missing": missing}

@@ -20,9 +20,10 @@ import { analysisPanel } from "./compare/analysis.js";
 import { costPanel, metricTablesPanel } from "./compare/tables.js";
 import { setupsPanel } from "./compare/setups.js";
 import { statsPanel } from "./compare/stats.js";
+import { transferPanel } from "./compare/transfer.js";
 
-export const COMPARE_PANELS = [exportPanel, setupsPanel, costPanel, statsPanel, metricTablesPanel, analysisPanel, convergencePanel, boxesPanel,
-  stepsPanel, gainsAnalysisPanel, configDiffPanel];
+export const COMPARE_PANELS = [exportPanel, setupsPanel, costPanel, statsPanel, metricTablesPanel, analysisPanel,
+  transferPanel, convergencePanel, boxesPanel, stepsPanel, gainsAnalysisPanel, configDiffPanel];
 
 export async function mount(root, _params, query) {
   const experiments = await api.experiments().catch(() => []);

@@ -6,14 +6,22 @@ from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy.orm import Session
 
 from quadtune.api.deps import ExperimentId, ManagerDep, SessionDep, parse_ids
-from quadtune.api.models import READ, WRITE, ComparisonPublic, ExperimentDetailPublic, ExperimentPublic, responses
+from quadtune.api.models import (
+    READ,
+    WRITE,
+    ComparisonPublic,
+    ExperimentDetailPublic,
+    ExperimentPublic,
+    TransferPublic,
+    responses,
+)
 from quadtune.api.schemas import ExperimentCreate, ExperimentUpdate
 from quadtune.api.validation import field_error
 from quadtune.jobs import normalize_config
 from quadtune.jobs.config import BudgetExceeded, check_flight_budget
 from quadtune.scenarios import get_scenario
 from quadtune.store import repository as repo
-from quadtune.store.comparison import compare_jobs
+from quadtune.store.comparison import compare_jobs, transfer_of_jobs
 from quadtune.store.models import Experiment
 
 router = APIRouter(prefix="/api", tags=["experiments"])
@@ -88,3 +96,12 @@ def compare(s: SessionDep, jobs: str = Query(..., description="comma list of job
     ids = parse_ids(jobs) or []
     repo.require_jobs(s, ids)
     return compare_jobs(s, ids)
+
+
+@router.get("/compare/transfer", response_model=TransferPublic, responses=responses(*READ, 404))
+def compare_transfer(s: SessionDep, jobs: str = Query(..., description="comma list of job ids")) -> dict:
+    """The transfer table of these jobs: per algorithm × tuning set-up × model, how many survived
+    RotorPy's full model and the RotorPy/quadtune ratios, from their stored cross-checks."""
+    ids = parse_ids(jobs) or []
+    repo.require_jobs(s, ids)
+    return transfer_of_jobs(s, ids)
