@@ -100,7 +100,10 @@ def test_compare_transfer_table_reads_the_stored_full_mode_crosschecks(client, j
     doc = r.json()
     assert_described(TransferPublic, doc)
     stored = client.get(f"/api/jobs/{job['id']}/analysis").json()["crosschecks"][-1]["summary"]
-    assert doc["missing"] == [{"job_id": other["id"], "scenario": "step"}]  # it has no cross-check yet
+    # the other job has no cross-check yet: its first tuning scenario (the stored spec) is what to fly
+    assert [m["job_id"] for m in doc["missing"]] == [other["id"]]
+    assert doc["missing"][0]["scenario"] == other["config"]["scenarios"][0]
+    assert doc["missing"][0]["scenario"]["type"] == "step"
     (row,) = doc["rows"]
     assert (row["algorithm"], row["setup"], row["seeds"]) == ("pso", "step", 1)
     assert row["model"] == "paper dynamics, lever reading, ideal actuators"
