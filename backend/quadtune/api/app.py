@@ -7,16 +7,17 @@ import logging
 import re
 from pathlib import Path
 
+import anyio.to_thread
 import plotly
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 from sqlalchemy.exc import OperationalError
+from sqlalchemy.exc import TimeoutError as PoolTimeout
 
-from quadtune.api.deps import STATE_CHANGING, token_ok
 from quadtune.api.docs import add_docs, add_schema_fixes
-from quadtune.api.guards import Guards
+from quadtune.api.guards import RETRY_AFTER_S, Guards
 from quadtune.api.routers import events, experiments, export, info, jobs
 from quadtune.api.settings import Settings
 from quadtune.api.validation import printable, validation_error_handler
@@ -81,6 +82,14 @@ async def storage_error_handler(_request: Request, exc: Exception) -> JSONRespon
     return JSONResponse({"detail": f"the store cannot serve this request: {storage_reason(exc)}"}, status_code=503)
 
 
+async def busy_handler(_request: Request, exc: Exception) -> JSONResponse:
+    """No database connection came free in time (a crowd beyond what the admission limit let
+    through): a fast 503 the client can retry, never a 30-s wait or a 500."""
+    log.warning("store busy: %s", storage_reason(exc))
+    return JSONResponse({"detail": "the service is busy; retry shortly"}, status_code=503,
+                        headers={"Retry-After": str(RETRY_AFTER_S)})
+
+
 class FrontendFiles(StaticFiles):
     """The dashboard's files at ``/``. Mounted last, this mount also receives requests whose path
     is an API route but whose method is not: it answers those 405 with the methods the OpenAPI
@@ -113,7 +122,7 @@ class FrontendFiles(StaticFiles):
 def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
-    engine, factory = open_store(settings.url())
+    engine, factory = open_store(settings.url(), settings.request_threads)
     manager = JobManager(factory, executor or make_executor(settings.workers, settings.checkpoint_every_s,
                                                            settings.dask_scheduler),
                          max_attempts=settings.max_attempts, heartbeat_s=settings.heartbeat_s,
@@ -123,6 +132,8 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI):
+        # request handlers' threads: as many as the pool has connections for them (store.db)
+        anyio.to_thread.current_default_thread_limiter().total_tokens = settings.request_threads
         manager.start()
         studies.start()
         crosschecks.start()
@@ -153,16 +164,11 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     app.state.viewer_source = StoreViewerSource(factory)
     add_error_handlers(app)
 
-    @app.middleware("http")
-    async def require_token(request: Request, call_next):
-        if request.method in STATE_CHANGING and not token_ok(request, settings.api_token):
-            return JSONResponse({"detail": "missing or wrong API token"}, status_code=401,
-                                headers={"WWW-Authenticate": "Bearer"})
-        return await call_next(request)
-
     app.add_exception_handler(RequestValidationError, validation_error_handler)  # type: ignore[arg-type]  # Starlette types handlers for Exception
     app.add_exception_handler(OperationalError, storage_error_handler)
-    app.add_middleware(Guards, allowed_hosts=served_hosts(settings), max_body_bytes=settings.max_body_bytes)
+    app.add_exception_handler(PoolTimeout, busy_handler)
+    app.add_middleware(Guards, allowed_hosts=served_hosts(settings), max_body_bytes=settings.max_body_bytes,
+                       api_token=settings.api_token, max_in_flight=settings.max_requests_in_flight)
 
     add_docs(app)  # Swagger UI and ReDoc from the service's own files (no CDN)
     add_schema_fixes(app)

@@ -1,8 +1,7 @@
-"""Request-scoped access to the store and the job manager, and the API-token guard."""
+"""Request-scoped access to the store and the job manager (the API token is checked in ``guards``)."""
 
 from __future__ import annotations
 
-import hmac
 from collections.abc import Iterator
 from typing import Annotated
 
@@ -12,7 +11,6 @@ from sqlalchemy.orm import Session
 from quadtune.jobs import JobManager
 from quadtune.store.models import ID_MAX
 
-STATE_CHANGING = {"POST", "PUT", "PATCH", "DELETE"}
 IDS_MAX = 10_000
 
 
@@ -23,15 +21,6 @@ def session(request: Request) -> Iterator[Session]:
 
 def manager(request: Request) -> JobManager:
     return request.app.state.manager
-
-
-def token_ok(request: Request, token: str | None) -> bool:
-    """True when no token is configured, or the request carries it (Bearer or X-API-Token)."""
-    if not token:
-        return True
-    auth = request.headers.get("authorization", "")
-    given = auth[7:].strip() if auth.lower().startswith("bearer ") else request.headers.get("x-api-token", "")
-    return hmac.compare_digest(given.encode(), token.encode())
 
 
 def parse_ids(text: str | None, field: str = "jobs") -> list[int] | None:

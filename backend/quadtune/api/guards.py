@@ -15,6 +15,15 @@
    never sends a page's URL (job ids, selections) to another site. The dashboard keeps the API
    token in localStorage: a script injected from elsewhere is what would steal it.
 
+5. **Token**: with an API token configured, a state-changing request without it is a 401.
+6. **Admission** (load shedding): at most ``max_in_flight`` requests are inside the application at
+   once (running on a request thread or waiting for one; the event stream's long-lived responses
+   do not count). One more is answered ``503`` with ``Retry-After`` at once, without touching the
+   database: a crowd gets fast refusals it can retry instead of a queue that outlives it.
+
+Everything here is plain ASGI: Starlette's ``BaseHTTPMiddleware`` costs a task group and two
+memory streams per request, a large share of a job read.
+
 The viser playback port applies rules 1 and 2 to its own handshake (``quadtune.viewer.guard``).
 """
 
@@ -22,15 +31,22 @@ from __future__ import annotations
 
 import base64
 import hashlib
+import hmac
 import ipaddress
 import json
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from urllib.parse import urlsplit
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 STATE_CHANGING = frozenset({"POST", "PUT", "PATCH", "DELETE"})
+RETRY_AFTER_S = 1  # what a shed request is told to wait
+# Requests inside the application at once (docs/service.md, "Load"): with REQUEST_THREADS threads
+# serving, the rest wait in this bounded queue; at ~5 ms of CPU per read on 2 cores a full queue
+# drains in well under a second.
+MAX_IN_FLIGHT = 64
+UNCOUNTED_PATHS = ("/api/events",)  # open for minutes: they hold no thread and no connection
 MAX_BODY_BYTES = 1_048_576  # 1 MiB: ten 1,000-waypoint scenarios fit several times over
 LOOPBACK_NAMES = frozenset({"localhost", "localhost.localdomain"})
 
@@ -104,6 +120,16 @@ def host_rule(allowed_hosts: Iterable[str] = ()) -> Callable[[str], bool]:
     return host_ok
 
 
+def token_ok(headers: Mapping[str, str], token: str | None) -> bool:
+    """True when no token is configured, or the request's (lower-case) ``headers`` carry it
+    (Bearer or X-API-Token)."""
+    if not token:
+        return True
+    auth = headers.get("authorization", "")
+    given = auth[7:].strip() if auth.lower().startswith("bearer ") else headers.get("x-api-token", "")
+    return hmac.compare_digest(given.encode(errors="replace"), token.encode())
+
+
 def with_security_headers(send: Send) -> Send:
     """``send`` that adds ``SECURITY_HEADERS`` to a response lacking them (a route may set its own
     Content-Security-Policy, e.g. one that names its inline scripts)."""
@@ -120,10 +146,15 @@ def with_security_headers(send: Send) -> Send:
 
 
 class Guards:
-    def __init__(self, app: ASGIApp, *, allowed_hosts: Iterable[str] = (), max_body_bytes: int = MAX_BODY_BYTES):
+    def __init__(self, app: ASGIApp, *, allowed_hosts: Iterable[str] = (), max_body_bytes: int = MAX_BODY_BYTES,
+                 api_token: str | None = None, max_in_flight: int = MAX_IN_FLIGHT):
         self.app = app
         self.host_ok = host_rule(allowed_hosts)
         self.max_body = int(max_body_bytes)
+        self.api_token = api_token
+        self.max_in_flight = int(max_in_flight)
+        self.in_flight = 0  # only touched on the event loop's thread: no lock needed
+        self.shed = 0  # requests answered 503 by admission, for the log and tests
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -154,6 +185,25 @@ class Guards:
             if int(declared) > self.max_body:
                 await _refuse(send, 413, f"the request body is over the limit of {self.max_body} bytes")
                 return
+        if scope["method"] in STATE_CHANGING and not token_ok(headers, self.api_token):
+            await _refuse(send, 401, "missing or wrong API token", ((b"www-authenticate", b"Bearer"),))
+            return
+        if scope["path"].startswith(UNCOUNTED_PATHS):
+            await self.app(scope, receive, send)
+            return
+        if self.in_flight >= self.max_in_flight:
+            self.shed += 1
+            await _refuse(send, 503, f"the service is busy ({self.in_flight} requests in progress); retry shortly",
+                          ((b"retry-after", str(RETRY_AFTER_S).encode()),))
+            return
+        self.in_flight += 1
+        try:
+            await self._admitted(scope, receive, send, headers, declared)
+        finally:
+            self.in_flight -= 1
+
+    async def _admitted(self, scope: Scope, receive: Receive, send: Send, headers: dict[str, str],
+                        declared: str | None) -> None:
         if declared is None and "chunked" not in headers.get("transfer-encoding", ""):
             await self.app(scope, receive, send)
             return
@@ -189,9 +239,11 @@ def same_origin(origin: str, host_header: str) -> bool:
     return urlsplit(origin).netloc.lower() == host_header.strip().lower() != ""
 
 
-async def _refuse(send: Send, status: int, detail: str) -> None:
+async def _refuse(send: Send, status: int, detail: str, extra: tuple[tuple[bytes, bytes], ...] = ()) -> None:
     body = json.dumps({"detail": detail}).encode()
+    # a shed request keeps its connection: closing it would make the client pay a new handshake
+    close = () if status == 503 else ((b"connection", b"close"),)
     await send({"type": "http.response.start", "status": status,
                 "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode()),
-                            (b"connection", b"close")]})
+                            *close, *extra]})
     await send({"type": "http.response.body", "body": body})

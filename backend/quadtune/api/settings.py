@@ -16,10 +16,11 @@ from typing import Annotated, Any
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
-from quadtune.api.guards import MAX_BODY_BYTES
+from quadtune.api.guards import MAX_BODY_BYTES, MAX_IN_FLIGHT
 from quadtune.jobs.config import FLIGHT_SECONDS_MAX
 from quadtune.rules import PORT_MAX, WORKERS_MAX
 from quadtune.store import sqlite_url
+from quadtune.store.db import REQUEST_THREADS
 
 
 class Settings(BaseSettings):
@@ -39,6 +40,10 @@ class Settings(BaseSettings):
     max_body_bytes: int = MAX_BODY_BYTES
     flight_seconds_max: float = FLIGHT_SECONDS_MAX
     limit_concurrency: int = 1000  # open connections + tasks; more get a 503 (the fd limit is raised to fit)
+    # load (docs/service.md, "Load"): threads serving requests (each may hold one database
+    # connection; the pool is sized to them) and requests admitted at once (more: a fast 503)
+    request_threads: int = Field(REQUEST_THREADS, ge=1, le=256)
+    max_requests_in_flight: int = Field(MAX_IN_FLIGHT, ge=1)
     timeout_keep_alive_s: float = 5.0  # idle keep-alive connections close after this
     timeout_header_s: float = Field(  # a connection must have sent its request head by then
         10.0, gt=0, validation_alias="QUADTUNE_HEADER_TIMEOUT_S")

@@ -1,13 +1,20 @@
-"""A small publish/subscribe hub: the manager's threads publish, SSE responses (asyncio) consume."""
+"""A small publish/subscribe hub: the manager's threads publish, SSE responses (asyncio) consume.
+
+One broadcaster: an event is encoded once (``Event.frame``, on first use) however many streams
+are open, and streams hold no database connection or thread — only a bounded queue each.
+"""
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
+import json
+import math
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
+from functools import cached_property
 
 SUBSCRIBER_BACKLOG = 2000  # a client that falls this far behind loses events rather than memory
 CLOSED = "closed"  # the kind ``close`` sends: not an event, the end of a subscriber's stream
@@ -22,6 +29,38 @@ class EventKind(StrEnum):
     DELETED = "deleted"  # {"job_id"}: a job (alone or with its experiment) was deleted
     ROBUSTNESS = "robustness"  # {"job_id", "analysis"}: a robustness study was queued, started or ended
     CROSSCHECK = "crosscheck"  # {"job_id", "analysis"}: a RotorPy cross-check was queued, started or ended
+
+
+def _finite(value):
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
+
+
+def sse_json(data) -> str:
+    """Strict JSON for an event's data: a non-finite number (a diverged mean cost) becomes ``null``,
+    never the bare ``NaN`` that ``JSON.parse`` rejects."""
+    return json.dumps(_finite(data), allow_nan=False)
+
+
+class Event:
+    """One published event, shared by every subscriber's queue."""
+
+    def __init__(self, kind: str, data: dict):
+        self.kind = kind
+        self.data = data
+
+    @cached_property
+    def frame(self) -> str:
+        """The server-sent-events frame, encoded by the first stream that sends it."""
+        return f"event: {self.kind}\ndata: {sse_json(self.data)}\n\n"
+
+    def __iter__(self):  # ``kind, data = event`` as the queues' tuples were
+        return iter((self.kind, self.data))
 
 
 @dataclass
@@ -64,11 +103,12 @@ class EventBus:
             listeners = list(self._listeners)
         for fn in listeners:
             fn(kind, data)
+        event = Event(kind, data)
         for sub in subs:
             if sub.job_id is not None and sub.job_id != job_id:
                 continue
             try:
-                sub.loop.call_soon_threadsafe(_put, sub.queue, (kind, data))
+                sub.loop.call_soon_threadsafe(_put, sub.queue, event)
             except RuntimeError:  # loop closed
                 self.unsubscribe(sub)
 
@@ -81,7 +121,7 @@ class EventBus:
             subs = list(self._subs)
         for sub in subs:
             with contextlib.suppress(RuntimeError):  # loop closed
-                sub.loop.call_soon_threadsafe(_put_last, sub.queue, (CLOSED, {}))
+                sub.loop.call_soon_threadsafe(_put_last, sub.queue, Event(CLOSED, {}))
 
 
 def _put(q: asyncio.Queue, item) -> None:

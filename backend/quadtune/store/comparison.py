@@ -3,8 +3,11 @@ the one pure ``quadtune.comparison.compare`` (docs/api.md "Comparison")."""
 
 from __future__ import annotations
 
-from collections import defaultdict
+import threading
+import weakref
+from collections import OrderedDict, defaultdict
 
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from quadtune.comparison import JobOutcome, compare
@@ -45,8 +48,63 @@ def load_outcomes(s: Session, job_ids: list[int]) -> list[JobOutcome]:
     return out
 
 
+CACHE_SIZE = 32  # comparisons kept (each a few hundred KB at most)
+
+
+class ComparisonCache:
+    """Comparisons by the set of succeeded jobs they cover (docs/service.md, "Load").
+
+    A succeeded job's gains, flights and curves never change (a retry is a new job, a deleted one
+    leaves the set), so the tuple of succeeded ids among those asked for names a comparison
+    exactly: one cheap id query per request, the statistics once per job set. Concurrent requests
+    for the same set wait for the first one's result instead of computing it again (eight
+    `/api/compare` over 100 jobs took 13-15 s each when each computed its own)."""
+
+    def __init__(self, size: int = CACHE_SIZE):
+        self.size = size
+        self._done: OrderedDict[tuple[int, ...], dict] = OrderedDict()
+        self._running: dict[tuple[int, ...], threading.Event] = {}
+        self._lock = threading.Lock()
+
+    def get(self, s: Session, job_ids: list[int]) -> dict:
+        from quadtune.store.models import Job
+
+        key = tuple(s.scalars(select(Job.id).where(Job.id.in_(job_ids), Job.status == JobStatus.SUCCEEDED)
+                              .order_by(Job.id)))
+        while True:
+            with self._lock:
+                if key in self._done:
+                    self._done.move_to_end(key)
+                    return self._done[key]
+                wait = self._running.get(key)
+                if wait is None:
+                    self._running[key] = threading.Event()
+                    break
+            wait.wait()  # another request computes it; then look again (it may have failed)
+        try:
+            result = compare(load_outcomes(s, list(key)))
+            with self._lock:
+                self._done[key] = result
+                while len(self._done) > self.size:
+                    self._done.popitem(last=False)
+            return result
+        finally:
+            with self._lock:
+                self._running.pop(key).set()
+
+
+_CACHES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # engine → its ComparisonCache
+_CACHES_LOCK = threading.Lock()
+
+
 def compare_jobs(s: Session, job_ids: list[int]) -> dict:
-    return compare(load_outcomes(s, job_ids))
+    """The comparison of the succeeded ones among ``job_ids`` (cached by that set, per database)."""
+    engine = s.get_bind()
+    with _CACHES_LOCK:
+        cache = _CACHES.get(engine)
+        if cache is None:
+            cache = _CACHES[engine] = ComparisonCache()
+    return cache.get(s, job_ids)
 
 
 def transfer_of_jobs(s: Session, job_ids: list[int]) -> dict:

@@ -1,6 +1,14 @@
 """Engine and sessions: SQLite in WAL mode with a busy timeout by default, any SQLAlchemy URL else.
 
 Only the service process writes (workers send their results back to it); transactions are short.
+
+Pool and threads (docs/service.md, "Load"): SQLite in WAL mode serves any number of readers beside
+its one writer, so nothing is gained by making requests queue for a connection. Request handlers
+run on ``REQUEST_THREADS`` threads (the service sets anyio's limiter to it) and the pool holds one
+connection for each plus ``POOL_RESERVE`` for the job loop, the robustness studies and the viewer:
+a request never waits for a connection while another thread sits idle, and SQLAlchemy's default
+(5 + 10 overflow, 30-s timeout) is what made 60 readers time out. Should the pool still run dry
+(code outside these threads), a checkout gives up after ``POOL_TIMEOUT_S`` and the API answers 503.
 """
 
 from __future__ import annotations
@@ -15,6 +23,9 @@ from quadtune.errors import ConfigError
 from quadtune.store.migrations import migrate
 
 BUSY_TIMEOUT_MS = 10_000
+REQUEST_THREADS = 16  # 2 cores: more threads only add GIL contention, not throughput
+POOL_RESERVE = 8
+POOL_TIMEOUT_S = 5.0
 
 
 def sqlite_url(data_dir: str | Path) -> str:
@@ -22,10 +33,14 @@ def sqlite_url(data_dir: str | Path) -> str:
     return f"sqlite:///{path}"
 
 
-def make_engine(url: str) -> Engine:
-    """An engine for ``url``; on SQLite: WAL, busy timeout, foreign keys, synchronous=NORMAL."""
+def make_engine(url: str, request_threads: int = REQUEST_THREADS) -> Engine:
+    """An engine for ``url`` whose pool fits ``request_threads`` (above); on SQLite: WAL, busy
+    timeout, foreign keys, synchronous=NORMAL."""
     is_sqlite = url.startswith("sqlite")
     kwargs: dict = {}
+    if ":memory:" not in url and not url.rstrip("/").endswith("sqlite:"):  # a file or a server: a QueuePool
+        kwargs.update(pool_size=request_threads + POOL_RESERVE, max_overflow=POOL_RESERVE,
+                      pool_timeout=POOL_TIMEOUT_S, pool_pre_ping=not is_sqlite)
     if is_sqlite:
         kwargs["connect_args"] = {"check_same_thread": False, "timeout": BUSY_TIMEOUT_MS / 1000}
     engine = create_engine(url, **kwargs)
@@ -43,7 +58,7 @@ def make_engine(url: str) -> Engine:
     return engine
 
 
-def open_store(url: str) -> tuple[Engine, sessionmaker[Session]]:
+def open_store(url: str, request_threads: int = REQUEST_THREADS) -> tuple[Engine, sessionmaker[Session]]:
     """Engine + session factory, with the schema created or migrated to the current version.
 
     A URL that does not parse, names a dialect or driver that is not installed, or a database that
@@ -51,7 +66,7 @@ def open_store(url: str) -> tuple[Engine, sessionmaker[Session]]:
     ``--database-url`` / ``QUADTUNE_DATABASE_URL``, and SQLAlchemy's own errors are tracebacks."""
     shown = _shown(url)
     try:
-        engine = make_engine(url)
+        engine = make_engine(url, request_threads)
     except (ArgumentError, ImportError) as exc:  # NoSuchModuleError is an ArgumentError
         raise ConfigError(f"database URL {shown}: {_first_line(exc)}") from None
     try:
