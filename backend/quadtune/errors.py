@@ -7,7 +7,9 @@ The two front ends map the tree once, in one place each:
 - the CLI (``quadtune.cli.main``) prints ``quadtune: error: <message>`` and exits with status 2 for
   ``USER_ERRORS``, and lets every other exception raise with its traceback;
 - the API (``quadtune.api.app``) registers exception handlers: ``NotFound`` → 404, ``Conflict`` →
-  409, ``ConfigError`` → 422 (the routers raise these and never build HTTP errors themselves).
+  409, ``ConfigError`` → 422 (the routers raise these and never build HTTP errors themselves);
+- the Python client (``quadtune.client``) maps a service's answers back: a 404 is a ``NotFound``,
+  a 409 a ``Conflict``, a 4xx of bad input a ``ConfigError``, each also a ``ServiceError``.
 
 ``ConfigError`` is also a ``ValueError`` so that pydantic validators that call domain code turn it
 into a 422 naming the field, and callers written against ``ValueError`` keep working.
@@ -37,8 +39,19 @@ class UsageError(QuadtuneError):
     """A bad command-line argument found after argparse's own checks (exit status 2)."""
 
 
+class ServiceError(QuadtuneError):
+    """A quadtune service refused a request, or could not be reached (``quadtune.client``). The
+    message is the server's own one line (a 422 names the field); ``status`` is the HTTP status,
+    None when no answer came."""
+
+    def __init__(self, message: str, status: int | None = None, detail: object = None):
+        super().__init__(message)
+        self.status = status
+        self.detail = detail
+
+
 #: What the CLI reports as one line with exit status 2; everything else keeps its traceback.
-USER_ERRORS: tuple[type[QuadtuneError], ...] = (ConfigError, UsageError, NotFound, Conflict)
+USER_ERRORS: tuple[type[QuadtuneError], ...] = (ConfigError, UsageError, NotFound, Conflict, ServiceError)
 
 
 PUBLIC_ERROR_MAX = 500  # characters of a job's or study's public ``error``
