@@ -28,8 +28,8 @@ from tests.test_stability import PSO_STEP
 
 # eq. 1's Euler-angle attitude dynamics against RotorPy's body rates: the gap grows with the cube of
 # the step (docs/engine.md, "Cross-checking in RotorPy"). Measured with PSO_STEP over 3 s: 3.9e-3 m
-# on the paper's step, ~4e-6 m on one ten times smaller. Until quadtune flies a rigid-body model
-# of its own (where the adapter must agree to ~1e-7 m), the ideal mode is held to these.
+# on the paper's step, ~4e-6 m on one ten times smaller; against an independent rigid-body model
+# (below) the adapter agrees to ~2e-9 m.
 PAPER_STEP_GAP_M = 1e-2
 SMALL_STEP = {"type": "step", "target": [0.1, 0.05, 0.1]}
 SMALL_STEP_GAP_M = 2e-5
@@ -72,6 +72,71 @@ def test_ideal_mode_agrees_with_quadtunes_prediction(scenario, tolerance):
     ours = simulate(PSO_STEP, scenario, duration=3.0)
     assert res.quadtune.rmse == pytest.approx(float(np.sqrt(np.trapezoid(
         np.sum(ours.error ** 2, axis=1), ours.t) / 3.0)), rel=1e-12)
+
+
+def _euler_rates(phi, theta, p, q, r):
+    turn = q * math.sin(phi) + r * math.cos(phi)
+    return p + turn * math.tan(theta), q * math.cos(phi) - r * math.sin(phi), turn / math.cos(theta)
+
+
+def _rigid_body_derivative(y, u, f, P):
+    """An independent rigid-body model of the paper's loop (not RotorPy's code, not the kernel's):
+    Z-Y-X Euler angles by their kinematics, body rates by Euler's equations with the lever
+    reading's moments L·U, eq. 1's translation (world-frame linear drag, external force)."""
+    phi, theta, psi, p, q, r, _, _, _, vx, vy, vz = y
+    dphi, dtheta, dpsi = _euler_rates(phi, theta, p, q, r)
+    dp = (P.L * u[1] - (P.Iz - P.Iy) * q * r) / P.Ix
+    dq = (P.L * u[2] - (P.Ix - P.Iz) * p * r) / P.Iy
+    dr = (P.L * u[3] - (P.Iy - P.Ix) * p * q) / P.Iz
+    cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return np.array([
+        dphi, dtheta, dpsi, dp, dq, dr, vx, vy, vz,
+        (cf * st * cp + sf * sp) * u[0] / P.m - P.Kx * vx / P.m + f[0] / P.m,
+        (cf * st * sp - sf * cp) * u[0] / P.m - P.Ky * vy / P.m + f[1] / P.m,
+        cf * ct * u[0] / P.m - P.Kz * vz / P.m - P.g + f[2] / P.m,
+    ])
+
+
+def _rigid_body_positions(gains, setup):
+    """Fly ``gains`` on ``setup`` in that model with classical RK4 at the kernel's 10 ms, the same
+    PID (``cascaded_pid``) reading Euler-angle rates, the command held over each step."""
+    from quadtune.control.pid import cascaded_pid, gains_tuple
+    from quadtune.model.dynamics import attitude_trig, params_tuple
+
+    P, dt = setup.params, setup.dt
+    y, integ = np.zeros(12), (0.0,) * 6
+    g, c = gains_tuple(gains), params_tuple(setup.param_array)
+    out = [y[6:9].copy()]
+    for k in range(setup.n_steps):
+        phi, theta, psi, p, q, r = y[:6]
+        dphi, dtheta, dpsi = _euler_rates(phi, theta, p, q, r)
+        s = (phi, dphi, theta, dtheta, psi, dpsi, y[6], y[9], y[7], y[10], y[8], y[11])
+        u, integ = cascaded_pid(s, attitude_trig(s), tuple(setup.reference[k]), tuple(setup.reference_rate[k]), g,
+                                integ, c, dt)
+        f = setup.force[k]
+        k1 = _rigid_body_derivative(y, u, f, P)
+        k2 = _rigid_body_derivative(y + dt / 2 * k1, u, f, P)
+        k3 = _rigid_body_derivative(y + dt / 2 * k2, u, f, P)
+        k4 = _rigid_body_derivative(y + dt * k3, u, f, P)
+        y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out.append(y[6:9].copy())
+    return np.array(out)
+
+
+@pytest.mark.parametrize(("scenario", "wind"), [("step", None), ("circle", 3)])
+def test_ideal_mode_agrees_with_an_independent_rigid_body_model_to_1e7_m(scenario, wind):
+    """The adapter's proof: the ideal mode against the rigid-body loop above (measured 1.7e-9 m on
+    the step, 1.6e-9 m on the circle's aggressive start over 3 s: RK4's truncation at 10 ms; 7e-12 m
+    with 2.5-ms substeps), so the Euler-angle model is all that separates it from eq. 1."""
+    from quadtune.external.flight import fly_rotorpy
+    from quadtune.sim.core import prepare
+
+    setup = prepare(scenario, 3.0, wind=wind)
+    flown, _ = fly_rotorpy(setup, PSO_STEP, CrosscheckMode.IDEAL)
+    assert flown.exit_reason == ExitReason.COMPLETED and len(flown.t) == setup.n_steps + 1
+    gap = np.max(np.linalg.norm(flown.position - _rigid_body_positions(PSO_STEP, setup), axis=1))
+    assert gap < 1e-7, gap
 
 
 def test_the_gap_shrinks_with_the_cube_of_the_step():
