@@ -63,3 +63,20 @@ def test_seven_jobs_are_four_setups_with_one_repeat(client, seven):
     for g in cmp["groups"]:
         assert len(g["job_ids"]) == len(set(g["seeds"]))  # one flight per seed per group
     assert {e["engine_version"] for e in (client.get(f"/api/jobs/{i}").json() for i in ids)} == {1}
+
+
+def test_the_jobs_export_writes_scenario_names_and_specs(client, seven):
+    import csv
+    import io
+    import json
+
+    ids = ",".join(str(j["id"]) for j in seven)
+    r = client.get("/api/export/jobs.csv", params={"jobs": ids})
+    rows = list(csv.DictReader(io.StringIO(r.text)))
+    assert [row["scenarios"] for row in rows] == ["step"] * 7  # names, never [object Object]
+    assert json.loads(rows[0]["scenario_specs"]) == seven[0]["scenarios"]
+    assert [int(row["engine_version"]) for row in rows] == [1] * 7
+    assert all(float(row["best_cost"]) > 0 and float(row["kp_x"]) >= 0 for row in rows)
+    as_json = client.get("/api/export/jobs.json", params={"jobs": ids}).json()
+    assert as_json[0]["scenarios"] == ["step"] and as_json[0]["scenario_specs"] == seven[0]["scenarios"]
+    assert as_json[0]["wind_seeds"] == []  # lists stay lists

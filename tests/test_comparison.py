@@ -52,3 +52,54 @@ def test_friedman_ranks_tuners_across_problems():
     ref = sps.friedmanchisquare(*zip(*f["values"], strict=True))
     assert f["chi2"] == pytest.approx(ref.statistic) and f["p"] == pytest.approx(ref.pvalue)
     assert f["values"][1] == pytest.approx([1.05, 3.05, 2.05])  # median over two seeds
+
+
+def test_first_hit_ert_and_ecdf_on_hand_made_curves():
+    from quadtune.stats import expected_running_time, first_hit, fixed_target_ecdf, relative_targets
+
+    assert relative_targets(2.0) == pytest.approx([2.2, 2.02, 2.002, 2.0002])
+    evals = [10, 20, 30, 40]
+    assert first_hit(evals, [5.0, 3.0, 2.5, 2.0], 3.0) == 20.0 and first_hit(evals, [5.0, 4.0, 4.0, 4.0], 3.0) is None
+    # ERT (COCO): two runs hit at 20 and 40, a third spends its 40 without: (20 + 40 + 40) / 2
+    assert expected_running_time([20.0, 40.0, None], [40.0, 40.0, 40.0]) == pytest.approx(50.0)
+    assert expected_running_time([None, None], [40.0, 40.0]) is None
+    # two runs × two targets: hits (10, 30) and (20, never) -> 1/4 at 10, 2/4 at 20, 3/4 at 30 and 40
+    assert fixed_target_ecdf([[10.0, 30.0], [20.0, None]], [10, 20, 30, 40]) == [0.25, 0.5, 0.75, 0.75]
+
+
+def test_anytime_per_problem_from_the_runs_curves():
+    # fpa: best J 4 → 2 → 1 and 3 → 1.5 → 1.05; pso: 5 → 4 → 3 and 6 → 5 → 1.001; 8 evaluations an iteration
+    e = (8, 16, 24)
+    jobs = [outcome(1, "fpa", 0, 1.0, best=(4.0, 2.0, 1.0), evals=e),
+            outcome(2, "fpa", 1, 1.05, best=(3.0, 1.5, 1.05), evals=e),
+            outcome(3, "pso", 0, 3.0, best=(5.0, 4.0, 3.0), evals=e),
+            outcome(4, "pso", 1, 1.001, best=(6.0, 5.0, 1.001), evals=e)]
+    (a,) = compare(jobs)["anytime"]
+    assert a["problem"] == "step" and a["j_best"] == 1.0
+    assert a["targets"] == pytest.approx([1.1, 1.01, 1.001, 1.0001])
+    fpa, pso = a["setups"]["fpa"], a["setups"]["pso"]
+    assert fpa["evaluations"] == [8, 16, 24] and fpa["median"] == pytest.approx([3.5, 1.75, 1.025])
+    assert fpa["q25"] == pytest.approx([3.25, 1.625, 1.0125]) and fpa["q75"] == pytest.approx([3.75, 1.875, 1.0375])
+    # fpa reaches 1.1 in both runs (24, 24), 1.01 … 1.0001 only in run 0 (at 24)
+    assert fpa["hits"] == [[24.0, 24.0, 24.0, 24.0], [24.0, None, None, None]]
+    assert fpa["successes"] == [2, 1, 1, 1] and fpa["ert"] == pytest.approx([24.0, 48.0, 48.0, 48.0])
+    assert fpa["ecdf"] == {"evaluations": [8.0, 16.0, 24.0], "fraction": [0.0, 0.0, 5 / 8]}
+    # pso reaches 1.1, 1.01 and 1.001 in run 1 only, at 24; never 1.0001
+    assert pso["successes"] == [1, 1, 1, 0] and pso["ert"] == pytest.approx([48.0, 48.0, 48.0, None])
+
+
+def test_the_report_renders_the_anytime_and_rank_tables():
+    from quadtune.paper.tables import View, anytime_table, friedman_table, kruskal_table
+
+    e = (8, 16)
+    jobs = [outcome(10 * k + s, alg, s, 1.0 + k + s, scenario=sc, best=(5.0, 1.0 + k + s), evals=e)
+            for k, alg in enumerate(("fpa", "pso", "cmaes")) for s in (0, 1) for sc in ("step", "circle")]
+    jobs = [o.__class__(**{**o.__dict__, "job_id": i}) for i, o in enumerate(jobs)]
+    v = View.of(compare(jobs), ["fpa", "pso", "cmaes"], 2)
+    t = anytime_table(v)
+    fpa = next(r for r in t.rows if r[:2] == ["step", "fpa · step"])
+    assert fpa[2] == "1" and fpa[3] == "32 (1/2)"  # seed 0 reaches 1.1 at 16, seed 1 spends its 16: 32 / 1
+    assert next(r for r in t.rows if r[1] == "cmaes · step")[3] == "— (0/2)"
+    assert sorted(r[0] for r in kruskal_table(v).rows) == ["circle", "step"]
+    f = friedman_table(v).rows[0]
+    assert f[0] == "step, circle" and f[4] == "fpa 1.00, pso 2.00, cmaes 3.00"

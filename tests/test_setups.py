@@ -39,6 +39,9 @@ def test_names_show_only_what_differs():
     assert list(setup_names(s).values()) == ["fpa", "fpa · 16 × 8", "fpa · α 5", "pso"]
     by_scenario = [setup_of(cfg(a, scenarios=[sc])) for a in ("fpa", "pso") for sc in ("step", "circle")]
     assert list(setup_names(by_scenario).values()) == ["fpa · step", "fpa · circle", "pso · step", "pso · circle"]
+    winds = [setup_of(cfg(wind_seeds=[1, 2])), setup_of(cfg(wind_seeds=[3, 4])), setup_of(cfg())]
+    assert list(setup_names(winds).values()) == ["fpa · step+wind · wind [1,2]", "fpa · step+wind · wind [3,4]",
+                                                 "fpa · step"]
     hyper = [setup_of(cfg(hyper={"p": 0.5})), setup_of(cfg(alpha=5.0, hyper={"p": 0.5})), setup_of(cfg())]
     # the most common value of a field goes unnamed (p 0.5 here: two of the three set-ups)
     assert list(setup_names(hyper).values()) == ["fpa", "fpa · α 5", "fpa · p 0.8"]

@@ -17,16 +17,28 @@ report cannot disagree about a number.
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import combinations
 from typing import Any
 
+import numpy as np
+
 from quadtune.names import METRIC_FIELDS
 from quadtune.reference import paper_values
 from quadtune.setups import Problem, Setup, Tuner, not_comparable_reason, problem_labels, setup_names
-from quadtune.stats import compare_samples, friedman, kruskal_dunn, summarize
+from quadtune.stats import (
+    compare_samples,
+    expected_running_time,
+    first_hit,
+    fixed_target_ecdf,
+    friedman,
+    kruskal_dunn,
+    relative_targets,
+    summarize,
+)
 
 
 @dataclass(frozen=True)
@@ -167,6 +179,8 @@ def compare(outcomes: Sequence[JobOutcome]) -> dict:
         "cost_pvalues": cost_pvalues,
         "kruskal": multi,
         "friedman": ranks,
+        "anytime": [_anytime(labels[p], [(t, by_tuner[t]) for t in tuners if by_name[t].problem == p])
+                    for p in problems],
         "convergence": convergence,
     }
 
@@ -273,3 +287,54 @@ def tuner_for(cmp: dict, algorithm: str, setup: str) -> str | None:
 def values(summary: dict) -> list[float | None]:
     """The raw values of one summary, in order."""
     return [v["value"] for v in summary["values"]]
+
+
+TARGET_EXPONENTS = (1, 2, 3, 4)  # targets J_best·(1 + 10⁻ᵏ)
+
+
+def _spent(j: JobOutcome) -> list[float]:
+    """Evaluations after each iteration (stored; else one per iteration, for hand-made outcomes)."""
+    if len(j.evaluation_history) == len(j.best_history):
+        return [float(e) for e in j.evaluation_history]
+    per = j.the_setup().tuner.population or 1
+    return [float(per * (i + 1)) for i in range(len(j.best_history))]
+
+
+def _anytime(label: str, setups: list[tuple[str, list[JobOutcome]]]) -> dict:
+    """Anytime performance on one problem, as COCO and IOHprofiler report it: per set-up the median
+    best J so far and its inter-quartile band by evaluations; targets relative to the best final J
+    any compared run found on the problem; per set-up and target the runs' first hits, the
+    fixed-target ECDF over all targets, and the expected running time (``quadtune.stats``)."""
+    finals = [j.cost for _, runs in setups for j in runs if math.isfinite(j.cost)]
+    j_best = min(finals) if finals else None
+    targets = relative_targets(j_best, TARGET_EXPONENTS) if j_best is not None else []
+    out = {}
+    for name, runs in setups:
+        curves = [(np.asarray(_spent(j)), np.asarray([np.nan if b is None else b for b in j.best_history], float))
+                  for j in runs if j.best_history]
+        if not curves:
+            continue
+        n = min(len(c[1]) for c in curves)
+        x = curves[0][0][:n]
+        ys = np.vstack([c[1][:n] for c in curves])
+        ys = np.where(np.isfinite(ys), ys, np.nan)
+        with np.errstate(all="ignore"):
+            q25, med, q75 = (np.nanpercentile(ys, q, axis=0) if np.isfinite(ys).any() else np.full(n, np.nan)
+                             for q in (25, 50, 75))
+        hits = [[first_hit(e.tolist(), b.tolist(), t) for t in targets] for e, b in curves]
+        spent = [float(e[-1]) for e, _ in curves]
+        grid = sorted({float(v) for e, _ in curves for v in e})
+        out[name] = {
+            "runs": len(curves), "evaluations": [float(v) for v in x],
+            "median": [_num(v) for v in med], "q25": [_num(v) for v in q25], "q75": [_num(v) for v in q75],
+            "hits": [[h for h in run] for run in hits],
+            "ecdf": {"evaluations": grid, "fraction": fixed_target_ecdf(hits, grid)},
+            "ert": [expected_running_time([run[k] for run in hits], spent) for k in range(len(targets))],
+            "successes": [sum(run[k] is not None for run in hits) for k in range(len(targets))],
+        }
+    return {"problem": label, "j_best": j_best, "target_exponents": list(TARGET_EXPONENTS), "targets": targets,
+            "setups": out}
+
+
+def _num(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None

@@ -154,9 +154,9 @@ def _show(leaf: str, value: Any) -> str:
     return f"{label} {text}"
 
 
-def _differences(items: list[dict[str, Any]]) -> list[list[str]]:
+def _differences(items: list[dict[str, Any]], every: bool = False) -> list[list[str]]:
     """Per item, the texts of its leaves whose value is not the most common one among the items
-    (ties: the first item's), for the leaves that vary at all."""
+    (ties: the first item's; ``every``: all values), for the leaves that vary at all."""
     keys = sorted({k for d in items for k in d})
     out: list[list[str]] = [[] for _ in items]
     for k in keys:
@@ -167,9 +167,9 @@ def _differences(items: list[dict[str, Any]]) -> list[list[str]]:
         top = max(counts.values())
         mode = next(t for t in texts if counts[t] == top)
         for i, d in enumerate(items):
-            if texts[i] != mode and k in d:
+            if (every or texts[i] != mode) and k in d:
                 out[i].append(_show(k, d[k]))
-            elif texts[i] != mode:
+            elif every or texts[i] != mode:
                 out[i].append(f"no {_SHORT.get(k, k.split('.')[-1])}")
     return out
 
@@ -183,7 +183,8 @@ def problem_labels(problems: list[Problem]) -> dict[Problem, str]:
     """A distinct label per problem: its scenario label, then what differs from the usual value of
     each other field ("step", "step · α 5")."""
     diffs = _differences([_beyond_scenarios(p) for p in problems])
-    return {p: " · ".join([p.scenario_label, *d]) for p, d in zip(problems, diffs, strict=True)}
+    labels = {p: " · ".join([p.scenario_label, *d]) for p, d in zip(problems, diffs, strict=True)}
+    return _disambiguate(labels, lambda p: p.leaves())
 
 
 def setup_names(setups: list[Setup]) -> dict[Setup, str]:
@@ -208,7 +209,22 @@ def setup_names(setups: list[Setup]) -> dict[Setup, str]:
             parts.append(s.problem.scenario_label)
         parts += prob_diffs[s.problem]
         names[s] = " · ".join(parts)
-    return names
+    return _disambiguate(names, lambda s: {**s.problem.leaves(), **s.tuner.leaves()})
+
+
+def _disambiguate(names: dict, leaves) -> dict:
+    """Names that came out equal (two problems whose scenario labels say "step+wind" for different
+    wind seeds) get what differs among just those appended."""
+    by_name: dict[str, list] = {}
+    for item, name in names.items():
+        by_name.setdefault(name, []).append(item)
+    out = dict(names)
+    for name, items in by_name.items():
+        if len(items) > 1:
+            diffs = _differences([{k: v for k, v in leaves(i).items() if k != "scenarios"} for i in items], every=True)
+            for item, d in zip(items, diffs, strict=True):
+                out[item] = " · ".join([name, *d])
+    return out
 
 
 def problem_difference(a: Problem, b: Problem) -> str:

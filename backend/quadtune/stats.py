@@ -251,3 +251,42 @@ def friedman(table: Sequence[Sequence[float]], names: Sequence[str], alpha: floa
             cliques.append(run)
     return {"chi2": float(chi2), "df": k - 1, "p": float(stats.chi2.sf(chi2, k - 1)) if correction > 0 else 1.0,
             "n_blocks": n, "k": k, "mean_ranks": mean_ranks, "cd": cd, "alpha": alpha, "cliques": cliques}
+
+
+# -- anytime performance (COCO, IOHprofiler): fixed-target hits, ECDF, expected running time -----
+
+
+def relative_targets(j_best: float, exponents: Sequence[int] = (1, 2, 3, 4)) -> list[float]:
+    """Targets J_best·(1 + 10⁻ᵏ) relative to the best J any compared run found (k = 1 … 4: within
+    10 %, 1 %, 0.1 %, 0.01 % of it); for a J_best ≤ 0, J_best + 10⁻ᵏ·|J_best| (or 10⁻ᵏ at 0)."""
+    scale = abs(j_best) if j_best != 0 else 1.0
+    return [float(j_best + scale * 10.0 ** -k) for k in exponents]
+
+
+def first_hit(evaluations: Sequence[float], best: Sequence[float | None], target: float) -> float | None:
+    """The evaluations a run had spent when its best J so far first reached ``target`` (J ≤ target),
+    read at the end of each iteration; None when it never did."""
+    for e, b in zip(evaluations, best, strict=False):
+        if b is not None and math.isfinite(b) and b <= target:
+            return float(e)
+    return None
+
+
+def expected_running_time(hits: Sequence[float | None], spent: Sequence[float]) -> float | None:
+    """ERT to a target (Hansen et al., COCO; Auger & Hansen 2005): the evaluations all runs spent —
+    a successful run until its hit, an unsuccessful one its whole budget — over the number of
+    successful runs. None when no run reached the target."""
+    successes = sum(h is not None for h in hits)
+    if successes == 0:
+        return None
+    used = sum(h if h is not None else s for h, s in zip(hits, spent, strict=True))
+    return float(used) / successes
+
+
+def fixed_target_ecdf(hits: Sequence[Sequence[float | None]], grid: Sequence[float]) -> list[float]:
+    """The fixed-target ECDF: at each evaluation count of ``grid``, the fraction of (run, target)
+    pairs whose target the run had reached (``hits[run][target]`` its ``first_hit``)."""
+    pairs = [h for run in hits for h in run]
+    if not pairs:
+        return [0.0 for _ in grid]
+    return [sum(h is not None and h <= x for h in pairs) / len(pairs) for x in grid]

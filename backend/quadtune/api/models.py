@@ -114,6 +114,8 @@ class _JobExportRow(_Public):
     status: JobStatus
     algorithm: Algorithm
     scenario: NamedScenario
+    scenarios: list[str] = Field(description="the tuning scenarios' names")
+    scenario_specs: list[dict[str, Any]] = Field(description="the tuning scenarios' full specs")
     population: int
     iterations: int
     seed: int
@@ -126,6 +128,7 @@ class _JobExportRow(_Public):
     evaluations: int | None = None
     best_cost: float | None = None
     code_version: str | None = None
+    engine_version: int = 1
 
 
 JobExportRowPublic = create_model(
@@ -335,6 +338,33 @@ class FriedmanPublic(_Public):
     cliques: list[list[str]] = Field(description="runs of tuners whose mean ranks differ by less than cd")
 
 
+class EcdfPublic(_Public):
+    evaluations: list[float]
+    fraction: list[float] = Field(description="of (run, target) pairs reached within that many evaluations")
+
+
+class AnytimeSetupPublic(_Public):
+    runs: int
+    evaluations: list[float] = Field(description="objective evaluations after each iteration")
+    median: list[float | None] = Field(description="median over runs of the best J so far")
+    q25: list[float | None]
+    q75: list[float | None]
+    hits: list[list[float | None]] = Field(description="per run, per target: evaluations at the first J ≤ target")
+    ecdf: EcdfPublic
+    ert: list[float | None] = Field(description="per target: expected running time (null: never reached)")
+    successes: list[int] = Field(description="per target: runs that reached it")
+
+
+class AnytimePublic(_Public):
+    """Anytime performance on one problem (COCO / IOHprofiler style)."""
+
+    problem: str
+    j_best: float | None = Field(description="the best final J any compared run found on the problem")
+    target_exponents: list[int]
+    targets: list[float] = Field(description="J_best·(1 + 10^-k) for k in target_exponents")
+    setups: dict[str, AnytimeSetupPublic]
+
+
 class CurvePublic(_Public):
     job_id: int
     seed: int
@@ -360,6 +390,7 @@ class ComparisonPublic(_Public):
     cost_pvalues: list[PairStatsPublic]
     kruskal: list[KruskalPublic] = Field(default_factory=list)
     friedman: list[FriedmanPublic] = Field(default_factory=list)
+    anytime: list[AnytimePublic] = Field(default_factory=list)
     convergence: dict[str, list[CurvePublic]]
 
 

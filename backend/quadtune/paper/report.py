@@ -190,7 +190,9 @@ def tables_for(v: View, config, outcomes: list[JobOutcome] | None = None) -> lis
         robust = robust_wind_table(outcomes, list(config.robust_algorithms()), config.robust)
         if robust is not None:
             out.append(robust)
-    out += [T.convergence_table(v), T.gains_table(v)]
+    out += [T.convergence_table(v)]
+    out += [t for t in (T.anytime_table(v),) if t is not None]
+    out += [T.gains_table(v)]
     return out
 
 

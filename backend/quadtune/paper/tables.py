@@ -315,6 +315,30 @@ def friedman_table(v: View) -> Table | None:
                  "problems as blocks the test is weak (Demšar 2006).")
 
 
+def anytime_table(v: View) -> Table | None:
+    """Per tuning set-up and algorithm: the expected running time (evaluations) to the targets
+    J_best·(1 + 10⁻ᵏ), k = 1 … 4, with how many seeds reached each, and the fixed-target ECDF's
+    final value (the comparison's ``anytime``: COCO's and IOHprofiler's fixed-target view)."""
+    rows: list[list[str]] = []
+    exponents: list[int] = []
+    for a in v.cmp.get("anytime", []):
+        exponents = a["target_exponents"]
+        for name, s in a["setups"].items():
+            cells = [f"{fmt(e)} ({k}/{s['runs']})" if e is not None else f"— (0/{s['runs']})"
+                     for e, k in zip(s["ert"], s["successes"], strict=True)]
+            final = s["ecdf"]["fraction"][-1] if s["ecdf"]["fraction"] else 0.0
+            rows.append([a["problem"], name, fmt(a["j_best"]), *cells, f"{final:.2f}"])
+    if not rows:
+        return None
+    return Table("Anytime performance: expected running time to relative targets",
+                 ["tuned on", "set-up", "J_best", *[f"ERT, J ≤ J_best·(1 + 1e-{k})" for k in exponents],
+                  "ECDF at the end"], rows,
+                 "J_best: the best final J any run found on that problem. ERT (COCO): the evaluations all seeds "
+                 "spent (an unsuccessful one its whole budget) over the seeds that reached the target, read at "
+                 "the end of each iteration; (k/n) the seeds that reached it. ECDF: the fraction of (seed, "
+                 "target) pairs reached within the budget.")
+
+
 def convergence_table(v: View) -> Table:
     """Median best J at a few checkpoints of the run, per tuning set-up."""
     rows = []

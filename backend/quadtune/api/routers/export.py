@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 from types import GenericAlias
 from typing import Annotated
 
@@ -22,15 +23,16 @@ from quadtune.api.models import (
     responses,
 )
 from quadtune.control import GAIN_NAMES
+from quadtune.scenarios import get_scenario
 from quadtune.store import repository as repo
 from quadtune.store.models import EVALUATION_FIELDS
 from quadtune.store.serialize import CONVERGENCE_FIELDS, convergence_to_dict
 
 router = APIRouter(prefix="/api/export", tags=["export"])
 JobsFilter = Annotated[str | None, Query(description="only these jobs: a comma list of ids")]
-JOB_COLUMNS = ("id", "experiment_id", "label", "tags", "notes", "status", "algorithm", "scenario", "population",
-               "iterations", "seed", "alpha", "wind_seeds", "created_at", "started_at", "finished_at", "elapsed_s",
-               "evaluations", "best_cost", *GAIN_NAMES, "code_version")
+JOB_COLUMNS = ("id", "experiment_id", "label", "tags", "notes", "status", "algorithm", "scenario", "scenarios",
+               "scenario_specs", "population", "iterations", "seed", "alpha", "wind_seeds", "created_at", "started_at",
+               "finished_at", "elapsed_s", "evaluations", "best_cost", *GAIN_NAMES, "code_version", "engine_version")
 COLUMNS = {"jobs": JOB_COLUMNS, "convergence": ("job_id", *CONVERGENCE_FIELDS),
            "metrics": ("job_id", "algorithm", "seed", *EVALUATION_FIELDS)}
 
@@ -46,13 +48,18 @@ def _jobs(s: Session, experiment_id: int | None, jobs: str | None):
 
 
 def _job_rows(s: Session, jobs, fmt: str) -> list[dict]:
-    """One flat row per job. The CSV's cells are scalars (wind seeds space-joined, tags
-    comma-joined); the JSON keeps both as lists, as the job object has them."""
+    """One flat row per job. The CSV's cells are scalars (scenario names "+"-joined with their
+    specs as JSON beside them, wind seeds space-joined, tags comma-joined); the JSON keeps the lists
+    as lists (``scenarios`` the names, ``scenario_specs`` the specs), as the job object has them."""
     rows = []
     for d in repo.jobs_dicts(s, jobs):
         gains = d["gains"] or [None] * len(GAIN_NAMES)
         row = {k: d[k] for k in JOB_COLUMNS if k in d}
+        names = [get_scenario(spec).name for spec in d["scenarios"]]
+        row["scenarios"], row["scenario_specs"] = names, d["scenarios"]
         if fmt == "csv":
+            row["scenarios"] = "+".join(names)
+            row["scenario_specs"] = json.dumps(d["scenarios"], separators=(",", ":"))
             row["wind_seeds"] = " ".join(map(str, d["wind_seeds"]))
             row["tags"] = ", ".join(d["tags"])  # tags hold no commas (JobUpdate)
         row.update(dict(zip(GAIN_NAMES, gains, strict=True)))
