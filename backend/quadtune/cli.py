@@ -1,4 +1,5 @@
-"""The ``quadtune`` command line: tune, evaluate, analyze, crosscheck, paper, serve.
+"""The ``quadtune`` command line: tune, evaluate, analyze, crosscheck, paper, serve; and submit,
+jobs, wait, get for the jobs of a running service (``quadtune.cli_service``).
 
 Bad arguments get a one-line message on stderr and exit status 2, as argparse's convention, but
 without the usage dump. Only the user-facing errors of ``quadtune.errors`` (``USER_ERRORS``) are
@@ -81,10 +82,8 @@ def _hyper(items: list[str] | None) -> dict[str, float]:
     return out
 
 
-def _scenario_arg(text: str):
-    """A scenario name, inline JSON (``{"type": "helix", ...}``) or a JSON file."""
-    from quadtune.scenarios import get_scenario
-
+def scenario_spec(text: str) -> str | dict:
+    """A scenario name, inline JSON (``{"type": "helix", ...}``) or a JSON file, as a name or spec."""
     spec: object = text
     if text.lstrip().startswith("{"):
         try:
@@ -93,7 +92,49 @@ def _scenario_arg(text: str):
             raise UsageError(f"scenario JSON does not parse: {exc.msg}") from None
     elif text.endswith(".json"):
         spec = read_json_file(text, "scenario file")
-    return get_scenario(spec)  # type: ignore[arg-type]
+    return spec  # type: ignore[return-value]  # get_scenario (here, or the service's) checks it
+
+
+def _scenario_arg(text: str):
+    """``scenario_spec`` as a ``Scenario``, checked here."""
+    from quadtune.scenarios import get_scenario
+
+    return get_scenario(scenario_spec(text))
+
+
+def add_job_arguments(parser: argparse.ArgumentParser) -> None:
+    """The flags that define one tuning run: one spec for ``tune`` (runs it here) and ``submit``
+    (queues it on a service, ``quadtune.cli_service``), so the two take the same run the same way.
+    A flag added here must be mapped in ``job_fields`` too."""
+    from quadtune.optim import OPTIMIZERS
+
+    parser.add_argument("--algorithm", "-a", default=defaults.ALGORITHM, choices=sorted(OPTIMIZERS),
+                        help=f"the tuner (default {defaults.ALGORITHM})")
+    parser.add_argument("--scenario", "-s", action="append", default=None,
+                        help="tuning scenario (repeat to average several); name, inline JSON or .json file "
+                             f"(default {defaults.SCENARIO})")
+    parser.add_argument("--population", "-n", type=_positive_int, default=defaults.POPULATION,
+                        help=f"candidates per iteration (default {defaults.POPULATION}, Table 2)")
+    parser.add_argument("--iterations", "-i", type=_positive_int, default=defaults.ITERATIONS,
+                        help=f"iterations (default {defaults.ITERATIONS}, Table 2)")
+    parser.add_argument("--seed", type=int, default=defaults.SEED,
+                        help=f"the run's seed: the same seed gives the same result (default {defaults.SEED})")
+    parser.add_argument("--wind", type=int, action="append", help="tune under wind with this seed (repeatable)")
+    parser.add_argument("--alpha", type=float, default=defaults.ALPHA,
+                        help=f"eq. 6 overshoot weight per metre (default {defaults.ALPHA:g})")
+    parser.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
+    parser.add_argument("--hyper", action="append", metavar="NAME=VALUE", help="optimizer hyper-parameter")
+
+
+def job_fields(args) -> dict:
+    """The run ``add_job_arguments``' flags describe, as the fields of ``POST /api/jobs``
+    (``quadtune.api.schemas.JobCreate``): what ``submit`` sends, and what the service checks."""
+    specs = [scenario_spec(s) for s in args.scenario or [defaults.SCENARIO]]
+    fields = {"algorithm": args.algorithm, "population": args.population, "iterations": args.iterations,
+              "seed": args.seed, "wind_seeds": list(args.wind or []), "alpha": args.alpha,
+              "duration": args.duration, "hyper": _hyper(args.hyper)}
+    fields.update({"scenario": specs[0]} if len(specs) == 1 else {"scenarios": specs})
+    return fields
 
 
 def _cmd_tune(args) -> int:
@@ -270,29 +311,14 @@ def _cmd_serve(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from quadtune.cli_service import add_service_commands
     from quadtune.external.modes import CrosscheckMode, Simulator
-    from quadtune.optim import OPTIMIZERS
 
     p = _Parser(prog="quadtune", description="Tune a quadrotor's cascaded PID with metaheuristics.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     t = sub.add_parser("tune", help="tune the 18 gains and print or write JSON")
-    t.add_argument("--algorithm", "-a", default=defaults.ALGORITHM, choices=sorted(OPTIMIZERS),
-                   help=f"the tuner (default {defaults.ALGORITHM})")
-    t.add_argument("--scenario", "-s", action="append", default=None,
-                   help="tuning scenario (repeat to average several); name, inline JSON or .json file "
-                        f"(default {defaults.SCENARIO})")
-    t.add_argument("--population", "-n", type=_positive_int, default=defaults.POPULATION,
-                   help=f"candidates per iteration (default {defaults.POPULATION}, Table 2)")
-    t.add_argument("--iterations", "-i", type=_positive_int, default=defaults.ITERATIONS,
-                   help=f"iterations (default {defaults.ITERATIONS}, Table 2)")
-    t.add_argument("--seed", type=int, default=defaults.SEED,
-                   help=f"the run's seed: the same seed gives the same result (default {defaults.SEED})")
-    t.add_argument("--wind", type=int, action="append", help="tune under wind with this seed (repeatable)")
-    t.add_argument("--alpha", type=float, default=defaults.ALPHA,
-                   help=f"eq. 6 overshoot weight per metre (default {defaults.ALPHA:g})")
-    t.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
-    t.add_argument("--hyper", action="append", metavar="NAME=VALUE", help="optimizer hyper-parameter")
+    add_job_arguments(t)
     t.add_argument("--out", "-o", help="write the result JSON here")
     t.add_argument("--no-prune", dest="prune", action="store_false",
                    help="fly every candidate to the end (the same result as the default exact early "
@@ -376,6 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run jobs on this Dask cluster, e.g. tcp://HOST:8786 (default: $QUADTUNE_DASK_SCHEDULER, "
                         "else the local worker pool)")
     s.set_defaults(func=_cmd_serve)
+    add_service_commands(sub)  # submit, jobs, wait, get: a running service's jobs (quadtune.cli_service)
     return p
 
 
@@ -383,7 +410,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "scenario", "absent") is None:
-        args.scenario = [defaults.SCENARIO] if args.command == "tune" else list(PAPER_SCENARIOS)
+        args.scenario = [defaults.SCENARIO] if args.command in ("tune", "submit") else list(PAPER_SCENARIOS)
     try:
         return int(args.func(args) or 0)
     except USER_ERRORS as exc:
