@@ -26,6 +26,7 @@ from quadtune.jobs import JobManager, make_executor
 from quadtune.jobs.journal import SuccessJournal, storage_reason
 from quadtune.jobs.studies import Crosschecks, RobustnessStudies
 from quadtune.store import open_store
+from quadtune.store.folder import IdRecord, check_store
 from quadtune.store.viewer_source import StoreViewerSource
 from quadtune.version import __version__
 from quadtune.viewer.routes import router as viewer_router
@@ -123,10 +124,18 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     settings = settings or Settings()
     Path(settings.data_dir).mkdir(parents=True, exist_ok=True)
     engine, factory = open_store(settings.url(), settings.request_threads)
+    ids = None
+    if settings.database_url is None:  # SQLite in the data folder: check it against the folder's records
+        try:
+            check_store(engine, Path(settings.data_dir), start_anew=settings.start_anew)
+        except ConfigError:
+            engine.dispose()
+            raise
+        ids = IdRecord(Path(settings.data_dir))
     manager = JobManager(factory, executor or make_executor(settings.workers, settings.checkpoint_every_s,
                                                            settings.dask_scheduler),
                          max_attempts=settings.max_attempts, heartbeat_s=settings.heartbeat_s,
-                         journal=SuccessJournal(Path(settings.data_dir) / "succeeded.log"))
+                         journal=SuccessJournal(Path(settings.data_dir) / "succeeded.log"), ids=ids)
     studies = RobustnessStudies(factory, manager.events)
     crosschecks = Crosschecks(factory, manager.events)
 

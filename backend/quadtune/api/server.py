@@ -25,6 +25,7 @@ EXIT_START_FAILED = 3  # uvicorn's own status when the server never started (e.g
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)  # docker stop / systemd, and Ctrl-C
 HEADERS_MAX_BYTES = 64 * 1024  # h11's limit on an incomplete request head
 FD_RESERVE = 128  # descriptors kept for the database, worker pipes, logs and the viewer
+_held: list = []  # the data folder's lock file, open for the life of ``quadtune serve``
 
 
 # the ``quadtune serve`` flag of each Settings field that has one (the others are variables only)
@@ -167,6 +168,10 @@ def serve_cli(args) -> int:
         if problem:
             print(f"quadtune: error: {problem}", file=sys.stderr)
             return EXIT_USAGE
+        # one server per data folder (store.folder): held until this process exits, however it exits
+        from quadtune.store.folder import lock_folder
+
+        _held.append(lock_folder(Path(settings.data_dir)))
     if settings.viewer:  # one line and exit status 2, not a viewer on another port (viser moves silently)
         from quadtune.viewer.server import check_viewer_port
 

@@ -50,6 +50,9 @@ class Settings(BaseSettings):
     # worker deaths and silence (docs/service.md, "Jobs and crash safety")
     max_attempts: int = Field(3, ge=1)
     heartbeat_s: float = Field(120.0, gt=0)  # QUADTUNE_HEARTBEAT_S
+    # accept a database that has handed out fewer ids than the data folder's records show (docs/service.md,
+    # "Recovery"): new ids continue above the records' highest
+    start_anew: bool = False
     frontend_dir: Path | None = None  # default: <repo>/frontend when present (an editable install)
     # a Dask scheduler (tcp://HOST:8786): jobs run on that cluster instead of the local pool
     dask_scheduler: str | None = None

@@ -21,6 +21,7 @@ from quadtune.jobs.executor import Executor, Task
 from quadtune.jobs.journal import SuccessJournal, storage_reason
 from quadtune.jobs.messages import Checkpoint, Died, Done, Failed, Idle, Message, Progress, Ready, Stopped, StopReason
 from quadtune.store import repository as repo
+from quadtune.store.folder import IdRecord
 from quadtune.store.models import Checkpoint as CheckpointRow
 from quadtune.store.status import FINISHED, RETRYABLE, JobStatus
 from quadtune.version import code_version
@@ -37,13 +38,14 @@ STARTUP_GRACE_S = 300.0  # extra silence before a job's first message (worker st
 class JobManager:
     def __init__(self, session_factory: sessionmaker[Session], executor: Executor, events: EventBus | None = None,
                  *, max_attempts: int = MAX_ATTEMPTS, heartbeat_s: float = HEARTBEAT_S,
-                 journal: SuccessJournal | None = None):
+                 journal: SuccessJournal | None = None, ids: IdRecord | None = None):
         self.factory = session_factory
         self.executor = executor
         self.events = events or EventBus()
         self.max_attempts = max(1, int(max_attempts))
         self.heartbeat_s = float(heartbeat_s)
         self.journal = journal
+        self.ids = ids  # the data folder's record of ids handed out (store.folder), after each commit
         self._last_seen: dict[int, float] = {}  # running job → when its worker last sent anything
         self._longest_gap: dict[int, float] = {}
         self._abandoned: set[int] = set()
@@ -295,6 +297,7 @@ class JobManager:
         with self.factory.begin() as s:
             job = repo.create_job(s, config, code_version=code_version(), experiment_id=experiment_id, label=label)
             data = repo.job_dict(s, job)
+        self._issued("jobs", [data["id"]])
         self.events.publish("job", data)
         return data
 
@@ -307,9 +310,15 @@ class JobManager:
                        for cfg, label in jobs]
             out = repo.experiment_dict(s, exp)
             out["jobs"] = repo.jobs_dicts(s, created)
+        self._issued("experiments", [out["id"]])
+        self._issued("jobs", [d["id"] for d in out["jobs"]])
         for data in out["jobs"]:
             self.events.publish("job", data)
         return out
+
+    def _issued(self, table: str, ids: list[int]) -> None:
+        if self.ids is not None:
+            self.ids.issued(table, ids)
 
     def cancel(self, job_id: int) -> dict:
         with self.factory.begin() as s:
@@ -331,6 +340,7 @@ class JobManager:
             new = repo.create_job(s, job.config, code_version=code_version(), experiment_id=job.experiment_id,
                                   label=job.label)
             data = repo.job_dict(s, new)
+        self._issued("jobs", [data["id"]])
         self.events.publish("job", data)
         return data
 

@@ -74,8 +74,13 @@ def open_store(url: str, request_threads: int = REQUEST_THREADS) -> tuple[Engine
     except DBAPIError as exc:
         engine.dispose()
         raise ConfigError(f"cannot open the database {shown}: {_first_line(exc.orig or exc)}") from None
-    with conn, conn.begin():
-        migrate(conn)
+    try:
+        with conn, conn.begin():
+            migrate(conn)
+    except DBAPIError as exc:  # a damaged file: "database disk image is malformed", "file is not a database"
+        engine.dispose()
+        raise ConfigError(f"the database {shown} is damaged ({_first_line(exc.orig or exc)}); restore it from "
+                          "a backup, or move it aside and start anew (docs/service.md, \"Recovery\")") from None
     return engine, sessionmaker(engine, expire_on_commit=False)
 
 
