@@ -11,7 +11,7 @@ PY     := $(VENV)/bin/python
 TEST_WORKERS ?= 2
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
-.PHONY: run test lint typecheck bench paper paper-quick chromium clean
+.PHONY: run test lint typecheck bench bench-load paper paper-quick chromium clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -42,6 +42,10 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) experiments/bench.py
+
+# the service under a crowd of readers (experiments/README.md, "load_bench.py")
+bench-load: $(STAMP)
+	$(PY) experiments/load_bench.py
 
 paper-quick: $(STAMP)
 	$(VENV)/bin/quadtune paper --quick

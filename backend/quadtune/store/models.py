@@ -189,7 +189,7 @@ EVALUATION_FIELDS = ("scenario", "wind", "wind_seed", "diverged", "exit_reason",
 
 
 class TrajectoryRow(Base):
-    """A ``Trajectory.to_bytes()`` blob (compressed float32 npz)."""
+    """A ``Trajectory.to_bytes()`` blob (float32, delta-coded, byte-shuffled, zlib; older rows: npz)."""
 
     __tablename__ = "trajectories"
     __table_args__ = (UniqueConstraint("job_id", "scenario", "wind", name="uq_trajectory"),)

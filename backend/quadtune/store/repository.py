@@ -214,10 +214,13 @@ def save_checkpoint(s: Session, job_id: int, iteration: int, state_json: str) ->
 
 def record_success(s: Session, job_id: int, result: dict, evaluations: Sequence[dict],
                    trajectories: Sequence[tuple[str, bool, bytes]]) -> bool:
-    """The final result, its evaluations and trajectories, and status succeeded — in one transaction."""
+    """The final result, its evaluations and trajectories, and status succeeded — in one transaction.
+    The job's checkpoint goes in the same transaction: a succeeded job is never resumed (a retry is
+    a new job), and it was 11 % of a paper-scale job's bytes."""
     job = s.get(Job, job_id)
     if job is None or job.status != JobStatus.RUNNING:
         return False
+    s.execute(delete(Checkpoint).where(Checkpoint.job_id == job_id))
     s.execute(delete(Result).where(Result.job_id == job_id))
     s.execute(delete(EvaluationRow).where(EvaluationRow.job_id == job_id))
     s.execute(delete(TrajectoryRow).where(TrajectoryRow.job_id == job_id))
