@@ -172,6 +172,7 @@ def test_compare_page_shows_the_transfer_table_and_flies_the_missing(page, brows
     ids = sorted(j["id"] for j in jobs["items"] if j["status"] == "succeeded")
     assert len(ids) >= 2, ids
     page.goto(f"{server.url}/#/compare?jobs={','.join(map(str, ids))}")
+    page.click("#sec-margins summary")  # the compare page's transfer table sits in a closed section
     page.wait_for_selector("#cmp-transfer-table")
     before = client.get("/api/compare/transfer", params={"jobs": ",".join(map(str, ids))}).json()
     assert before["missing"]

@@ -219,7 +219,8 @@ def _mean_of(text: str) -> float:
 def test_compare_page_reads_the_metrics_of_two_jobs(page, browser, server, client, pair):
     ids = [j["id"] for j in pair]
     _open(page, server, f"#/compare?jobs={ids[0]},{ids[1]}")
-    page.wait_for_selector(".compare-table")
+    page.wait_for_selector(".compare-table", state="attached")  # in a closed section of the page
+    page.click("#sec-tables summary")
     page.wait_for_function("() => document.getElementById('compare-convergence').data?.length === 6")
     checked = 0
     for job in pair:
@@ -262,7 +263,7 @@ def test_compare_groups_tuners_by_tuning_setup(page, browser, server, client):
     for j in exp["jobs"]:
         assert wait_job(client, j["id"], timeout=60.0)["status"] == "succeeded"
     _open(page, server, f"#/compare?experiment={exp['id']}")
-    page.wait_for_selector(".compare-table tr.paper")
+    page.wait_for_selector(".compare-table tr.paper", state="attached")
     paper_row = ".compare-table tr.paper[data-paper='{}'][data-scenario='{}']"
     assert page.get_attribute(paper_row.format("fpa", "circle"), "data-setup") == "circle"
     assert page.get_attribute(paper_row.format("pso", "step"), "data-setup") == "step"
@@ -344,7 +345,7 @@ def test_experiment_from_the_form_then_compare_it(page, browser, server, client)
     page.select_option("#cmp-experiment", str(exp_id))
     page.click("#compare-form button[type='submit']")
     page.wait_for_url(f"**/#/compare?experiment={exp_id}")
-    page.wait_for_selector(".compare-table")
+    page.wait_for_selector(".compare-table", state="attached")
     cmp = client.get(f"/api/experiments/{exp_id}/comparison").json()
     for group in (g for g in cmp["groups"] if not g["wind"] and g["scenario"] == "lemniscate"):
         cell = page.locator(f".compare-table td[data-tuner='{group['tuner']}'][data-scenario='lemniscate']"

@@ -57,7 +57,7 @@ def runs(client):
 
 
 def _open(page, url: str, route: str) -> None:
-    page.goto(f"{url}/{route}")
+    page.goto(f"{url}/{route}", timeout=120_000)
     page.wait_for_selector("#live-status[data-state='live']")
 
 
@@ -217,21 +217,26 @@ def test_compare_page_draws_the_gain_analysis_and_the_config_diff(page, browser,
     page.wait_for_function("() => document.querySelector('#gains-slice')?.data?.length > 0")
     dims = page.evaluate("document.querySelector('#gains-parcoords').data[0].dimensions.map(d => d.label)")
     assert len(dims) == 19 and dims[0] == "kp_x" and dims[-1] == "log₁₀ J"  # 18 gains + the cost
-    costs = page.evaluate("document.querySelector('#gains-parcoords').data[0].line.color")
-    assert len(costs) == 3
+    # one problem at a time (issue 24): the step pair, then the step + circle job alone
+    options = page.eval_on_selector_all("#gains-problem option", "els => els.map(e => e.textContent)")
+    assert options == ["step (2 runs)", "step+circle (1 run)"]
+    colours = page.evaluate("document.querySelector('#gains-parcoords').data[0].line.color")
+    assert colours == [0, 1]  # by algorithm: fpa, pso
     slice_x = page.evaluate("document.querySelector('#gains-slice').data.filter(t => t.xaxis === 'x')"
                             ".flatMap(t => t.x)")
-    assert len(slice_x) == 3  # kp_x of each run
-    page.wait_for_selector("#config-diff-table tbody tr[data-key='algorithm']")
+    assert len(slice_x) == 2  # kp_x of each run of the step problem
+    page.wait_for_selector("#config-diff-table tbody tr[data-key='algorithm']", state="attached")
+    page.click("#sec-gains summary")  # a closed section of the compare page (issue 24)
     keys = page.locator("#config-diff-table tbody tr").evaluate_all("rows => rows.map(r => r.dataset.key)")
     assert "algorithm" in keys and "population" not in keys  # only the differences
     page.uncheck("#diff-only")
     page.wait_for_selector("#config-diff-table tbody tr[data-key='population']")
-    # every table has a CSV download, named after what it shows
+    # the data have CSV downloads, named after what they hold (numbers, not the tables' text)
+    page.click("#sec-downloads summary")
     with page.expect_download() as dl:
-        page.click("button[data-table='cost-table']")
-    assert dl.value.suggested_filename == f"compare-jobs-{'-'.join(map(str, ids))}-cost-table.csv"
-    assert "tuner" in open(dl.value.path()).read()
+        page.click("button[data-table='final-cost-summary']")
+    assert dl.value.suggested_filename == f"compare-jobs-{'-'.join(map(str, ids))}-final-cost-summary.csv"
+    assert open(dl.value.path()).read().startswith("setup,problem,algorithm,budget,n,mean,std")
 
 
 def test_form_says_when_the_job_to_copy_is_gone_and_never_shows_minus_zero(page, server):

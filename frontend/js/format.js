@@ -144,18 +144,12 @@ export function parseTags(text) {
 
 function csvCell(v) {
   if (v === null || v === undefined) return "";
-  const s = Array.isArray(v) ? v.join(" ") : typeof v === "object" ? JSON.stringify(v) : String(v);
+  const s = Array.isArray(v) ? v.map((x) => (x && typeof x === "object" ? JSON.stringify(x) : x)).join(" ")
+    : typeof v === "object" ? JSON.stringify(v) : String(v);
   return /[",\n]/.test(s) ? `"${s.replace(/"/g, '""')}"` : s;
 }
 
 /** Rows of objects → CSV text (RFC 4180 quoting), columns in `columns` order. */
 export function toCsv(columns, rows) {
   return `${[columns.join(","), ...rows.map((r) => columns.map((c) => csvCell(r[c])).join(","))].join("\n")}\n`;
-}
-
-/** An HTML table's cells as CSV, header row first; rows short of cells (a rowspan above) are right-aligned. */
-export function tableCsv(table) {
-  const rows = [...table.rows].map((tr) => [...tr.cells].map((c) => c.textContent.trim()));
-  const width = Math.max(...rows.map((r) => r.length));
-  return `${rows.map((r) => [...Array(width - r.length).fill(""), ...r].map(csvCell).join(",")).join("\n")}\n`;
 }

@@ -1,10 +1,13 @@
 /**
- * Compare: jobs or an experiment side by side, as a list of panels (frontend/js/panels.js): the
- * final cost, paper-style metric tables (pages/compare/tables.js), then convergence, box plots and
- * step responses (pages/compare/plots.js).
+ * Compare: jobs or an experiment side by side, as panels (frontend/js/panels.js) in collapsible
+ * sections (COMPARE_SECTIONS): the set-ups, the final cost and its statistics open by default (the
+ * page stays a few screens tall at 390 px and at 1400 px); the paper-style metric tables
+ * (pages/compare/tables.js), anytime performance, box plots and step responses
+ * (pages/compare/plots.js), the gains and configurations, the stability margins and the downloads
+ * closed.
  *
  * Adding a panel: export `<name>Panel(ctx) → {el, draw?}` from a module under pages/compare/ and
- * put it in COMPARE_PANELS. `ctx` holds `cmp` (the /api/compare answer), `asked` (the job ids asked
+ * put it in a section of COMPARE_SECTIONS. `ctx` holds `cmp` (the /api/compare answer), `asked` (the job ids asked
  * for, or null for an experiment) and `experiment`. `draw()` runs once the panels are in the page
  * (plotly needs the element laid out).
  */
@@ -14,7 +17,8 @@ import { fill, h, toast } from "../dom.js";
 import { parseIntList } from "../format.js";
 import { mountPanels } from "../panels.js";
 import { purgeAll } from "../plots.js";
-import { configDiffPanel, exportPanel, gainsAnalysisPanel } from "./compare/runs.js";
+import { configDiffPanel, gainsAnalysisPanel } from "./compare/runs.js";
+import { exportPanel } from "./compare/exports.js";
 import { boxesPanel, convergencePanel, stepsPanel } from "./compare/plots.js";
 import { analysisPanel } from "./compare/analysis.js";
 import { costPanel, metricTablesPanel } from "./compare/tables.js";
@@ -22,8 +26,34 @@ import { setupsPanel } from "./compare/setups.js";
 import { statsPanel } from "./compare/stats.js";
 import { transferPanel } from "./compare/transfer.js";
 
-export const COMPARE_PANELS = [exportPanel, setupsPanel, costPanel, statsPanel, metricTablesPanel, analysisPanel,
-  transferPanel, convergencePanel, boxesPanel, stepsPanel, gainsAnalysisPanel, configDiffPanel];
+export const COMPARE_SECTIONS = [
+  { id: "setups", title: "Set-ups compared", open: true, panels: [setupsPanel] },
+  { id: "statistics", title: "Final cost J and statistics", open: true, panels: [costPanel, statsPanel] },
+  { id: "tables", title: "Metric tables (cf. the paper's Tables 3 and 4)", open: false, panels: [metricTablesPanel] },
+  { id: "anytime", title: "Anytime performance: convergence, ECDF, expected running time", open: false, panels: [convergencePanel] },
+  { id: "spread", title: "Spread over seeds and step responses", open: false, panels: [boxesPanel, stepsPanel] },
+  { id: "gains", title: "Which gains matter, and the runs' configurations", open: false, panels: [gainsAnalysisPanel, configDiffPanel] },
+  { id: "margins", title: "Stability margins, robustness and transfer to RotorPy", open: false, panels: [analysisPanel, transferPanel] },
+  { id: "downloads", title: "Downloads: the data as CSV, the comparison as JSON", open: false, panels: [exportPanel] },
+];
+export const COMPARE_PANELS = COMPARE_SECTIONS.flatMap((s) => s.panels);
+
+/** The panels' elements grouped in `<details>` sections; a plot drawn while its section was closed
+ * is resized when the section opens (plotly measured an empty box). */
+function sections(page) {
+  let k = 0;
+  return COMPARE_SECTIONS.map((sec) => {
+    const els = page.panels.slice(k, k + sec.panels.length).flatMap((p) => (Array.isArray(p.el) ? p.el : [p.el])).filter(Boolean);
+    k += sec.panels.length;
+    const box = h("details", { class: "compare-section", id: `sec-${sec.id}`, open: sec.open || undefined },
+      h("summary", {}, h("span", { class: "section-title" }, sec.title)), els);
+    box.addEventListener("toggle", () => {
+      if (!box.open || !window.Plotly) return;
+      for (const el of box.querySelectorAll(".plotted")) window.Plotly.Plots.resize(el);
+    });
+    return box;
+  });
+}
 
 export async function mount(root, _params, query) {
   const experiments = await api.experiments().catch(() => []);
@@ -75,14 +105,14 @@ function renderComparison(body, cmp, { asked, experiment }) {
   const intro = h("p", { id: "compare-summary" },
     experiment ? `Experiment #${experiment.id} ${experiment.name || ""}: ` : "",
     `${cmp.job_ids.length} succeeded job(s)` + (asked ? ` of ${asked.length} asked` : ""),
-    tuners.length ? ` · set-ups: ${tuners.join(", ")}` : "",
-    cmp.duplicates?.length ? ` · ${cmp.duplicates.length} repeated run(s) counted once` : "",
-    ". Values are mean ± standard deviation over seeds (n = seeds); ★ marks the best mean; lower is better everywhere.");
+    tuners.length ? ` in ${tuners.length} set-up(s)` : "",
+    cmp.duplicates?.length ? `, ${cmp.duplicates.length} repeated run(s) counted once` : "",
+    ". Values are over seeds; lower is better everywhere.");
   if (!cmp.job_ids.length || !cmp.groups?.length) {
     fill(body, intro, h("p", { class: "empty" }, "Nothing to compare yet: only succeeded jobs count."));
     return;
   }
   const page = mountPanels(COMPARE_PANELS, { cmp, asked, experiment });
-  fill(body, intro, page.els);
+  fill(body, intro, sections(page));
   page.emit("draw").catch((err) => toast(`Could not draw part of the comparison: ${err.message}`, { error: true }));
 }

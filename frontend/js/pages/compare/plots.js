@@ -1,28 +1,81 @@
 /**
- * Compare page panels drawn with plotly: convergence overlaid per tuner with a min–max band over
- * seeds, box plots of each metric over seeds, and the step responses overlaid.
+ * Compare page panels drawn with plotly: anytime performance (convergence by evaluations with an
+ * inter-quartile band, fixed-target ECDFs, expected running time), box plots of each metric over
+ * seeds, and the step responses overlaid.
  */
 
 import { api } from "../../api.js";
-import { fill, h, toast } from "../../dom.js";
-import { metricLabel, metricParts, metricUnit, windLabel } from "../../format.js";
+import { fill, h, labelCells, toast } from "../../dom.js";
+import { metricLabel, metricParts, metricUnit, num, windLabel } from "../../format.js";
 import { colourOf, column, DASHES, draw, ink, logAxis, purgeAll, relayout, styleOf } from "../../plots.js";
 import { TABLE3, TABLE4 } from "./tables.js";
 
 const STEP_JOBS_MAX = 16; // step responses drawn at most (each is a trajectory download)
 
+/** Anytime performance per problem (the API's `anytime`, COCO / IOHprofiler style): the best J so far
+ * by evaluations (median and inter-quartile band over seeds per set-up), the fixed-target ECDF over
+ * the targets J_best·(1 + 10⁻ᵏ), k = 1…4, and the expected running time to each target. */
 export function convergencePanel(ctx) {
   const { cmp } = ctx;
+  const problems = (cmp.anytime || []).filter((a) => Object.keys(a.setups || {}).length);
+  const choose = h("select", { id: "anytime-problem" }, problems.map((a, i) => h("option", { value: String(i) }, a.problem)));
   const convLog = h("input", { type: "checkbox", id: "cmp-conv-log", checked: true });
-  const convPlot = h("div", { class: "plot", id: "compare-convergence", role: "img", "aria-label": "Convergence overlaid per tuner with a min–max band over seeds" });
+  const convPlot = h("div", { class: "plot", id: "compare-convergence", role: "img", "aria-label": "Best cost by evaluations: median and inter-quartile band over seeds per set-up" });
+  const ecdfPlot = h("div", { class: "plot", id: "compare-ecdf", role: "img", "aria-label": "Fixed-target ECDF: fraction of (run, target) pairs reached by evaluations" });
+  const ert = h("div", { class: "table-wrap", id: "ert-box" });
   convLog.addEventListener("change", () => relayout(convPlot, { "yaxis.type": convLog.checked ? "log" : "linear" }));
+  const render = () => {
+    const a = problems[Number(choose.value)];
+    if (!a) return null;
+    fill(ert, ertTable(a));
+    return Promise.all([drawConvergence(a, convPlot, convLog.checked), drawEcdf(a, ecdfPlot)]);
+  };
+  choose.addEventListener("change", render);
   return {
     el: h("section", { class: "card", "aria-labelledby": "h-cmp-conv" },
-      h("div", { class: "row spread" }, h("h2", { id: "h-cmp-conv" }, "Convergence over seeds"),
-        h("div", { class: "field inline" }, convLog, h("label", { for: "cmp-conv-log" }, "log scale"))),
-      h("p", { class: "hint" }, "Line: median best cost over seeds; band: min to max over seeds."), convPlot),
-    draw: () => drawConvergence(cmp, convPlot, convLog.checked),
+      h("div", { class: "row spread" }, h("h2", { id: "h-cmp-conv" }, "Anytime performance"),
+        h("div", { class: "row" }, h("div", { class: "field inline" }, h("label", { for: "anytime-problem" }, "Problem"), choose),
+          h("div", { class: "field inline" }, convLog, h("label", { for: "cmp-conv-log" }, "log scale")))),
+      problems.length ? [
+        h("p", { class: "hint" }, "Line: median over seeds of the best J so far; band: 25th to 75th percentile. x: objective evaluations, so that set-ups of different populations line up."),
+        convPlot,
+        h("h3", {}, "Fixed-target ECDF and expected running time"),
+        h("p", { class: "hint" }, "Targets J_best·(1 + 10⁻ᵏ), k = 1…4, J_best the best final J any run here found on this problem. ECDF: the fraction of (run, target) pairs reached within that many evaluations. ERT: evaluations spent by all runs (an unsuccessful one its whole budget) over the successful runs."),
+        ecdfPlot, ert] : h("p", { class: "empty" }, "No convergence curves stored for these jobs.")),
+    draw: render,
   };
+}
+
+function ertTable(a) {
+  const names = Object.keys(a.setups);
+  return labelCells(h("table", { id: "ert-table" },
+    h("caption", {}, `Expected running time (evaluations) to each target on ${a.problem}; J_best = ${num(a.j_best)}`),
+    h("thead", {}, h("tr", {}, h("th", { scope: "col" }, "set-up"), h("th", { scope: "col", class: "num" }, "runs"),
+      a.targets.map((t, k) => h("th", { scope: "col", class: "num" }, `J ≤ ${num(t, 6)} (k = ${a.target_exponents[k]})`)))),
+    h("tbody", {}, names.map((n) => {
+      const s = a.setups[n];
+      return h("tr", { dataset: { tuner: n } }, h("th", { scope: "row" }, n), h("td", { class: "num" }, s.runs),
+        s.ert.map((e, k) => h("td", { class: "num", dataset: { ert: e ?? "" } }, e == null ? `— (0/${s.runs})` : `${num(e)} (${s.successes[k]}/${s.runs})`)));
+    }))));
+}
+
+function drawEcdf(a, el) {
+  const traces = Object.entries(a.setups).map(([n, s], i) => {
+    const st = styleOf(i, n);
+    return { x: s.ecdf.evaluations, y: s.ecdf.fraction, mode: "lines", line: { shape: "hv", color: st.color, dash: st.dash, width: 2.5 }, name: n };
+  });
+  return draw(el, traces, { xaxis: { title: { text: "evaluations" }, type: "log" }, yaxis: { title: { text: "fraction of (run, target) pairs" }, range: [0, 1.02] } });
+}
+
+function drawConvergence(a, el, log) {
+  const traces = [];
+  Object.entries(a.setups).forEach(([tuner, s], i) => {
+    const st = styleOf(i, tuner);
+    traces.push({ x: s.evaluations, y: s.q25, mode: "lines", line: { width: 0 }, hoverinfo: "skip", showlegend: false, legendgroup: tuner });
+    traces.push({ x: s.evaluations, y: s.q75, mode: "lines", line: { width: 0 }, fill: "tonexty", fillcolor: `${st.color}33`, name: `${tuner} IQR`, legendgroup: tuner, hoverinfo: "skip" });
+    traces.push({ x: s.evaluations, y: s.median, mode: "lines", name: `${tuner} median of ${s.runs} seed(s)`, line: { color: st.color, dash: st.dash, width: 2.5 }, legendgroup: tuner });
+  });
+  return draw(el, traces, { xaxis: { title: { text: "evaluations" } }, yaxis: logAxis(log, "best cost J (eq. 6)") });
 }
 
 export function boxesPanel(ctx) {
@@ -48,32 +101,6 @@ export function stepsPanel(ctx) {
     el: h("section", { class: "card", "aria-labelledby": "h-steps" }, h("h2", { id: "h-steps" }, "Step responses overlaid (no wind)"), stepNote, stepPlot),
     draw: () => { drawSteps(cmp, stepPlot, stepNote).catch((e) => toast(`Could not draw the step responses: ${e.message}`, { error: true })); },
   };
-}
-
-function drawConvergence(cmp, el, log) {
-  const traces = [];
-  (cmp.tuners || []).forEach((tuner, i) => {
-    const curves = (cmp.convergence?.[tuner] || []).map((c) => c.best_cost).filter((c) => c && c.length);
-    if (!curves.length) return;
-    const len = Math.max(...curves.map((c) => c.length));
-    const x = [];
-    const lo = [];
-    const hi = [];
-    const mid = [];
-    for (let k = 0; k < len; k++) {
-      const vals = curves.map((c) => c[k]).filter((v) => v !== undefined && v !== null).sort((a, b) => a - b);
-      x.push(k + 1);
-      lo.push(vals[0]);
-      hi.push(vals[vals.length - 1]);
-      const n = vals.length;
-      mid.push(n % 2 ? vals[(n - 1) / 2] : (vals[n / 2 - 1] + vals[n / 2]) / 2); // median: a diverged seed's 1e6 penalty would swamp a mean
-    }
-    const st = styleOf(i, tuner);
-    traces.push({ x, y: lo, mode: "lines", line: { width: 0 }, hoverinfo: "skip", showlegend: false, legendgroup: tuner });
-    traces.push({ x, y: hi, mode: "lines", line: { width: 0 }, fill: "tonexty", fillcolor: `${st.color}33`, name: `${tuner} min–max`, legendgroup: tuner, hoverinfo: "skip" });
-    traces.push({ x, y: mid, mode: "lines", name: `${tuner} median of ${curves.length} seed(s)`, line: { color: st.color, dash: st.dash, width: 2.5 }, legendgroup: tuner });
-  });
-  draw(el, traces, { xaxis: { title: { text: "iteration" } }, yaxis: logAxis(log, "best cost J (eq. 6)") });
 }
 
 function drawBoxes(cmp, grid, key) {

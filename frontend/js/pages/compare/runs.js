@@ -1,13 +1,13 @@
 /**
  * Compare page panels over the runs themselves (pages/compare/runs.js): which gains matter (a parallel-coordinates plot of
- * the 18 gains coloured by final cost, and a slice plot of each gain against the cost, the views
- * Optuna users rely on), the configuration differences of the runs ("only differences", as in
- * MLflow's compare view), and downloads of every table (CSV) and of the whole comparison (JSON).
+ * the 18 gains and J coloured by algorithm, and a slice plot of each gain against the cost, the
+ * views Optuna users rely on; one problem at a time, so that no axis mixes objectives), the configuration differences of the runs ("only differences", as in
+ * MLflow's compare view).
  */
 
 import { api, meta } from "../../api.js";
-import { download, fill, h, labelCells, toast } from "../../dom.js";
-import { num, tableCsv } from "../../format.js";
+import { fill, h, labelCells, toast } from "../../dom.js";
+import { num } from "../../format.js";
 import { draw, styleOf } from "../../plots.js";
 
 const DIFF_JOBS_MAX = 12; // columns of the config diff
@@ -22,48 +22,73 @@ function gainNames(m) {
   return m?.gain_names || ["x", "y", "z", "phi", "theta", "psi"].flatMap((a) => ["kp", "ki", "kd"].map((t) => `${t}_${a}`));
 }
 
+/** The problems of the comparison and the jobs counted on each (one objective per plot). */
+function problemRuns(cmp) {
+  return (cmp.problems || []).map((p) => ({
+    label: p.label,
+    ids: new Set(p.tuners.flatMap((t) => cmp.tuner_info?.[t]?.job_ids || [])),
+  }));
+}
+
 export function gainsAnalysisPanel(ctx) {
-  const par = h("div", { class: "plot", id: "gains-parcoords", role: "img", "aria-label": "Parallel coordinates: the 18 gains of each run, coloured by final cost" });
-  const slice = h("div", { class: "plot", id: "gains-slice", role: "img", "aria-label": "Slice plot: each gain against the final cost" });
+  const problems = problemRuns(ctx.cmp);
+  const choose = h("select", { id: "gains-problem" }, problems.map((p, i) => h("option", { value: String(i) }, `${p.label} (${p.ids.size} run${p.ids.size === 1 ? "" : "s"})`)));
+  const par = h("div", { class: "plot", id: "gains-parcoords", role: "img", "aria-label": "Parallel coordinates: the 18 gains of each run of one problem, coloured by algorithm" });
+  const slice = h("div", { class: "plot", id: "gains-slice", role: "img", "aria-label": "Slice plot: each gain against the final cost, one problem" });
+  const legend = h("p", { class: "hint", id: "gains-legend" });
   const note = h("p", { class: "hint", "aria-live": "polite" });
+  let all = [];
+  let names = [];
+  async function render() {
+    const p = problems[Number(choose.value)];
+    const runs = all.filter((j) => p?.ids.has(j.id) && j.gains && Number.isFinite(j.best_cost));
+    par.hidden = slice.hidden = !runs.length;
+    if (!runs.length) { note.textContent = "No succeeded run with gains on this problem."; fill(legend); return; }
+    const algorithms = [...new Set(runs.map((j) => j.algorithm))];
+    const colours = algorithms.map((a, k) => styleOf(k, a).color);
+    const n = algorithms.length;
+    const scale = n === 1 ? [[0, colours[0]], [1, colours[0]]] : colours.map((c, k) => [k / (n - 1), c]);
+    fill(legend, "Colour: ", algorithms.map((a, k) => h("span", { class: "swatch", dataset: { algorithm: a } }, h("span", { style: `color:${colours[k]}` }, "■"), ` ${a} `)));
+    const logCost = runs.map((j) => Math.log10(Math.max(j.best_cost, 1e-12)));
+    await draw(par, [{
+      type: "parcoords",
+      line: { color: runs.map((j) => algorithms.indexOf(j.algorithm)), colorscale: scale, cmin: 0, cmax: Math.max(n - 1, 1), showscale: false },
+      dimensions: [...names.map((nm, i) => ({ label: nm, values: runs.map((j) => j.gains[i]) })),
+        { label: "log₁₀ J", values: logCost }],
+      customdata: runs.map((j) => j.id),
+    }], { margin: { l: 50, r: 60, t: 50, b: 30 }, height: 420 });
+    const traces = [];
+    names.forEach((nm, i) => {
+      const axis = i === 0 ? "" : String(i + 1);
+      algorithms.forEach((alg, k) => {
+        const mine = runs.filter((j) => j.algorithm === alg);
+        const st = styleOf(k, alg);
+        traces.push({ type: "scatter", mode: "markers", name: alg, legendgroup: alg, showlegend: i === 0,
+          x: mine.map((j) => j.gains[i]), y: mine.map((j) => j.best_cost), text: mine.map((j) => `job ${j.id}, seed ${j.seed}`),
+          xaxis: `x${axis}`, yaxis: `y${axis}`, marker: { color: st.color, symbol: st.symbol, size: 7 } });
+      });
+    });
+    const layout = { grid: { rows: 6, columns: 3, pattern: "independent", xgap: 0.12, ygap: 0.35 }, height: 1150, margin: { l: 50, r: 10, t: 40, b: 30 } };
+    names.forEach((nm, i) => {
+      const axis = i === 0 ? "" : String(i + 1);
+      layout[`xaxis${axis}`] = { title: { text: nm } };
+      layout[`yaxis${axis}`] = { type: "log", title: { text: i % 3 === 0 ? "J" : "" }, exponentformat: "power" };
+    });
+    await draw(slice, traces, layout);
+    note.textContent = `${runs.length} run(s) of ${p.label}.`;
+  }
+  choose.addEventListener("change", () => { render().catch((e) => toast(`Could not draw the gains: ${e.message}`, { error: true })); });
   return {
     el: h("section", { class: "card", "aria-labelledby": "h-gains-analysis" },
-      h("h2", { id: "h-gains-analysis" }, "Which gains matter"),
-      h("p", { class: "hint" }, "Each line is one run's 18 gains; its colour is the run's final cost J (log scale, darker is lower). Drag along an axis to pick a range."),
-      par, h("h3", {}, "Each gain against the final cost (slice plot)"), slice, note),
+      h("div", { class: "row spread" }, h("h2", { id: "h-gains-analysis" }, "Which gains matter"),
+        h("div", { class: "field inline" }, h("label", { for: "gains-problem" }, "Problem"), choose)),
+      h("p", { class: "hint" }, "One problem at a time, so that every J on an axis is the same objective. Each line is one run's 18 gains and its log₁₀ J, coloured by algorithm. Drag along an axis to pick a range."),
+      legend, par, h("h3", {}, "Each gain against the final cost (slice plot)"), slice, note),
     async draw() {
       const [jobs, m] = await Promise.all([jobsOf(ctx), meta().catch(() => null)]);
-      const runs = jobs.filter((j) => j.gains && Number.isFinite(j.best_cost));
-      if (runs.length < 2) { note.textContent = "These plots need at least two succeeded runs."; par.hidden = true; slice.hidden = true; return; }
-      const names = gainNames(m);
-      const logCost = runs.map((j) => Math.log10(Math.max(j.best_cost, 1e-12)));
-      await draw(par, [{
-        type: "parcoords",
-        line: { color: logCost, colorscale: "Viridis", reversescale: false, showscale: true, colorbar: { title: { text: "log₁₀ J" } } },
-        dimensions: [...names.map((n, i) => ({ label: n, values: runs.map((j) => j.gains[i]) })),
-          { label: "log₁₀ J", values: logCost }],
-        customdata: runs.map((j) => j.id),
-      }], { margin: { l: 50, r: 60, t: 50, b: 30 }, height: 420 });
-      const algorithms = [...new Set(runs.map((j) => j.algorithm))];
-      const traces = [];
-      names.forEach((n, i) => {
-        const axis = i === 0 ? "" : String(i + 1);
-        algorithms.forEach((alg, k) => {
-          const mine = runs.filter((j) => j.algorithm === alg);
-          const st = styleOf(k, alg);
-          traces.push({ type: "scatter", mode: "markers", name: alg, legendgroup: alg, showlegend: i === 0,
-            x: mine.map((j) => j.gains[i]), y: mine.map((j) => j.best_cost), text: mine.map((j) => `job ${j.id}, seed ${j.seed}`),
-            xaxis: `x${axis}`, yaxis: `y${axis}`, marker: { color: st.color, symbol: st.symbol, size: 7 } });
-        });
-      });
-      const layout = { grid: { rows: 6, columns: 3, pattern: "independent", xgap: 0.12, ygap: 0.35 }, height: 1150, margin: { l: 50, r: 10, t: 40, b: 30 } };
-      names.forEach((n, i) => {
-        const axis = i === 0 ? "" : String(i + 1);
-        layout[`xaxis${axis}`] = { title: { text: n } };
-        layout[`yaxis${axis}`] = { type: "log", title: { text: i % 3 === 0 ? "J" : "" }, exponentformat: "power" };
-      });
-      await draw(slice, traces, layout);
-      note.textContent = `${runs.length} run(s).`;
+      all = jobs;
+      names = gainNames(m);
+      await render();
     },
   };
 }
@@ -108,27 +133,6 @@ export function configDiffPanel(ctx) {
     async draw() {
       jobs = await jobsOf(ctx);
       render();
-    },
-  };
-}
-
-/** A CSV button under every table of the comparison, and the whole comparison as JSON. */
-export function exportPanel(ctx) {
-  const base = ctx.experiment ? `experiment-${ctx.experiment.id}` : `jobs-${ctx.cmp.job_ids.join("-")}`.slice(0, 80);
-  return {
-    el: h("section", { class: "card row", "aria-label": "Downloads" },
-      h("button", { type: "button", id: "export-comparison-json", onclick: () => download(`compare-${base}.json`, JSON.stringify(ctx.cmp, null, 2), "application/json") },
-        "Download the comparison (JSON)"),
-      h("span", { class: "hint" }, "Each table has its own CSV button below it.")),
-    draw() {
-      const tables = [...document.querySelectorAll("#compare-body table")].filter((t) => t.id !== "config-diff-table");
-      tables.forEach((table, i) => {
-        const wrap = table.closest(".table-wrap") || table;
-        if (wrap.nextElementSibling?.classList.contains("table-export")) return;
-        const kind = table.id || `${table.dataset.kind || "table"}-${table.dataset.wind === "true" ? "wind" : "nowind"}-${i}`;
-        wrap.after(h("p", { class: "table-export" }, h("button", { type: "button", class: "small", dataset: { table: kind },
-          onclick: () => { download(`compare-${base}-${kind}.csv`, tableCsv(table), "text/csv"); toast(`compare-${base}-${kind}.csv`); } }, "CSV")));
-      });
     },
   };
 }

@@ -37,9 +37,9 @@ export function setupsPanel(ctx) {
     h("summary", {}, `${nc.length} pair(s) not compared`),
     h("ul", {}, nc.map((e) => h("li", { dataset: { pair: `${e.a}|${e.b}` } }, `${e.a} vs ${e.b}: ${e.reason}`)))) : null;
   return {
-    el: h("section", { class: "card", id: "cmp-setups", "aria-labelledby": "h-setups" },
-      h("h2", { id: "h-setups" }, "Set-ups compared"),
-      h("p", { class: "hint" }, "Runs of one set-up differ only in their seed. Set-ups are compared only on the same problem at the same number of evaluations (population × iterations)."),
+    // no heading of its own: its section's summary says "Set-ups compared"
+    el: h("section", { class: "card", id: "cmp-setups", "aria-label": "Set-ups compared" },
+      h("p", { class: "hint" }, "Runs of one set-up differ only in their seed; set-ups are compared on one problem at equal evaluations."),
       h("div", { class: "table-wrap" }, labelCells(table)), dupList, ncList),
   };
 }

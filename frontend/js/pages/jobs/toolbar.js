@@ -5,9 +5,9 @@
 
 import { api } from "../../api.js";
 import { download, h, toast } from "../../dom.js";
-import { ACTIVE, toCsv } from "../../format.js";
+import { ACTIVE, scenarioNames, toCsv } from "../../format.js";
 
-const EXPORT_COLUMNS = ["id", "status", "algorithm", "scenario", "scenarios", "seed", "population", "iterations", "wind_seeds",
+const EXPORT_COLUMNS = ["id", "status", "algorithm", "scenario", "scenarios", "scenario_specs", "seed", "population", "iterations", "wind_seeds",
   "alpha", "best_cost", "iteration", "evaluations", "elapsed_s", "experiment_id", "label", "tags", "notes", "created_at", "finished_at", "code_version"];
 
 export function toolbarPanel(ctx) {
@@ -37,7 +37,9 @@ export function toolbarPanel(ctx) {
 
   const stamp = () => new Date().toISOString().slice(0, 19).replace(/[:T]/g, "-");
   const exportCsv = h("button", { type: "button", id: "export-jobs-csv", onclick: () => {
-    download(`jobs-${stamp()}.csv`, toCsv(EXPORT_COLUMNS, visible), "text/csv");
+    // scenarios: the names ("step+circle"), scenario_specs: the specs as JSON (never "[object Object]")
+    const rows = visible.map((j) => ({ ...j, scenarios: scenarioNames(j).join("+"), scenario_specs: JSON.stringify(j.scenarios ?? []) }));
+    download(`jobs-${stamp()}.csv`, toCsv(EXPORT_COLUMNS, rows), "text/csv");
   } }, "Export CSV");
   const exportJson = h("button", { type: "button", id: "export-jobs-json", onclick: () => {
     download(`jobs-${stamp()}.json`, JSON.stringify(visible, null, 2), "application/json");
