@@ -125,3 +125,24 @@ def test_every_comparison_csv_parses_back_to_numbers(page, browser, server, clie
     assert mine and all(r["scenarios"] == "step" for r in mine)
     assert all(r["scenario_specs"].startswith('[{"type":"step"') for r in mine)
     assert "[object Object]" not in open(dl.value.path()).read()
+
+
+def test_three_tuners_on_two_problems_get_kruskal_dunn_and_a_cd_diagram(page, browser, server, client):
+    r = client.post("/api/experiments", json={"name": "ranks", "algorithms": ["fpa", "pso", "random"], "seeds": [0],
+                                              "scenarios": ["step", "circle"], "population": 8, "iterations": 2})
+    assert r.status_code == 201, r.text
+    exp = r.json()
+    from tests.support.live_server import wait_job
+
+    assert all(wait_job(client, j["id"], timeout=120.0)["status"] == "succeeded" for j in exp["jobs"])
+    cmp = client.get(f"/api/experiments/{exp['id']}/comparison").json()
+    (f,) = cmp["friedman"]
+    assert sorted(f["problems"]) == ["circle", "step"] and sorted(f["tuners"]) == ["fpa", "pso", "random"]
+    assert {k["problem"] for k in cmp["kruskal"] if k["metric"] == "cost"} == {"step", "circle"}
+    _open(page, server, f"#/compare?experiment={exp['id']}")
+    page.wait_for_selector("#stats-kruskal tr.kruskal")
+    assert page.locator("#stats-kruskal tr.dunn").count() == 6  # three pairs on each of the two problems
+    page.wait_for_function("document.getElementById('cd-diagram-0')?.data?.length >= 4")  # 3 tuners + the CD bar
+    ranks = page.eval_on_selector_all(".stats-friedman tbody tr", "els => els.map(e => Number(e.dataset.rank))")
+    assert ranks == sorted(ranks) and sum(ranks) == pytest.approx(6.0)  # 1 + 2 + 3 on average
+    browser.screenshot(page, "compare-friedman")
