@@ -11,12 +11,12 @@ PY     := $(VENV)/bin/python
 TEST_WORKERS ?= 2
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 
-.PHONY: run test lint typecheck bench bench-load paper paper-quick chromium clean
+.PHONY: run test lint typecheck bench bench-load paper paper-quick chromium postgresql clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,rotorpy]'
+	$(PY) -m pip install --quiet -e '.[test,rotorpy,postgres]'
 	rm -f $(VENV)/.installed-*
 	touch $(STAMP)
 
@@ -29,7 +29,13 @@ chromium:
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
 	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; fi; }
 
-test: $(STAMP) chromium typecheck
+# Debian's PostgreSQL for tests/test_postgres.py (the tests start their own server as the postgres user).
+postgresql:
+	@command -v initdb >/dev/null || ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql >/dev/null; \
+	  else sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql >/dev/null; fi; }
+
+test: $(STAMP) chromium postgresql typecheck
 	$(VENV)/bin/ruff check backend tests experiments
 	$(PY) -m pytest -q --durations=25 -n $(TEST_WORKERS) --dist loadgroup
 

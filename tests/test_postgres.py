@@ -1,0 +1,67 @@
+"""The service on a real PostgreSQL server (issue 21, "PostgreSQL tested for real"): started by the
+tests in a temporary folder as the unprivileged ``postgres`` user (tests/support/postgres.py), and
+skipped only where PostgreSQL cannot run here (the reason is the skip message).
+
+Jobs end to end, a SIGKILL mid-job resumed to the exact result, and a crowd of readers."""
+
+from __future__ import annotations
+
+import asyncio
+
+import httpx
+import numpy as np
+import pytest
+
+from tests.support.live_server import live_server, wait_job, wait_until
+from tests.support.postgres import available, postgres_server
+from tests.test_load import READERS, SECONDS, _crowd
+
+pytestmark = pytest.mark.skipif(available() is not None, reason=str(available()))
+BODY = {"algorithm": "fpa", "scenario": "step", "population": 40, "iterations": 300, "seed": 7}
+
+
+@pytest.fixture(scope="module")
+def database_url():
+    with postgres_server() as url:
+        yield url
+
+
+def _pg(url: str) -> list[str]:
+    return ["--database-url", url]
+
+
+def test_jobs_then_sigkill_resume_is_exact_on_postgres(tmp_path, database_url):
+    from quadtune import tune
+    from quadtune.jobs import tune_kwargs
+
+    env = {"QUADTUNE_CHECKPOINT_S": "0.3"}
+    with live_server(tmp_path / "a", workers=1, env=env, extra_args=_pg(database_url)) as srv:
+        c = httpx.Client(base_url=srv.url, timeout=30)
+        tiny = c.post("/api/jobs", json={**BODY, "algorithm": "random", "iterations": 2}).json()
+        assert wait_job(c, tiny["id"])["status"] == "succeeded"
+        assert c.get("/api/export/jobs.csv").status_code == 200
+        job = c.post("/api/jobs", json=BODY).json()
+        wait_until(lambda: (c.get(f"/api/jobs/{job['id']}").json()["iteration"] or 0) >= 40, 90, "iteration 40")
+        srv.kill()  # SIGKILL the service and its workers
+        c.close()
+    with live_server(tmp_path / "b", workers=1, env=env, extra_args=_pg(database_url)) as srv, \
+            httpx.Client(base_url=srv.url, timeout=30) as c:
+        done = wait_job(c, job["id"], timeout=180)
+        assert done["status"] == "succeeded" and done["attempts"] == 2, done
+        conv = c.get(f"/api/jobs/{job['id']}/convergence").json()
+    reference = tune(**tune_kwargs(done["config"]))
+    assert done["best_cost"] == reference.cost and np.array_equal(np.array(done["gains"]), reference.gains)
+    assert [r["iteration"] for r in conv] == list(range(BODY["iterations"]))
+    assert [r["best_cost"] for r in conv] == reference.best_history
+
+
+def test_a_crowd_of_readers_on_postgres(tmp_path, database_url):
+    with live_server(tmp_path, workers=1, extra_args=_pg(database_url)) as srv, \
+            httpx.Client(base_url=srv.url, timeout=30) as c:
+        job = c.post("/api/jobs", json={**BODY, "algorithm": "random", "iterations": 2, "seed": 1}).json()
+        assert wait_job(c, job["id"])["status"] == "succeeded"
+        paths = ["/api/jobs", f"/api/jobs/{job['id']}", "/api/info", f"/api/jobs/{job['id']}/convergence"]
+        out = asyncio.run(_crowd(srv.url, paths, READERS, SECONDS))
+        assert out["errors"] == [] and set(out["status"]) <= {200, 503}, (out["errors"][:3], out["status"])
+        assert out["status"].get(200, 0) > READERS
+        assert "QueuePool limit" not in srv.log() and "Traceback" not in srv.log()
