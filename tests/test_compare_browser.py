@@ -35,6 +35,9 @@ def test_compare_page_keeps_the_seven_jobs_set_ups_apart(page, browser, server, 
     assert f"#{ids[0]} counted, #{ids[3]} left out" in page.text_content("#duplicates")
     jobs_cell = page.text_content("#setups-table tr[data-tuner='fpa'] td:last-child")
     assert jobs_cell == f"#{ids[0]}, #{ids[1]}"
+    # ★ only among set-ups compared: fpa · 16 × 8 (the only 128-evaluation one) and fpa · α 5 get none
+    starred = page.eval_on_selector_all("#cost-table td.best", "els => els.map(e => e.closest('tr').dataset.tuner)")
+    assert len(starred) == 1 and starred[0] in ("fpa", "pso"), starred
     pairs = set(page.eval_on_selector_all(".compare-table tr.pvalue", "els => els.map(e => e.dataset.pair)"))
     assert pairs == {"fpa|pso"}  # never fpa vs fpa · 16 × 8 (budget) or fpa · α 5 (problem)
     page.click("#not-comparable summary")

@@ -80,23 +80,24 @@ function costTable(cmp) {
   const setups = orderedSetups(cmp);
   const several = setups.length > 1;
   const tuners = setups.flatMap((su) => cmp.tuners.filter((t) => setupOf(cmp, t) === su));
-  const bestIn = Object.fromEntries(setups.map((su) => {
-    const means = cmp.tuners.filter((t) => setupOf(cmp, t) === su).map((t) => cmp.cost?.[t]?.mean ?? Infinity);
-    return [su, means.length > 1 ? Math.min(...means) : null];
-  }));
+  // ★ among the set-ups compared with each other: one problem, one budget
+  const classOf = (t) => `${setupOf(cmp, t)}|${cmp.tuner_info?.[t]?.budget ?? ""}`;
+  const bestIn = {};
+  for (const t of cmp.tuners) (bestIn[classOf(t)] ??= []).push(cmp.cost?.[t]?.mean ?? Infinity);
+  for (const [k, means] of Object.entries(bestIn)) bestIn[k] = means.length > 1 ? Math.min(...means) : null;
   return h("section", { class: "card", "aria-labelledby": "h-cost" }, h("h2", { id: "h-cost" }, "Final tuning cost J (eq. 6)"),
     h("div", { class: "table-wrap" }, labelCells(h("table", { id: "cost-table" },
       h("thead", {}, h("tr", {}, [...(several ? ["tuned on"] : []), "tuner", "n", "mean ± std", "best", "median", "worst"].map((c, i) => h("th", { scope: "col", class: i > (several ? 1 : 0) ? "num" : "" }, c)))),
       h("tbody", {}, tuners.map((t) => {
         const s = cmp.cost?.[t] || {};
         const su = setupOf(cmp, t);
-        const isBest = bestIn[su] !== null && s.mean === bestIn[su];
+        const isBest = bestIn[classOf(t)] !== null && s.mean === bestIn[classOf(t)];
         return h("tr", { dataset: { tuner: t, setup: su } }, several ? h("th", { scope: "row", class: "setup" }, su) : null,
           h("th", { scope: "row" }, t), h("td", { class: "num" }, s.n ?? "—"),
           h("td", { class: `num${isBest ? " best" : ""}`, dataset: { metric: "cost", mean: s.mean ?? "" } }, cellText(s), isBest ? h("span", { class: "sr-only" }, " (best)") : ""),
           h("td", { class: "num" }, num(s.best)), h("td", { class: "num" }, num(s.median)), h("td", { class: "num" }, num(s.worst)));
       }))))),
-    several ? h("p", { class: "hint" }, "J is what each run minimised: compare algorithms within one tuning set-up (★ marks the best mean of each).") : null);
+    several ? h("p", { class: "hint" }, "J is what each run minimised: compare algorithms within one tuning set-up (★ marks the best mean among the set-ups compared: one problem, one budget).") : null);
 }
 
 /** A paper-style table: per scenario and tuning set-up, one row per tuner; the paper's rows beside
@@ -136,10 +137,13 @@ function metricTable(cmp, { scenarios, metrics, wind, title }) {
         firstInBlock = false;
         return cells;
       };
-      const bestOf = Object.fromEntries(metrics.map((m) => {
-        const means = b.groups.map((g) => g.metrics?.[m]?.mean).filter((v) => v !== null && v !== undefined);
-        return [m, b.groups.length > 1 && means.length ? Math.min(...means) : null];
-      }));
+      // ★ among the set-ups compared with each other: this problem, one budget
+      const budget = (g) => cmp.tuner_info?.[g.tuner]?.budget ?? "";
+      const bestOf = (m, g) => {
+        const rivals = b.groups.filter((x) => budget(x) === budget(g));
+        const means = rivals.map((x) => x.metrics?.[m]?.mean).filter((v) => v !== null && v !== undefined);
+        return rivals.length > 1 && means.length ? Math.min(...means) : null;
+      };
       for (const g of b.groups) {
         const n = Math.max(0, ...metrics.map((m) => g.metrics?.[m]?.n ?? 0));
         const nSeeds = g.seeds?.length ?? n;
@@ -147,7 +151,7 @@ function metricTable(cmp, { scenarios, metrics, wind, title }) {
           h("th", { scope: "row" }, g.tuner), h("td", { class: "num" }, nSeeds),
           metrics.map((m) => {
             const s = g.metrics?.[m];
-            const isBest = bestOf[m] !== null && s && s.mean === bestOf[m];
+            const isBest = bestOf(m, g) !== null && s && s.mean === bestOf(m, g);
             return h("td", { class: `num metric${isBest ? " best" : ""}`, dataset: { tuner: g.tuner, scenario, wind: String(wind), metric: m, mean: s?.mean ?? "", std: s?.std ?? "" },
               title: s ? `n=${s.n} · best ${num(s.best)} · median ${num(s.median)} · worst ${num(s.worst)}` : "" },
             cellText(s, nSeeds), isBest ? h("span", { class: "sr-only" }, " (best)") : "");
