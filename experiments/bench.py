@@ -377,11 +377,47 @@ def print_protocol(label: str, wall: float, cpu: float, timings: dict) -> None:
           f"{timings.get('run_wall_sum_s', math.nan):.1f} s")
 
 
+def model_figures(repeats: int = 5) -> dict[str, float]:
+    """ns per RK4 step of the tuning path (one thread, no pruning, 200 stable flights on the 10-s
+    step) for each vehicle model beside the paper model, with the ratio (target for the richest:
+    ≤ 1.5×; docs/engine.md, "The vehicle model")."""
+    from quadtune import QuadParams, RotorParams
+    from quadtune.sim import prepare, run_batch
+    from quadtune.sim.kernel import OUT_STEPS
+
+    gains = STABLE_GAINS * np.random.default_rng(0).uniform(0.9, 1.1, (POPULATION, 18))
+    models = {
+        "paper (eq. 1, lever, ideal)": QuadParams(),
+        "torque reading": QuadParams(attitude_input="torque"),
+        "rigid body": QuadParams(dynamics="rigid-body"),
+        "rigid body + rotors (30 ms motors)": QuadParams(dynamics="rigid-body", rotors=RotorParams()),
+        "rigid body + rotors + rotor drag": QuadParams(dynamics="rigid-body", rotors=RotorParams(rotor_drag=3.8e-5)),
+    }
+    setups = {name: prepare("step", params=q) for name, q in models.items()}
+    for setup in setups.values():
+        run_batch(setup, gains[:2], alpha=10.0, threads=1)  # compile / load outside the timing
+    best = dict.fromkeys(models, math.inf)
+    steps = {}
+    for _ in range(repeats):  # interleaved, so that a burst of load hits every model
+        for name, setup in setups.items():
+            t0 = time.perf_counter()
+            out, _, _ = run_batch(setup, gains, alpha=10.0, threads=1)
+            best[name] = min(best[name], time.perf_counter() - t0)
+            steps[name] = out[:, OUT_STEPS].sum()
+    ns = {name: best[name] * 1e9 / steps[name] for name in models}
+    base = ns["paper (eq. 1, lever, ideal)"]
+    print(f"vehicle models, tuning path, one thread ({POPULATION} flights on the 10-s step, best of {repeats}; "
+          "target ≤ 1.5× the paper model):")
+    for name in models:
+        print(f"  {name:<36} {ns[name]:6.1f} ns per RK4 step  {ns[name] / base:5.2f}×")
+    return ns
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the paper-scale tuning, pruning and paper runs")
     ap.add_argument("--only", default="",
-                    help="comma list of sections: kernel, robustness, prune, threads, paper, paper-full")
+                    help="comma list of sections: kernel, models, robustness, prune, threads, paper, paper-full")
     args = ap.parse_args(argv)
     only = {s.strip() for s in args.only.split(",") if s.strip()}
 
@@ -429,10 +465,12 @@ def main(argv: list[str] | None = None) -> int:
                   f"{floats_total / 3600:.1f} h (floats, {floats_total / r.elapsed_s:,.0f}×)")
     wall, inside = startup_seconds()
     print(f"second process start-up (warm numba cache): {wall:.2f} s wall, {inside:.2f} s import + first simulate")
-    return _sections(only or {"robustness", "prune", "threads", "paper"}, args.quick)
+    return _sections(only or {"models", "robustness", "prune", "threads", "paper"}, args.quick)
 
 
 def _sections(only: set[str], quick: bool) -> int:
+    if "models" in only:
+        model_figures()
     if "robustness" in only:
         robustness_figures()
     if "threads" in only:

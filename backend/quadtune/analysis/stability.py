@@ -1,9 +1,11 @@
 """Stability of a gain vector at hover: eigenvalues and loop margins of the linearised closed loop.
 
 The closed loop is linearised as the simulator runs it: one step of the discrete map
-``X_{k+1} = F(X_k)`` with ``X = (12 states of eq. 2, 6 error integrals)``, where ``F`` is the
-simulator's own loop body — ``cascaded_pid`` (eq. 4–5) evaluated once, its controls held through
-``rk4_step`` of eq. 1 (zero-order hold at dt). Its Jacobian at hover (X = 0, reference 0) comes from
+``X_{k+1} = F(X_k)`` with ``X = (12 states of eq. 2, 6 error integrals)`` (+ 4 motor thrusts when
+the vehicle's motors lag), where ``F`` is the simulator's own loop body ``loop_step`` —
+``cascaded_pid`` (eq. 4–5) evaluated once, its controls held through the step of whichever model
+``QuadParams`` chooses (zero-order hold at dt; under the rigid body the rate states are p, q, r).
+Its Jacobian at hover (X = 0, reference 0) comes from
 Richardson-extrapolated central differences of those same compiled functions: no second copy of
 the physics or of the controller's wiring. docs/engine.md ("Stability at hover") states the
 assumptions.
@@ -24,17 +26,20 @@ import numpy as np
 from scipy import optimize
 from scipy.interpolate import splev, splprep
 
-from quadtune.control.pid import AXES, N_GAINS, cascaded_pid, gains_from_any
+from quadtune.control.pid import AXES, N_GAINS, gains_from_any
 from quadtune.defaults import DT
 from quadtune.errors import ConfigError
 from quadtune.jit import jit
-from quadtune.model.dynamics import attitude_trig, rk4_step
-from quadtune.model.params import STATE_NAMES, QuadParams, X, Y, Z
+from quadtune.model.dynamics import hover_thrusts, params_tuple, rotor_constants
+from quadtune.model.params import N_ROTORS, STATE_NAMES, QuadParams, X, Y, Z
+from quadtune.sim.kernel import loop_step
 
 N_STATE = 12
 N_INTEG = 6
 N_X = N_STATE + N_INTEG
+N_MOTOR = N_ROTORS  # with lagged motors (rotors, time constant > 0) their thrusts join the loop's state
 STATE_LABELS = STATE_NAMES + tuple(f"int_{a}" for a in AXES)
+MOTOR_LABELS = tuple(f"thrust_{i + 1}" for i in range(N_MOTOR))
 # Central-difference step and Richardson extrapolation: truncation O(h⁴) ≈ 1e-12 and rounding
 # ≈ eps·g/h ≈ 1e-12 relative at h = 1e-3 (the model's scales are metres, radians and seconds).
 FD_STEP = 1e-3
@@ -43,52 +48,72 @@ N_FREQ = 1500  # points of the loops' frequency responses (log-spaced)
 
 
 @jit
-def _closed_loop_map(xs, gains, p, dt, out):  # pragma: no cover - jitted
-    """One simulator step from each row of ``xs`` (m, 18) at a hover reference (r = ṙ = 0, no
-    wind): the kernel's loop body, ``cascaded_pid`` then ``rk4_step`` with the controls held."""
+def _closed_loop_map(xs, gains, pa, dt, out):  # pragma: no cover - jitted
+    """One simulator step from each row of ``xs`` (m, N_X + 4: 12 states, 6 integrals, 4 motor
+    thrusts) at a hover reference (r = ṙ = 0, no wind): the kernel's loop body, ``loop_step``."""
     zero3 = (0.0, 0.0, 0.0)
+    p = params_tuple(pa)
+    rc = rotor_constants(pa, pa, dt)
     for r in range(xs.shape[0]):
         x = xs[r]
         s = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11])
         integ = (x[12], x[13], x[14], x[15], x[16], x[17])
-        trig = attitude_trig(s)
-        u, integ2 = cascaded_pid(s, trig, zero3, zero3, gains, integ, p, dt)
-        s2 = rk4_step(s, trig, u, zero3, p, dt)
+        motors = (x[18], x[19], x[20], x[21])
+        s2, motors2, integ2, _, _ = loop_step(s, motors, integ, zero3, zero3, zero3, gains, p, p, rc, dt)
         for i in range(N_STATE):
             out[r, i] = s2[i]
         for i in range(N_INTEG):
             out[r, N_STATE + i] = integ2[i]
+        for i in range(N_MOTOR):
+            out[r, N_X + i] = motors2[i]
 
 
 @jit
-def _forced_hover_step(fs, gains, p, dt, out):  # pragma: no cover - jitted
-    """One simulator step from hover (X = 0, reference 0) under each row of ``fs`` (m, 3) as the
-    external force held over the step: ``cascaded_pid`` then ``rk4_step``, the 12 states only."""
+def _forced_hover_step(fs, gains, pa, dt, out):  # pragma: no cover - jitted
+    """One simulator step from hover (X = 0, motors at hover thrust, reference 0) under each row
+    of ``fs`` (m, 3) as the external force held over the step: ``loop_step``, the 12 states only."""
     zero3 = (0.0, 0.0, 0.0)
+    p = params_tuple(pa)
+    rc = rotor_constants(pa, pa, dt)
     integ = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     s = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    motors = hover_thrusts(p)
     for r in range(fs.shape[0]):
-        trig = attitude_trig(s)
-        u, _ = cascaded_pid(s, trig, zero3, zero3, gains, integ, p, dt)
-        s2 = rk4_step(s, trig, u, (fs[r, 0], fs[r, 1], fs[r, 2]), p, dt)
+        s2, _, _, _, _ = loop_step(s, motors, integ, zero3, zero3, (fs[r, 0], fs[r, 1], fs[r, 2]), gains, p, p, rc, dt)
         for i in range(N_STATE):
             out[r, i] = s2[i]
 
 
+def _hover_point(quad: QuadParams) -> np.ndarray:
+    """X at hover: zero states and integrals, each motor at m·g/4 (``hover_thrusts``)."""
+    x = np.zeros(N_X + N_MOTOR)
+    x[N_X:] = quad.m * quad.g / 4.0
+    return x
+
+
+def _motor_lag(quad: QuadParams) -> bool:
+    """The motors are states of the loop (rotors with a time constant > 0)."""
+    return quad.rotors is not None and quad.rotors.motor_time_constant > 0.0
+
+
 def closed_loop_jacobian(gains, params: QuadParams | dict | None = None, dt: float = DT) -> np.ndarray:
-    """∂F/∂X (18 × 18) of the simulator's closed-loop step at hover.
+    """∂F/∂X of the simulator's closed-loop step at hover: 18 × 18 (12 states, 6 integrals), or
+    22 × 22 with lagged motors (their 4 thrusts, ``STATE_LABELS`` + ``MOTOR_LABELS``).
 
     Central differences at h and h/2 combined by Richardson extrapolation (error O(h⁴)): the map
-    is smooth at hover (the thrust floor c_min is far away)."""
+    is smooth at hover (the thrust floor c_min and the rotor limits are far away)."""
     g = np.ascontiguousarray(gains_from_any(gains), dtype=np.float64)
-    p = _params(params).to_array()
-    eye = np.eye(N_X)
+    quad = _params(params)
+    p = quad.to_array()
+    n = N_X + N_MOTOR if _motor_lag(quad) else N_X
+    base = _hover_point(quad)
+    eye = np.eye(N_X + N_MOTOR)[:n]
     jac = []
     for h in (FD_STEP, FD_STEP / 2):
-        xs = np.vstack([h * eye, -h * eye])
+        xs = base + np.vstack([h * eye, -h * eye])
         out = np.empty_like(xs)
         _closed_loop_map(xs, g, p, float(dt), out)
-        jac.append(((out[:N_X] - out[N_X:]) / (2 * h)).T)
+        jac.append(((out[:n, :n] - out[n:, :n]) / (2 * h)).T)
     return (4 * jac[1] - jac[0]) / 3
 
 
@@ -372,15 +397,18 @@ def _axis_of(vector: np.ndarray, labels: tuple[str, ...]) -> str:
     weight = dict.fromkeys(AXES, 0.0)
     for v, label in zip(np.abs(vector), labels):
         name = label.removeprefix("int_").removeprefix("d")
-        weight[name] += float(v)
+        if name in weight:  # a motor's thrust belongs to no one axis
+            weight[name] += float(v)
     return max(weight, key=weight.__getitem__)
 
 
-def _kept_states(gains: np.ndarray) -> np.ndarray:
+def _kept_states(gains: np.ndarray, motors: bool = False) -> np.ndarray:
     """Rows of the minimal realisation: every state except the integrators whose ki is exactly 0
-    (their state is reached by the error but never read: an exact, decoupled mode at z = 1)."""
+    (their state is reached by the error but never read: an exact, decoupled mode at z = 1), and
+    the motors' thrusts when they lag."""
     keep = list(range(N_STATE))
     keep += [N_STATE + a for a in range(N_INTEG) if gains[3 * a + 1] != 0.0]
+    keep += list(range(N_X, N_X + N_MOTOR)) if motors else []
     return np.array(keep)
 
 
@@ -396,8 +424,8 @@ def stability(gains, params: QuadParams | dict | None = None, dt: float = DT) ->
     if not dt > 0:
         raise ConfigError("dt must be positive")
     quad = _params(params)
-    keep = _kept_states(g)
-    labels = tuple(STATE_LABELS[i] for i in keep)
+    keep = _kept_states(g, _motor_lag(quad))
+    labels = tuple((STATE_LABELS + MOTOR_LABELS)[i] for i in keep)
     jac = closed_loop_jacobian(g, quad, dt)[np.ix_(keep, keep)]
     # z − 1 from the eigenvalues of J − I keeps slow integrator poles (|z| ≈ 1 − 1e-7) accurate.
     dz, vectors = np.linalg.eig(jac - np.eye(len(keep)))
@@ -441,8 +469,8 @@ def disturbance_gain(gains, omega: float, params: QuadParams | dict | None = Non
     fs = np.vstack([FD_STEP * np.eye(3), -FD_STEP * np.eye(3)])
     out = np.empty((6, N_STATE))
     _forced_hover_step(fs, g, _params(params).to_array(), float(dt), out)
-    b = np.zeros((N_X, 3))
+    b = np.zeros((len(a), 3))
     b[:N_STATE] = ((out[:3] - out[3:]) / (2 * FD_STEP)).T  # linear in the force: one difference is exact
     z = np.exp(1j * omega * dt)
-    resp = np.linalg.solve(z * np.eye(N_X) - a, b.astype(complex))  # (18, 3)
+    resp = np.linalg.solve(z * np.eye(len(a)) - a, b.astype(complex))  # (18 or 22, 3)
     return np.abs(np.array([resp[X, 0], resp[Y, 1], resp[Z, 2]]))

@@ -187,6 +187,7 @@ class QuadParams:
             r.motor_time_constant if r else 0.0,
             r.rotor_drag if r else 0.0,
             r.thrust_coefficient if r else 1.0,
+            self.L if self.attitude_input is AttitudeInput.LEVER and r is None else 1.0,
         ]
         return np.concatenate([np.array(head + flags, dtype=np.float64), mix.ravel(), allocation_matrix(mix).ravel()])
 
@@ -247,7 +248,11 @@ P_TMAX = 13  # T_max per rotor [N] (+inf without rotors)
 P_TAU = 14  # motor time constant [s] (0: instant)
 P_RDRAG = 15  # rotor drag k_d [N/((m/s)(rad/s))]
 P_KF = 16  # thrust coefficient k_f [N/(rad/s)^2]
-P_MIX = 17  # 16 entries, row-major: the mixing matrix (rotor thrusts → thrust and moments)
+# What multiplies U_phi, U_theta, U_psi in the dynamics: L (the lever reading with ideal
+# actuators, eq. 1's L/I·U), else 1 (the torque reading, or rotors, whose mixed moments are torques).
+# A value, not a select on the flag in the kernel: eq. 1's operations stay the very ones they were.
+P_ARM = 17
+P_MIX = 18  # 16 entries, row-major: the mixing matrix (rotor thrusts → thrust and moments)
 P_ALLOC = P_MIX + 16  # 16 entries, row-major: its inverse (thrust and moments → rotor thrusts)
 N_PARAMS = P_ALLOC + 16
 

@@ -21,6 +21,7 @@ from quadtune.sim.exits import ExitReason
 from quadtune.sim.kernel import (
     N_OUT,
     OUT_EXIT,
+    OUT_SATURATED,
     OUT_STEPS,
     simulate_batch_parallel,
     simulate_batch_serial,
@@ -200,25 +201,32 @@ def run_batch(
     threads: int | None = None,
     params: np.ndarray | None = None,
     forces: np.ndarray | None = None,
+    motors: np.ndarray | None = None,
 ):
     """Run a population (n, 18) on ``setup``; returns (out, states, controls).
 
     ``out`` (n, N_OUT) holds the kernel's accumulators, steps, ExitReason code and eq. 6 cost with
     weight ``alpha`` (NaN when no alpha is given; see ``quadtune.sim.kernel``). ``pruning`` (needs
     a finite ``alpha`` ≥ 0) lets the kernel abandon flights the optimizer will certainly reject.
-    ``threads`` overrides the threading rule (``threads_for``). ``params`` (n, 10, in
+    ``threads`` overrides the threading rule (``threads_for``). ``params`` (n, N_PARAMS, in
     ``QuadParams.to_array`` order) and ``forces`` (n, N+1, 3) give each flight its own vehicle and
     external force instead of the setup's (Monte Carlo robustness, ``quadtune.robustness``); the
-    controller keeps assuming the setup's vehicle."""
+    controller keeps assuming the setup's vehicle. With ``record``, ``motors`` (n, N+1, 4), if
+    given, receives each flight's rotor thrusts (the motor states; NaN after a flight ends)."""
     gains = np.ascontiguousarray(np.atleast_2d(gains), dtype=np.float64)
     n = gains.shape[0]
     out = np.zeros((n, N_OUT))
     if record:
         states = np.full((n, setup.n_steps + 1, 12), np.nan)
         controls = np.full((n, setup.n_steps, 4), np.nan)
+        if motors is None:
+            motors = np.full((n, setup.n_steps + 1, 4), np.nan)
+        elif motors.shape != (n, setup.n_steps + 1, 4) or motors.dtype != np.float64 or not motors.flags.c_contiguous:
+            raise ValueError(f"motors must be a C-contiguous float64 array of shape {(n, setup.n_steps + 1, 4)}")
     else:
         states = np.zeros((1, 1, 12))
         controls = np.zeros((1, 1, 4))
+        motors = np.zeros((1, 1, 4))
     if pruning is None:
         limits = np.full(n, math.inf)
     else:
@@ -228,7 +236,7 @@ def run_batch(
     args = (
         gains, setup.reference, setup.reference_rate, per_flight(forces, setup.force, n, "forces"),
         per_flight(params, setup.param_array, n, "params"), setup.param_array, setup.dt,
-        setup.os_dir, MAX_DISTANCE_M, float(alpha), limits, int(record), states, controls, out,
+        setup.os_dir, MAX_DISTANCE_M, float(alpha), limits, int(record), states, controls, motors, out,
     )
     dispatch(simulate_batch_serial, simulate_batch_parallel, args, n, threads)
     return out, states, controls
@@ -240,7 +248,7 @@ class SimResult:
     valid state, so every array is finite."""
 
     t: np.ndarray  # (N+1,)
-    state: np.ndarray  # (N+1, 12), eq. 2's order
+    state: np.ndarray  # (N+1, 12), eq. 2's order (Euler-angle rates under every dynamics)
     reference: np.ndarray  # (N+1, 3)
     reference_rate: np.ndarray  # (N+1, 3)
     control: np.ndarray  # (N, 4): U_z, U_phi, U_theta, U_psi, held over each step
@@ -252,6 +260,9 @@ class SimResult:
     duration: float
     wind: WindConfig | None
     params: QuadParams
+    # (N+1, 4): each rotor's thrust [N] (the motor states) with rotors, None with ideal actuators
+    rotor_thrust: np.ndarray | None = None
+    saturated_steps: int = 0  # steps in which a rotor command was clipped to 0 or T_max
 
     @property
     def diverged(self) -> bool:
@@ -284,8 +295,9 @@ def simulate(
     """Fly one gain vector (18 values, ``[kp, ki, kd]`` for x, y, z, phi, theta, psi) on a scenario."""
     setup = prepare(scenario, duration, dt, wind, params)
     g = gains_from_any(gains)
-    out, states, controls = run_batch(setup, g[None, :], record=True)
-    return flight_result(setup, g, out[0], states[0], controls[0])
+    motors = np.full((1, setup.n_steps + 1, 4), np.nan)
+    out, states, controls = run_batch(setup, g[None, :], record=True, motors=motors)
+    return flight_result(setup, g, out[0], states[0], controls[0], motors=motors[0])
 
 
 def flight_result(
@@ -297,12 +309,14 @@ def flight_result(
     force: np.ndarray | None = None,
     wind: WindConfig | None = None,
     params: QuadParams | None = None,
+    motors: np.ndarray | None = None,
 ) -> SimResult:
-    """The SimResult of one recorded flight of a batch (its ``out`` row, ``states`` and
-    ``controls``), cut where it ended. ``force``/``wind``/``params`` override the setup's for a
+    """The SimResult of one recorded flight of a batch (its ``out`` row, ``states``,
+    ``controls`` and ``motors``), cut where it ended. ``force``/``wind``/``params`` override the setup's for a
     flight that had its own (``run_batch(..., params=, forces=)``)."""
     steps = int(out[OUT_STEPS])
     n_pts = steps + 1
+    vehicle = setup.params if params is None else params
     return SimResult(
         t=setup.t[:n_pts].copy(),
         state=states[:n_pts],
@@ -316,5 +330,7 @@ def flight_result(
         dt=setup.dt,
         duration=setup.duration,
         wind=setup.wind if force is None else wind,
-        params=setup.params if params is None else params,
+        params=vehicle,
+        rotor_thrust=None if vehicle.rotors is None or motors is None else motors[:n_pts],
+        saturated_steps=int(out[OUT_SATURATED]),
     )

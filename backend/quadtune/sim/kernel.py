@@ -22,7 +22,14 @@ from numba import prange
 
 from quadtune.control.pid import cascaded_pid, gains_tuple
 from quadtune.jit import jit
-from quadtune.model.dynamics import attitude_trig, params_tuple, rk4_step
+from quadtune.model.dynamics import (
+    attitude_trig,
+    hover_thrusts,
+    observed_state,
+    params_tuple,
+    plant_step,
+    rotor_constants,
+)
 from quadtune.model.params import PHI, THETA, X, Y, Z
 from quadtune.sim.exits import ExitReason
 
@@ -32,7 +39,8 @@ OUT_OS = 3  # 3 columns: overshoot per axis in metres (docs/engine.md)
 OUT_STEPS = 6  # RK4 steps integrated (N when the flight completed)
 OUT_EXIT = 7  # ExitReason code of how the flight ended
 OUT_COST = 8  # eq. 6 of the flight (``eq6_cost``); a lower bound of it when pruned
-N_OUT = 9
+OUT_SATURATED = 9  # steps in which a rotor command was clipped to 0 or T_max (0 without rotors)
+N_OUT = 10
 
 # ExitReason codes as plain ints for the jitted code.
 EXIT_COMPLETED = int(ExitReason.COMPLETED)
@@ -144,14 +152,33 @@ def cost_limits(reject_above, prior, floor, n_flights, limits):  # pragma: no co
             limits[i] = value[0]
 
 
+@jit(inline="always")
+def loop_step(s, motors, integ, r, rdot, f, g, p, c, rc, dt):  # pragma: no cover - jitted
+    """One step of the closed loop — the one loop body of every flight: tuning, recording, the
+    Monte Carlo metrics and the hover linearisation (``quadtune.stability``).
+
+    The controller (eq. 4–5, vehicle ``c`` assumed) reads the state in eq. 2's meaning
+    (``observed_state``: Euler-angle rates from the body rates under the rigid body), and its
+    controls are held through ``plant_step`` of the flying vehicle ``p`` (rotor constants ``rc``).
+    Returns (state, motor thrusts, integrals, controls, 1 if a rotor saturated)."""
+    trig = attitude_trig(s)
+    u, integ = cascaded_pid(observed_state(s, trig, p), trig, r, rdot, g, integ, c, dt)
+    s, motors, sat = plant_step(s, motors, trig, u, f, p, c, rc, dt)
+    return s, motors, integ, u, sat
+
+
 @jit
 def simulate_one(
-    ga, ref, refdot, force, pa, ca, dt, os_dir, max_distance, alpha, cost_limit, record, states, controls, out
+    ga, ref, refdot, force, pa, ca, dt, os_dir, max_distance, alpha, cost_limit, record, states, controls, motors_rec,
+    out
 ):  # pragma: no cover - jitted
     """Fly one gain vector from the zero state (paper section 3.3) over the grid of ``ref``.
 
-    ``pa`` is the vehicle that flies (eq. 1), ``ca`` the vehicle the controller assumes (its
-    m·g feed-forward and eq. 4's g): the same in tuning, different in a Monte Carlo study.
+    ``pa`` is the vehicle that flies (eq. 1 or the model it chooses), ``ca`` the vehicle the
+    controller assumes (its m·g feed-forward, eq. 4's g and its rotor allocation): the same in
+    tuning, different in a Monte Carlo study. With rotors the motors start at hover thrust; with
+    ``record`` their thrusts go to ``motors_rec`` (N+1, 4), and recorded states hold Euler-angle
+    rates whatever the dynamics (``observed_state``).
 
     After each grid point's sample the flight stops as pruned once its partial eq. 6 cost exceeds
     ``cost_limit`` (+inf: never; ``quadtune.sim.core.Pruning`` derives it exactly from the
@@ -160,13 +187,18 @@ def simulate_one(
     n_steps = ref.shape[0] - 1
     # Tuples, not arrays: loop-invariant values the compiler can keep in registers and hoist.
     p, c, g = params_tuple(pa), params_tuple(ca), gains_tuple(ga)
+    rc = rotor_constants(pa, ca, dt)
     s = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     integ = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    motors = hover_thrusts(p)
+    saturated = 0
     for j in range(out.shape[0]):
         out[j] = 0.0
     if record:
         for i in range(12):
             states[0, i] = 0.0
+        for i in range(4):
+            motors_rec[0, i] = motors[i]
     steps = n_steps
     for k in range(n_steps):
         accumulate(out, s, ref, k, k * dt, 0.5 * dt if k == 0 else dt, os_dir)
@@ -176,11 +208,11 @@ def simulate_one(
             steps = k
             out[OUT_EXIT] = EXIT_PRUNED
             break
-        trig = attitude_trig(s)
-        u, integ = cascaded_pid(
-            s, trig, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]), g, integ, c, dt
+        s, motors, integ, u, sat = loop_step(
+            s, motors, integ, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]),
+            (force[k, 0], force[k, 1], force[k, 2]), g, p, c, rc, dt,
         )
-        s = rk4_step(s, trig, u, (force[k, 0], force[k, 1], force[k, 2]), p, dt)
+        saturated += sat
         if record:
             for i in range(4):
                 controls[k, i] = u[i]
@@ -190,53 +222,60 @@ def simulate_one(
             out[OUT_EXIT] = reason
             break
         if record:
+            seen = observed_state(s, attitude_trig(s), p)
             for i in range(12):
-                states[k + 1, i] = s[i]
+                states[k + 1, i] = seen[i]
+            for i in range(4):
+                motors_rec[k + 1, i] = motors[i]
     if out[OUT_EXIT] == EXIT_COMPLETED:
         accumulate(out, s, ref, n_steps, n_steps * dt, 0.5 * dt, os_dir)
     out[OUT_STEPS] = steps
     out[OUT_COST] = eq6_cost(out, alpha)
+    out[OUT_SATURATED] = saturated
 
 
 @jit(inline="always")
 def _fly(
-    i, j, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, out
+    i, j, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, motors,
+    out
 ):  # pragma: no cover - jitted
-    """Candidate ``i``, recording into row ``j`` of ``states``/``controls``. ``p`` (m, 10) and
+    """Candidate ``i``, recording into row ``j`` of ``states``/``controls``. ``p`` (m, N_PARAMS) and
     ``force`` (m, N+1, 3) hold one vehicle and one wind per flight (m = n) or one shared by all
-    (m = 1): Monte Carlo studies fly perturbed vehicles in one batch; ``cp`` (10,) is the vehicle
+    (m = 1): Monte Carlo studies fly perturbed vehicles in one batch; ``cp`` (N_PARAMS,) is the vehicle
     the controller assumes."""
     simulate_one(
         gains[i], ref, refdot, force[i % force.shape[0]], p[i % p.shape[0]], cp, dt, os_dir, max_distance, alpha,
         limits[i],
-        record, states[j], controls[j], out[i],
+        record, states[j], controls[j], motors[j], out[i],
     )
 
 
 @jit
 def simulate_batch_serial(
-    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, out
+    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, motors, out
 ):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) one after the other on the calling thread: a single flight, or a
     batch too small to pay for threads. Arguments as ``simulate_batch_parallel``."""
     for i in range(gains.shape[0]):
         _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record,
-             states, controls, out)
+             states, controls, motors, out)
 
 
 @jit(parallel=True)
 def simulate_batch_parallel(
-    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, out
+    gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record, states, controls, motors, out
 ):  # pragma: no cover - jitted
     """Simulate ``gains`` (n, 18) on the reference grid ``ref``/``refdot`` (N+1, 3) with per-step
-    external forces ``force`` (1 or n, N+1, 3), vehicle parameters ``p`` (1 or n, 10: one row
-    shared by every candidate, or one per candidate), the controller's model of the vehicle ``cp``
-    (10,) and eq. 6 weight ``alpha``. ``limits`` (n,) holds each candidate's eq. 6 cost limit for
+    external forces ``force`` (1 or n, N+1, 3), vehicle parameters ``p`` (1 or n, N_PARAMS: one row
+    shared by every candidate, or one per candidate; ``QuadParams.to_array``), the controller's
+    model of the vehicle ``cp``
+    (N_PARAMS,) and eq. 6 weight ``alpha``. ``limits`` (n,) holds each candidate's eq. 6 cost limit for
     this flight (see ``simulate_one``). Writes ``out``
-    (n, N_OUT) and, if ``record``, ``states`` (n, N+1, 12) and ``controls`` (n, N, 4).
+    (n, N_OUT) and, if ``record``, ``states`` (n, N+1, 12), ``controls`` (n, N, 4) and ``motors``
+    (n, N+1, 4).
 
     ``prange`` over candidates; the caller sets numba's thread count and chunk size."""
     for i in prange(gains.shape[0]):
         # without recording, every candidate shares the 1-row dummy arrays
         _fly(i, i * record, gains, ref, refdot, force, p, cp, dt, os_dir, max_distance, alpha, limits, record,
-             states, controls, out)
+             states, controls, motors, out)

@@ -7,10 +7,10 @@ reducing them in numpy cost more than the flight itself, so this entry point acc
 grid point, exactly the quantities those metrics are finished from (``quadtune.metrics``'s
 ``*_from`` helpers) into extra output columns, and records nothing.
 
-It flies with the same compiled helpers as the tuning kernel (``attitude_trig``, ``cascaded_pid``,
-``rk4_step``, ``divergence``) under the same fast-math flags, so each flight's states are the
-bit-identical states ``simulate_one`` records (tests/test_robustness.py compares final positions);
-``simulate_one`` itself is untouched and the tuning path pays nothing. The accumulation
+It flies with the same compiled loop body as the tuning kernel (``loop_step``, ``divergence``)
+under the same fast-math flags, so each flight's states are the bit-identical states
+``simulate_one`` records (tests/test_robustness.py compares final positions); the tuning path pays
+nothing for it. The accumulation
 (``track_point``, ``step_point``, ``add_effort``) is compiled without fast-math and not inlined at numba level, so
 each operation is the IEEE operation numpy performs on the recorded arrays: every step figure and
 the Euclidean error itself are bit-identical. Only the order of the sums differs (numpy's pairwise
@@ -25,13 +25,13 @@ import math
 import numpy as np
 from numba import prange
 
-from quadtune.control.pid import cascaded_pid, gains_tuple
+from quadtune.control.pid import gains_tuple
 from quadtune.jit import jit
 from quadtune.metrics import RISE_LEVELS, SETTLING_BANDS
-from quadtune.model.dynamics import attitude_trig, params_tuple, rk4_step
+from quadtune.model.dynamics import hover_thrusts, params_tuple, rotor_constants
 from quadtune.model.params import X
 from quadtune.sim.core import MAX_DISTANCE_M, SimSetup, dispatch, per_flight
-from quadtune.sim.kernel import EXIT_COMPLETED, divergence
+from quadtune.sim.kernel import EXIT_COMPLETED, divergence, loop_step
 
 # Columns of the per-flight output. A compensated sum S occupies two columns: S and its
 # running compensation c (the sum is S + c).
@@ -50,7 +50,8 @@ A_RISE = 3  # 2 × 3 columns, for the 10 % then the 90 % level: the first grid i
 A_FRAC = 9  # (y − y0) / size at the previous grid point
 A_Y = 10  # y at the latest grid point: at the end, the final position
 N_AXIS = 11
-N_METRIC_OUT = M_AXIS + 3 * N_AXIS
+M_SATURATED = M_AXIS + 3 * N_AXIS  # steps in which a rotor command was clipped (0 without rotors)
+N_METRIC_OUT = M_SATURATED + 1
 
 
 @jit(fastmath=False)
@@ -134,6 +135,9 @@ def simulate_metrics_one(
     axis (used with ``step`` only)."""
     n_steps = ref.shape[0] - 1
     p, c, g = params_tuple(pa), params_tuple(ca), gains_tuple(ga)
+    rc = rotor_constants(pa, ca, dt)
+    motors = hover_thrusts(p)
+    saturated = 0
     mg = pa[0] * pa[2]
     for j in range(out.shape[0]):
         out[j] = 0.0
@@ -153,11 +157,11 @@ def simulate_metrics_one(
         acc = track_point(acc, s, ref, k, dt)
         if step:
             step_point(out, s, k, final, size)
-        trig = attitude_trig(s)
-        u, integ = cascaded_pid(
-            s, trig, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]), g, integ, c, dt
+        s, motors, integ, u, sat = loop_step(
+            s, motors, integ, (ref[k, 0], ref[k, 1], ref[k, 2]), (refdot[k, 0], refdot[k, 1], refdot[k, 2]),
+            (force[k, 0], force[k, 1], force[k, 2]), g, p, c, rc, dt,
         )
-        s = rk4_step(s, trig, u, (force[k, 0], force[k, 1], force[k, 2]), p, dt)
+        saturated += sat
         effort, effort_comp = add_effort(effort, effort_comp, u, mg)
         reason = divergence(s, ref, k + 1, max_distance)
         if reason != EXIT_COMPLETED:
@@ -171,6 +175,7 @@ def simulate_metrics_one(
     out[M_E2], out[M_E2 + 1], out[M_E1], out[M_E1 + 1], out[M_TE1], out[M_TE1 + 1] = acc[:6]
     out[M_EFFORT], out[M_EFFORT + 1] = effort, effort_comp
     out[M_STEPS] = steps
+    out[M_SATURATED] = saturated
 
 
 @jit
