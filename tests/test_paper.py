@@ -72,7 +72,8 @@ def test_figures_are_offline(report):
     for expected in ("fig3_step_3d.html", "fig3_step_xyz.html", "fig4_circle_3d.html", "fig5_lemniscate_xyz.html",
                      "fig6_wind_forces_circle.html", "fig7_circle_wind_3d.html", "fig8_wind_forces_lemniscate.html",
                      "fig9_lemniscate_wind_xyz.html", "convergence_step.html", "convergence_circle.html",
-                     "convergence_step_wind.html", "box_cost_step.html", "box_itae_circle.html"):
+                     "convergence_step_wind.html", "box_cost_step.html", "box_itae_circle.html",
+                     "cd_diagram_0.html", "ecdf_step.html", "ecdf_step_wind.html"):
         assert expected in names, expected
     assert (report / "figures" / "plotly.min.js").stat().st_size > 1_000_000
     for f in figs:

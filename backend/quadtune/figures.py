@@ -113,6 +113,39 @@ def box_over_seeds(values: Mapping[str, Sequence[float | None]], title: str, y_t
     return fig
 
 
+def ecdf(curves: Mapping[str, tuple[Sequence[float], Sequence[float]]], title: str) -> go.Figure:
+    """Fixed-target ECDFs: per series, the fraction of (run, target) pairs reached against the
+    evaluations spent (a step function; ``quadtune.stats.fixed_target_ecdf``)."""
+    fig = go.Figure()
+    for i, (name, (x, y)) in enumerate(curves.items()):
+        fig.add_trace(go.Scatter(x=list(x), y=list(y), name=name, line={"color": colour(i, name), "shape": "hv"}))
+    fig.update_layout(title=title, xaxis_title="evaluations", xaxis_type="log",
+                      yaxis_title="fraction of (run, target) pairs", yaxis_range=[0, 1.02])
+    return fig
+
+
+def cd_diagram(mean_ranks: Mapping[str, float], cd: float, cliques: Sequence[Sequence[str]], title: str) -> go.Figure:
+    """A critical-difference diagram (Demšar 2006): the treatments at their mean ranks on one axis,
+    a bar the length of the critical difference, and a thick bar under each group whose mean ranks
+    differ by less than it (not told apart)."""
+    fig = go.Figure()
+    order = sorted(mean_ranks, key=lambda t: mean_ranks[t])
+    for i, name in enumerate(order):
+        fig.add_trace(go.Scatter(x=[mean_ranks[name]], y=[0], mode="markers+text", text=[name],
+                                 textposition="top center" if i % 2 == 0 else "bottom center",
+                                 marker={"size": 11, "color": colour(i, name)}, showlegend=False))
+    for k, group in enumerate(cliques):
+        xs = [mean_ranks[t] for t in group]
+        fig.add_trace(go.Scatter(x=[min(xs), max(xs)], y=[-0.35 - 0.15 * k] * 2, mode="lines",
+                                 line={"color": "black", "width": 5}, showlegend=False, hoverinfo="skip"))
+    best = mean_ranks[order[0]] if order else 1.0
+    fig.add_trace(go.Scatter(x=[best, best + cd], y=[0.6, 0.6], mode="lines+text", text=["", f"CD {cd:.3g}"],
+                             textposition="top left", line={"color": "black", "width": 2}, showlegend=False))
+    fig.update_layout(title=title, xaxis_title="mean rank (1 = best)", xaxis_range=[0.5, len(order) + 0.5],
+                      xaxis_dtick=1, yaxis_visible=False, yaxis_range=[-0.45 - 0.15 * len(cliques), 0.9], height=320)
+    return fig
+
+
 def copy_plotly_js(folder: Path) -> Path:
     """Copy the plotly package's own bundled ``plotly.min.js`` next to the figures (no CDN)."""
     src = Path(plotly.__file__).parent / "package_data" / PLOTLY_JS

@@ -6,6 +6,7 @@ from __future__ import annotations
 import html
 import json
 import platform
+import re
 from dataclasses import asdict
 from pathlib import Path
 
@@ -125,6 +126,19 @@ def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
         save(figures.box_over_seeds({a.upper(): values(v.cmp["cost"][t]) for a, t in tuners.items()},
                                     f"Tuned J over seeds, tuned on {setup}", "J (eq. 6)"), f"box_cost_{tag}.html",
              f"Tuned J over seeds on {setup} (box plot)")
+    for k, f in enumerate(v.cmp.get("friedman", [])):
+        over = ", ".join(f["problems"])
+        save(figures.cd_diagram(f["mean_ranks"], f["cd"], f["cliques"],
+                                f"Mean ranks of the tuned J over {over} (Friedman p = {f['p']:.3g})"),
+             f"cd_diagram_{k}.html", f"Critical-difference diagram over {', '.join(f['problems'])} "
+             f"(Nemenyi CD {f['cd']:.3g}; bars join algorithms not told apart)")
+    for a in v.cmp.get("anytime", []):
+        curves_ecdf = {name: (s["ecdf"]["evaluations"], s["ecdf"]["fraction"]) for name, s in a["setups"].items()}
+        if curves_ecdf:
+            tag = re.sub(r"[^A-Za-z0-9]+", "_", a["problem"]).strip("_")
+            save(figures.ecdf(curves_ecdf, f"Fixed-target ECDF on {a['problem']} (J_best·(1 + 10^-k), k = 1…4)"),
+                 f"ecdf_{tag}.html", f"Fixed-target ECDF on {a['problem']}: fraction of (seed, target) pairs "
+                 "reached by evaluations")
     scenarios = scenario_names(config)
     for scen in scenarios:
         if get_scenario(scen).kind == "step":
