@@ -50,10 +50,33 @@ class ValidationErrorPublic(_Public):
     detail: list[FieldErrorPublic]
 
 
+class JobConfigPublic(_Public):
+    """A job's full, explicit configuration (``quadtune.jobs.config.normalize_config``): what it
+    tuned, with every default filled in, and how it is evaluated. It decides the result; the job's
+    set-up for comparisons is this less the seed (docs/api.md "Comparison")."""
+
+    algorithm: Algorithm
+    scenarios: list[ScenarioSpecModel] = Field(description="the tuning scenarios (the objective averages them)")
+    population: int
+    iterations: int
+    seed: int
+    wind_seeds: list[int] = Field(description="tuning winds ([]: none)")
+    alpha: float = Field(description="eq. 6's overshoot weight")
+    duration: float | None = Field(None, description="the tuning flights' length in s (null: each scenario's own)")
+    hyper: dict[str, float] = Field(description="the optimizer's hyper-parameters, defaults filled in")
+    lower: list[float] = Field(description="the 18 gains' lower search bounds")
+    upper: list[float] = Field(description="the 18 gains' upper search bounds")
+    eval_scenarios: list[ScenarioSpecModel] | None = Field(
+        None, description="the evaluation flights' scenarios (null for older jobs: the paper's)")
+    eval_wind_seed: int | None = Field(None, description="the wind of the evaluation flights with wind")
+
+
 class JobPublic(_Public):
     id: int
     experiment_id: int | None = None
     label: str
+    tags: list[str] = Field(default_factory=list, description="short labels, each once ([] when none)")
+    notes: str = Field("", description="free text (\"\" when none)")
     status: JobStatus
     algorithm: Algorithm
     scenario: NamedScenario = Field(description="the type of its first tuning scenario")
@@ -82,7 +105,7 @@ class JobPublic(_Public):
     engine_version: int = Field(1, description="quadtune.version.ENGINE_VERSION of the code that made the job: "
                                 "the version of the numbers (1 for jobs stored before it was recorded)")
     attempts: int | None = None
-    config: dict[str, Any]
+    config: JobConfigPublic
 
 
 class JobListPublic(_Public):
@@ -159,9 +182,18 @@ EvaluationRowPublic = create_model(
 
 
 class TrajectoryPublic(_Public):
+    """One stored flight (``quadtune.sim.trajectory.Trajectory``): N steps of 10 ms, N + 1 samples."""
+
     job_id: int
     scenario: NamedScenario
     wind: bool
+    t: list[float] = Field(description="the N + 1 sample times, s")
+    position: list[list[float]] = Field(description="N + 1 × [x, y, z], m")
+    reference: list[list[float]] = Field(description="N + 1 × the reference [x, y, z], m")
+    attitude: list[list[float]] = Field(description="N + 1 × [roll, pitch, yaw], rad")
+    wind_force: list[list[float]] = Field(description="N × [Fx, Fy, Fz], N (held over each step)")
+    control: list[list[float]] = Field(description="N × [U_z, U_phi, U_theta, U_psi]")
+    diverged: bool
 
 
 class ExperimentPublic(_Public):
@@ -172,6 +204,7 @@ class ExperimentPublic(_Public):
     config: dict[str, Any]
     job_ids: list[int]
     status_counts: dict[str, int]
+    notes: str = Field("", description="free text (\"\" when none)")
 
 
 class ExperimentDetailPublic(ExperimentPublic):
@@ -619,32 +652,110 @@ class InfoPublic(_Public):
     viser_url: str | None = None
     database: str
     token_required: bool
+    executor: str = Field(description="local (the worker pool) or dask (--dask-scheduler)")
+    threads: int | None = Field(None, description="numba threads in all")
+    dask_scheduler: str | None = Field(None, description="the Dask scheduler's address (null: local)")
+    executor_connected: bool = Field(description="false while the Dask scheduler is unreachable")
 
 
 class JobStatusesPublic(_Public):
     """quadtune.store.status.JobStatus and its groups: the dashboard takes its status list from here."""
 
-    all: list[str] = Field(description="every job status, in life-cycle order")
-    finished: list[str] = Field(description="statuses a job does not leave (unless deleted)")
-    active: list[str] = Field(description="waiting for or holding a worker (cancel applies)")
-    retryable: list[str] = Field(description="statuses that retry accepts")
+    all: list[JobStatus] = Field(description="every job status, in life-cycle order")
+    finished: list[JobStatus] = Field(description="statuses a job does not leave (unless deleted)")
+    active: list[JobStatus] = Field(description="waiting for or holding a worker (cancel applies)")
+    retryable: list[JobStatus] = Field(description="statuses that retry accepts")
+
+
+class AlgorithmMetaPublic(_Public):
+    defaults: dict[str, float] = Field(description="its hyper-parameters' defaults")
+
+
+class LimitsPublic(_Public):
+    """The budgets a submission must keep (docs/api.md "Info and form metadata")."""
+
+    population_min: int
+    population_max: int
+    iterations_min: int
+    iterations_max: int
+    budget_max: int = Field(description="population × iterations")
+    seeds_max: int
+    wind_seeds_max: int
+    batch_jobs_max: int
+    flight_seconds_max: float
+    max_body_bytes: int
+
+
+class JobDefaultsPublic(_Public):
+    algorithm: Algorithm
+    scenario: NamedScenario
+    population: int
+    iterations: int
+    seed: int
+    alpha: float
+    wind_seeds: list[int]
+
+
+class PresetPublic(_Public):
+    algorithms: list[Algorithm]
+    scenarios: list[NamedScenario]
+    population: int
+    iterations: int
+    seeds: list[int]
+
+
+class RobustnessDefaultsPublic(_Public):
+    samples: int
+    spread: float | dict[str, float]
+    scenario: NamedScenario
+    wind: bool
+
+
+class RobustnessFormPublic(_Public):
+    defaults: RobustnessDefaultsPublic
+    samples_max: int
+    spread_max: float
+
+
+class CrosscheckDefaultsPublic(_Public):
+    sim: str
+    mode: str
+    scenario: NamedScenario
+    duration: float | None = None
+    wind_seed: int | None = None
+
+
+class CrosscheckFormPublic(_Public):
+    defaults: CrosscheckDefaultsPublic
+    modes: list[str]
+    duration_max: float
+    unavailable: str | None = Field(None, description="null, or why this service cannot fly RotorPy")
 
 
 class MetaPublic(_Public):
-    algorithms: dict[str, Any]
-    scenarios: list[str]
-    paper_scenarios: list[str]
+    algorithms: dict[str, AlgorithmMetaPublic] = Field(description="tuner name → its hyper-parameters' defaults")
+    scenarios: list[NamedScenario]
+    paper_scenarios: list[NamedScenario]
     gain_names: list[str]
     lower_bounds: list[float]
     upper_bounds: list[float]
     metric_fields: list[str]
     job_statuses: JobStatusesPublic
-    limits: dict[str, float | int]
-    defaults: dict[str, Any]
-    presets: dict[str, Any]
-    robustness: dict[str, Any] = Field(description="the robustness study form: defaults, samples_max, spread_max")
-    crosscheck: dict[str, Any] = Field(description="the cross-check form: defaults, modes, duration_max, unavailable "
-                                                   "(null, or why this service cannot fly RotorPy)")
+    limits: LimitsPublic
+    defaults: JobDefaultsPublic
+    presets: dict[str, PresetPublic]
+    robustness: RobustnessFormPublic = Field(description="the robustness study form")
+    crosscheck: CrosscheckFormPublic = Field(description="the cross-check form")
+    dt: float = Field(description="the simulation step, s")
+    scenario_durations: dict[str, float] = Field(description="named scenario → its flight length, s")
+    palette: list[str] = Field(description="plot colours (#rrggbb), in order")
+    algorithm_colours: dict[str, str] = Field(description="tuner → its plot colour")
+
+
+class ViewerSelectionPublic(_Public):
+    jobs: list[int]
+    scenario: str | None = None
+    wind: bool
 
 
 class ViewerInfoPublic(_Public):
@@ -653,6 +764,8 @@ class ViewerInfoPublic(_Public):
     url: str | None = None
     embed_url: str | None = None
     selection_path: str
+    instance: str | None = Field(None, description="changes whenever the service restarts (null: viewer off)")
+    selection: ViewerSelectionPublic | None = Field(None, description="what the ``tab`` shows now (null: none)")
 
 
 def _err(description: str, model: type[BaseModel] = ErrorPublic) -> dict:
