@@ -269,3 +269,45 @@ def test_stability_linearises_the_chosen_model():
     assert not stability(STABLE_GAINS, params=slow).stable  # measured: |z| = 1.003
     assert simulate(STABLE_GAINS, "step", params=slow).diverged
     assert not simulate(STABLE_GAINS, "step", params=ROTORS).diverged
+
+
+# --- the choices where users make them ----------------------------------------------------------------
+
+
+def test_cli_flies_the_chosen_vehicle(tmp_path, capsys):
+    from quadtune.cli import main
+
+    rotors = tmp_path / "rotors.json"
+    rotors.write_text(json.dumps({"layout": "x", "motor_time_constant": 0.02}))
+    out = tmp_path / "tuned.json"
+    flags = ["--attitude-input", "torque", "--dynamics", "rigid-body", "--rotors", str(rotors)]
+    assert main(["tune", "-a", "pso", "-n", "8", "-i", "2", "-q", "-o", str(out), *flags]) == 0
+    doc = json.loads(out.read_text())
+    vehicle = QuadParams(attitude_input="torque", dynamics="rigid-body",
+                         rotors=RotorParams(layout="x", motor_time_constant=0.02))
+    assert QuadParams.from_dict(doc["vehicle"]) == vehicle
+    expected = tune("pso", "step", 8, 2, 0, params=vehicle)
+    assert doc["cost"] == expected.cost and doc["gains"] == expected.gains.tolist()
+    capsys.readouterr()
+    assert main(["evaluate", str(out), "-s", "step", "--json", *flags]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    direct = simulate(expected.gains, "step", params=vehicle)
+    assert rows[0]["rmse"] == pytest.approx(float(np.sqrt(np.trapezoid(np.sum(direct.error ** 2, axis=1),
+                                                                      direct.t) / direct.t[-1])), rel=1e-9)
+    assert main(["analyze", str(out), "--samples", "0", "--json", *flags]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["vehicle"] == vehicle.to_dict() and "thrust_1" in doc["stability"]["states"]
+
+
+def test_cli_refuses_a_vehicle_that_cannot_hover(tmp_path):
+    from tests.test_cli import run
+
+    rotors = tmp_path / "weak.json"
+    rotors.write_text(json.dumps({"thrust_to_weight": 0.9}))
+    gains = tmp_path / "gains.json"
+    gains.write_text(json.dumps(STABLE_GAINS.tolist()))
+    r = run("evaluate", str(gains), "--rotors", str(rotors))
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1 and "cannot lift" in r.stderr and "weak.json" in r.stderr
+    r = run("analyze", str(gains), "--attitude-input", "moment")
+    assert r.returncode == 2 and "--attitude-input" in r.stderr

@@ -102,6 +102,35 @@ def _scenario_arg(text: str):
     return get_scenario(scenario_spec(text))
 
 
+def add_vehicle_arguments(parser: argparse.ArgumentParser) -> None:
+    """The vehicle model's choices (docs/engine.md, "The vehicle model"); the defaults are eq. 1
+    as printed with ideal actuators."""
+    from quadtune.model import AttitudeInput, Dynamics
+
+    parser.add_argument("--attitude-input", default=AttitudeInput.LEVER.value, choices=[v.value for v in AttitudeInput],
+                        help="body moments L·U (lever: eq. 1 as printed, the default) or U (torque: §3.1)")
+    parser.add_argument("--dynamics", default=Dynamics.PAPER.value, choices=[v.value for v in Dynamics],
+                        help="eq. 1's Euler-angle model (paper, the default) or the rigid body")
+    parser.add_argument("--rotors", default=None, metavar="FILE",
+                        help="JSON file of RotorParams fields ({} for the documented defaults): rotors, thrust "
+                             "limits and motor lag instead of ideal actuators")
+
+
+def _vehicle(args):
+    """The QuadParams of ``add_vehicle_arguments``' flags (a bad rotors file: one line, exit 2)."""
+    from quadtune.model import QuadParams
+
+    rotors = None
+    if args.rotors is not None:
+        rotors = read_json_file(args.rotors, "rotors file (--rotors)")
+        if not isinstance(rotors, dict):
+            raise ConfigError(f"rotors file {args.rotors}: expected a JSON object of rotor fields")
+    try:
+        return QuadParams(attitude_input=args.attitude_input, dynamics=args.dynamics, rotors=rotors)
+    except ConfigError as exc:
+        raise ConfigError(f"{exc}" if args.rotors is None else f"rotors file {args.rotors}: {exc}") from None
+
+
 def add_job_arguments(parser: argparse.ArgumentParser) -> None:
     """The flags that define one tuning run: one spec for ``tune`` (runs it here) and ``submit``
     (queues it on a service, ``quadtune.cli_service``), so the two take the same run the same way.
@@ -142,6 +171,7 @@ def _cmd_tune(args) -> int:
     from quadtune.version import code_version
 
     scenarios = [_scenario_arg(s) for s in args.scenario]
+    vehicle = _vehicle(args)
     if problems := repeated_errors(args.wind or [], "--wind"):
         raise UsageError(problems[0])
     if args.out:  # before the run, not after its minutes
@@ -157,12 +187,13 @@ def _cmd_tune(args) -> int:
     result = tune(
         args.algorithm, scenarios, args.population, args.iterations, args.seed,
         wind=args.wind or None, alpha=args.alpha, duration=args.duration, hyper=_hyper(args.hyper),
-        callback=progress, prune=args.prune,
+        callback=progress, prune=args.prune, params=vehicle,
     )
     if not args.quiet:
         print(file=sys.stderr)
     doc = result.to_dict()
     doc["code_version"] = code_version()
+    doc["vehicle"] = vehicle.to_dict()
     text = json.dumps(doc, indent=2)
     if args.out:
         Path(args.out).write_text(text + "\n")
@@ -190,7 +221,8 @@ def _cmd_evaluate(args) -> int:
     winds = [None] if args.wind is None else [args.wind]
     if args.both:
         winds = [None, 0 if args.wind is None else args.wind]
-    rows = evaluate_gains(gains, scenarios, winds)
+    vehicle = _vehicle(args)
+    rows = evaluate_gains(gains, scenarios, winds, params=vehicle)
     if args.json:
         doc = [{"scenario": e.scenario, "wind_seed": e.wind_seed, "diverged": e.diverged, **e.metrics} for e in rows]
         print(json.dumps(doc, indent=2))
@@ -229,15 +261,17 @@ def _cmd_analyze(args) -> int:
 
     gains = _load_gains(args.gains)
     scenario = _scenario_arg(args.scenario)
-    st = stability(gains)
+    vehicle = _vehicle(args)
+    st = stability(gains, params=vehicle)
     rob = None
     if args.samples:
         rob = robustness(gains, scenario, samples=args.samples, seed=args.seed, spread=args.spread,
-                         wind=True if args.wind else None)
+                         wind=True if args.wind else None, params=vehicle)
     if args.json:
-        print(json.dumps({"stability": st.to_dict(), "robustness": None if rob is None else rob.summary()},
-                         indent=2, allow_nan=False))
+        print(json.dumps({"vehicle": vehicle.to_dict(), "stability": st.to_dict(),
+                          "robustness": None if rob is None else rob.summary()}, indent=2, allow_nan=False))
         return 0
+    print(f"vehicle: {vehicle.describe()}")
     verdict = "STABLE" if st.stable else "UNSTABLE (" + ", ".join(st.unstable_axes) + ")"
     print(f"stability at hover (discrete closed loop, dt = {st.dt} s, |z| < 1): {verdict}; "
           f"spectral radius {st.spectral_radius:.9f}")
@@ -324,6 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fly every candidate to the end (the same result as the default exact early "
                         "abandoning, with more simulation work; docs/engine.md)")
     t.add_argument("--quiet", "-q", action="store_true")
+    add_vehicle_arguments(t)
     t.set_defaults(func=_cmd_tune)
 
     e = sub.add_parser("evaluate", help="fly gains from a JSON file and print the metrics table")
@@ -334,6 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--wind", type=_wind, default=None, help="wind seed, or 'none' (default)")
     e.add_argument("--both", action="store_true", help="evaluate without and with wind")
     e.add_argument("--json", action="store_true", help="print JSON rows instead of a table")
+    add_vehicle_arguments(e)
     e.set_defaults(func=_cmd_evaluate)
 
     an = sub.add_parser("analyze", help="stability at hover, loop margins and Monte Carlo robustness of gains")
@@ -348,6 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
     an.add_argument("--seed", type=int, default=defaults.SEED,
                     help=f"the study's seed: vehicles and winds (default {defaults.SEED})")
     an.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    add_vehicle_arguments(an)
     an.set_defaults(func=_cmd_analyze)
 
     x = sub.add_parser("crosscheck", help="fly gains in RotorPy beside quadtune's prediction (quadtune[rotorpy])")
