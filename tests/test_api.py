@@ -79,7 +79,7 @@ def test_submit_progress_results(server, client):
     assert conv[-1]["best_cost"] == done["best_cost"]
     # SSE: progress events (the job was subscribed to possibly after a few iterations) and the final job event
     kinds = [k for k, _ in events]
-    assert "progress" in kinds or done["elapsed_s"] < 0.5, kinds
+    assert "progress" in kinds or done["tuning_s"] < 0.5, kinds
     finals = [d for k, d in events if k == "job" and d["status"] == "succeeded"]
     assert finals and finals[-1]["gains"] == done["gains"]
     evals = client.get(f"/api/jobs/{job['id']}/evaluations").json()
@@ -99,7 +99,8 @@ def test_submit_progress_results(server, client):
     rows = client.get("/api/export/jobs.json", params={"jobs": str(job["id"])}).json()
     assert rows[0]["best_cost"] == done["best_cost"] and rows[0]["kp_x"] == done["gains"][0]
     csv_text = client.get("/api/export/metrics.csv", params={"jobs": str(job["id"])}).text
-    assert csv_text.splitlines()[0].startswith("job_id,algorithm,seed,scenario") and len(csv_text.splitlines()) == 7
+    assert csv_text.splitlines()[0].startswith("job_id,label,algorithm,seed,tuning_scenario,scenario")
+    assert len(csv_text.splitlines()) == 7
     assert len(client.get("/api/export/convergence.csv", params={"jobs": str(job["id"])}).text.splitlines()) == 13
 
 

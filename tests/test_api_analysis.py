@@ -4,6 +4,7 @@ page's panels in Chromium)."""
 from __future__ import annotations
 
 import json
+import math
 import threading
 
 import httpx
@@ -130,6 +131,13 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     verdict = page.wait_for_selector("#stability-verdict")
     assert verdict.get_attribute("data-stable") == str(stab["stable"]).lower()
     page.wait_for_function("() => document.getElementById('pole-map').data?.length === 2")
+    # the s-plane by default (s = ln z / dt: the poles crowding z = 1 spread out), the z-plane a click away
+    nonzero = [e for e in stab["eigenvalues"] if math.hypot(*e) > 1e-12]
+    s_re = page.evaluate("document.getElementById('pole-map').data[1].x")
+    assert s_re == pytest.approx([math.log(math.hypot(*e)) / stab["dt"] for e in nonzero], rel=1e-9, abs=1e-9)
+    assert (max(s_re) < 0) == stab["stable"]
+    page.click("#pole-plane")
+    page.wait_for_function("() => document.getElementById('pole-map')._fullLayout.xaxis.title.text === 'Re z'")
     n_poles = page.evaluate("document.getElementById('pole-map').data[1].x.length")
     assert n_poles == len(stab["eigenvalues"])
     assert page.locator("#margins-table tbody tr").count() == 6
@@ -149,8 +157,9 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     page.select_option("#rob-scenario", "step")  # the job's own tuning scenario: its tiny budget flies it
     page.uncheck("#rob-wind")
     page.click("#rob-start")
-    page.wait_for_function("() => /Study #\\d+ queued/.test(document.getElementById('rob-message').textContent)")
-    study_id = int(page.inner_text("#rob-message").split("#")[1].split()[0])
+    # read in the same poll that sees it: the message goes once the study has ended (issue 26)
+    study_id = int(page.wait_for_function(
+        "() => /Study #(\\d+) queued/.exec(document.getElementById('rob-message').textContent)?.[1]").json_value())
     caption = "(document.querySelector('#rob-quantiles caption')?.textContent ?? '')"
     page.wait_for_function(f"() => {caption}.startsWith('Study #{study_id}:')", timeout=120_000)
     success = page.wait_for_selector("#rob-success")
@@ -163,6 +172,8 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     finished = page.evaluate("document.getElementById('rob-itae').data[0].x.length")
     assert finished == round(rate * 12)
     assert page.locator("#rob-quantiles tbody tr").count() == 4
+    # issue 26: "Study #N queued" does not stay up once the study has ended
+    page.wait_for_function("() => document.getElementById('rob-message').textContent === ''")
     browser.screenshot(page, "job-analysis")
 
 

@@ -215,8 +215,9 @@ def test_an_empty_csv_export_still_has_its_header(client):
     job = client.post("/api/jobs", json={"algorithm": "random", "population": 1000, "iterations": 600,
                                          "duration": 0.5, "label": "header check"}).json()
     assert client.post(f"/api/jobs/{job['id']}/cancel").json()["status"] == "cancelled"  # no metrics, ever
-    for kind, first in (("jobs", "id,experiment_id,label"), ("convergence", "job_id,iteration,best_cost"),
-                        ("metrics", "job_id,algorithm,seed,scenario,wind,wind_seed,diverged,exit_reason,rmse")):
+    whose = "job_id,label,algorithm,seed,tuning_scenario"  # every row names its run (issue 26)
+    for kind, first in (("jobs", "id,experiment_id,label"), ("convergence", f"{whose},iteration,best_cost"),
+                        ("metrics", f"{whose},scenario,wind,wind_seed,diverged,exit_reason,rmse")):
         body = client.get(f"/api/export/{kind}.csv", params={"jobs": job["id"]}).text
         lines = body.splitlines()
         assert lines and lines[0].startswith(first), (kind, body)

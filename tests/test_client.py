@@ -65,7 +65,7 @@ def test_compare_and_export(qt):
     assert sorted(r.id for r in rows) == sorted(ids)
     assert all(r.kp_x is not None for r in rows)
     csv_text = qt.export("metrics", "csv", job_ids=ids[:1])
-    assert isinstance(csv_text, str) and csv_text.startswith("job_id,algorithm,seed,scenario")
+    assert isinstance(csv_text, str) and csv_text.startswith("job_id,label,algorithm,seed,tuning_scenario,scenario")
     exp = qt.submit_experiment(algorithms=["random"], seeds=[0, 1], population=4, iterations=1)
     assert len(exp.jobs) == 2 and qt.experiment(exp.id).job_ids == [j.id for j in exp.jobs]
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import re
+from pathlib import Path
 
 import httpx
 import pytest
@@ -61,13 +62,45 @@ def _open(page, url: str, route: str) -> None:
     page.wait_for_selector("#live-status[data-state='live']")
 
 
+# What "fits" means at a width (issue 26): the page never scrolls sideways; a table box never runs past
+# the screen, and a table wider than its box scrolls inside it (at 1400 px only the config diff, up to
+# 12 runs side by side, may: Table 3/4 blocks, the jobs and metrics tables fit); a caption spans its
+# table (on a phone it had shrunk to one word a line); no plot toolbar covers a plot title; a plot is
+# no wider than the screen and its text is at least 11 px.
 FITS = """() => {
   const doc = document.documentElement;
   const out = [];
-  if (doc.scrollWidth > window.innerWidth + 1) out.push(`page ${doc.scrollWidth} > ${window.innerWidth}`);
+  const W = window.innerWidth;
+  if (doc.scrollWidth > W + 1) out.push(`page ${doc.scrollWidth} > ${W}`);
+  const visible = (el) => el.getClientRects().length > 0 && !el.closest('[hidden], details:not([open])');
   for (const w of document.querySelectorAll('.table-wrap')) {
+    if (!visible(w)) continue;
     const t = w.querySelector('table');
-    if (w.scrollWidth > w.clientWidth + 1) out.push(`table ${t?.id || t?.className} ${w.scrollWidth}`);
+    const name = t?.id || t?.className;
+    const right = w.getBoundingClientRect().right;
+    if (right > W + 1) out.push(`table box ${name} ends at ${right}`);
+    const scrolls = w.scrollWidth > w.clientWidth + 1;
+    const own = ['auto', 'scroll'].includes(getComputedStyle(w).overflowX);
+    if (scrolls && !own) out.push(`table ${name} overflows its box`);
+    if (scrolls && W >= 1400 && t?.id !== 'config-diff-table') {
+      out.push(`table ${name} ${w.scrollWidth} > ${w.clientWidth}`);
+    }
+  }
+  for (const c of document.querySelectorAll('caption')) {
+    const t = c.closest('table');
+    if (!visible(c) || c.classList.contains('sr-only')) continue;
+    if (c.getBoundingClientRect().width < 0.6 * Math.min(t.getBoundingClientRect().width, W - 40))
+      out.push(`caption "${c.textContent.slice(0, 30)}" ${Math.round(c.getBoundingClientRect().width)} px wide`);
+  }
+  const hit = (a, b) => a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom;
+  for (const p of document.querySelectorAll('.plotted')) {
+    if (!visible(p) || !p._fullLayout) continue;
+    const bar = p.querySelector('.modebar');
+    for (const title of p.querySelectorAll('.gtitle')) {
+      if (bar && hit(bar.getBoundingClientRect(), title.getBoundingClientRect())) out.push(`toolbar on ${p.id}`);
+    }
+    if (p._fullLayout.width > W) out.push(`plot ${p.id} ${p._fullLayout.width} px wide`);
+    if (p._fullLayout.font.size < 11) out.push(`plot ${p.id} text ${p._fullLayout.font.size} px`);
   }
   return out;
 }"""
@@ -106,6 +139,52 @@ def test_experiment_rename_and_notes_over_rest(client, runs):
     assert client.patch("/api/experiments/9999", json={"name": "x"}).status_code == 404
 
 
+def test_bounds_and_hyper_parameters_are_refused_by_field_in_plain_words(client):
+    """Issue 26: a negative lower bound (gains are non-negative) and a bound of 1e9 are 422s naming
+    the bound, in a sentence (not pydantic's "Input should be…"); a bad hyper-parameter names itself
+    in loc, for a job and for each algorithm of an experiment."""
+    lower = [0.0] * 18
+    lower[3] = -1.0
+    upper = [8.0] * 18
+    upper[5] = 1e9
+    r = client.post("/api/jobs", json={"algorithm": "fpa", "lower": lower, "upper": upper, **TINY})
+    assert r.status_code == 422, r.text
+    by_loc = {tuple(d["loc"]): d["msg"] for d in r.json()["detail"]}
+    assert set(by_loc) == {("body", "lower", 3), ("body", "upper", 5)}, by_loc
+    assert all("between 0 and 1,000,000" in m and "non-negative" in m for m in by_loc.values()), by_loc
+    assert not any(m.startswith(("Input should", "Value error")) for m in by_loc.values())
+    r = client.post("/api/jobs", json={"algorithm": "fpa", "hyper": {"p": 7}, **TINY})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "hyper", "p"], r.text
+    assert r.json()["detail"][0]["msg"] == "fpa hyper-parameter p must be a finite number in [0, 1]"
+    r = client.post("/api/experiments", json={"algorithms": ["pso", "cmaes"], "hyper": {"cmaes": {"sigma0": 2}},
+                                               **TINY})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "hyper", "cmaes", "sigma0"], r.text
+    meta = client.get("/api/meta").json()
+    assert meta["limits"]["gain_bound_max"] == 1e6 and meta["algorithms"]["fpa"]["ranges"]["p"] == [0.0, 1.0]
+
+
+def test_elapsed_is_wall_time_and_exports_say_whose_rows_they_are(client, runs):
+    """Issue 26: elapsed_s is the job's wall time (start to end: start-up, tuning, evaluation
+    flights), the tuning loop alone is tuning_s; a convergence CSV names its job in every row and in
+    its file name; /api/estimate gives the speed the forms estimate with."""
+    from datetime import datetime
+
+    job = client.get(f"/api/jobs/{runs['pair'][0]}").json()
+    wall = (datetime.fromisoformat(job["finished_at"]) - datetime.fromisoformat(job["started_at"])).total_seconds()
+    assert job["elapsed_s"] == pytest.approx(wall, abs=1e-3)
+    assert 0 < job["tuning_s"] < job["elapsed_s"]
+    r = client.get("/api/export/convergence.csv", params={"jobs": str(job["id"])})
+    assert f'filename="convergence-job-{job["id"]}.csv"' in r.headers["content-disposition"]
+    header, first = r.text.splitlines()[:2]
+    assert header.startswith("job_id,label,algorithm,seed,tuning_scenario,iteration")
+    assert first.startswith(f"{job['id']},{job['label']},{job['algorithm']},{job['seed']},step,0,")
+    r = client.get("/api/export/metrics.csv", params={"experiment_id": runs["experiment"]})
+    assert f'filename="metrics-experiment-{runs["experiment"]}.csv"' in r.headers["content-disposition"]
+    speed = client.get("/api/estimate").json()
+    assert speed["workers"] == 2 and speed["flight_seconds_per_s"] > 0 and speed["overhead_s"] >= 0
+    assert speed["source"] == "default" and speed["measured_jobs"] == 0  # tiny jobs do not time the kernel
+
+
 # ---- pages ----------------------------------------------------------------------------------------
 
 
@@ -131,6 +210,67 @@ def test_job_page_edits_tags_and_notes_and_jobs_page_finds_them(page, browser, s
     assert "tuned" in cell and NOTE in cell
     assert "q=keep" in page.url
     page.fill("#filter-text", "")
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_form_puts_each_error_beside_its_field_and_drops_stale_ones(page, server, width):
+    """Issue 26: a hyper-parameter out of its range, a bound of 1e9 and a negative lower bound are
+    refused beside their fields (not in the banner), in words; editing a field drops its message."""
+    page.set_viewport_size({"width": width, "height": 900})
+    _open(page, server.url, "#/new")
+    page.fill("#f-hyper-fpa-p", "7")
+    page.click("#bounds-details summary")
+    page.fill("#f-upper-5", "1e9")
+    page.fill("#f-lower-3", "-1")
+    page.click("#submit")
+    page.wait_for_selector("#f-hyper-fpa-p[aria-invalid='true']")
+    beside = {f: page.inner_text(f"#err-{f}") for f in ("hyper-fpa-p", "upper-5", "lower-3")}
+    assert beside["hyper-fpa-p"] == "must be at most 1", beside
+    assert beside["upper-5"] == "must be at most 1,000,000" and beside["lower-3"] == "must be at least 0", beside
+    assert page.inner_text("#form-errors") == ""  # nothing only in the banner
+    page.fill("#f-upper-5", "3")
+    assert page.get_attribute("#f-upper-5", "aria-invalid") is None
+    assert page.inner_text("#err-upper-5") == ""
+    assert page.get_attribute("#f-lower-3", "aria-invalid") == "true"  # the others keep theirs
+
+
+def test_paper_preset_says_what_it_queues_and_how_long_before_submitting(page, server, client):
+    """Issue 26: the preset's toast and the estimate name the jobs /api/meta's preset queues (the
+    same count docs/dashboard.md gives), with a time from /api/estimate before anything is sent."""
+    preset = client.get("/api/meta").json()["presets"]["paper"]
+    n = len(preset["algorithms"]) * len(preset["seeds"]) * len(preset["scenarios"])
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "dashboard.md").read_text()
+    assert f"{n} jobs" in docs and all(a in docs for a in ("FPA, PSO and CMA-ES", "step, circle and lemniscate"))
+    _open(page, server.url, "#/new")
+    page.wait_for_function("() => document.getElementById('estimate').textContent.startsWith('Estimated time')")
+    assert "1 job(s)" in page.inner_text("#estimate")
+    page.click("#preset-paper")
+    page.wait_for_function(f"() => document.getElementById('estimate').textContent.includes('for {n} job(s)')")
+    assert f"{n} jobs" in page.inner_text("#toasts")
+    speed = client.get("/api/estimate").json()
+    assert f"on {speed['workers']} worker(s)" in page.inner_text("#estimate")
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_jobs_list_shows_labels_and_clears_its_filters(page, browser, server, runs, width):
+    """Issue 26: the label is a column; status=all from an old link is the "all" filter, not a
+    blank one; *Clear filters* drops every filter of a past visit (and from the URL)."""
+    page.set_viewport_size({"width": width, "height": 900})
+    _open(page, server.url, "#/jobs?status=all&algorithm=pso")
+    page.wait_for_selector("#jobs-table tbody tr[data-job-id]")
+    assert page.input_value("#filter-status") == "" and page.input_value("#filter-algorithm") == "pso"
+    label = page.locator(f"#jobs-table tr[data-job-id='{runs['pair'][1]}'] td.label-cell").inner_text()
+    assert label == "pso step seed 0"
+    assert page.locator("#jobs-table th[data-key='label']").count() == 1
+    shown = page.locator("#jobs-table tbody tr[data-job-id]").count()
+    _open(page, server.url, "#/jobs")  # a later visit: the last filters of the session still apply
+    page.wait_for_function(f"() => document.querySelectorAll('#jobs-table tbody tr[data-job-id]').length === {shown}")
+    assert page.is_enabled("#clear-filters")
+    page.click("#clear-filters")
+    page.wait_for_function("() => !location.hash.includes('algorithm=')")
+    assert page.input_value("#filter-algorithm") == "" and page.is_disabled("#clear-filters")
+    assert page.locator("#jobs-table tbody tr[data-job-id]").count() > shown
+    _fits(page, browser, f"dashboard-jobs-cleared-{width}")
 
 
 def test_robust_job_is_titled_by_all_its_scenarios(page, server, runs):
@@ -307,6 +447,7 @@ def test_no_page_scrolls_sideways_at_390_and_1400_px(page, browser, server, runs
             page.wait_for_selector("#export-html")
             page.wait_for_function("() => document.getElementById('viser')?.src")
             page.wait_for_load_state("load")
+            assert page.get_attribute("meta[name=viewport]", "content") == "width=device-width, initial-scale=1"
         else:
             _open(page, server.url, route)
             page.wait_for_selector("main h1")

@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from quadtune.defaults import ALGORITHM_COLOURS, rgb
 from quadtune.viewer import MemoryViewerSource, RunSpec, Selection, build_scene, pose_at
 from quadtune.viewer.pose import euler_to_wxyz
-from quadtune.viewer.scene import ROOT, camera_framing, stable_colours, wind_arrow_length, wind_text
+from quadtune.viewer.scene import ROOT, algorithm_colours, camera_framing, wind_arrow_length, wind_text
 from quadtune.viewer.server import load_runs
 from quadtune.viewer.source import resolve, tab_from_path
 
@@ -200,9 +201,13 @@ def test_selection_path_and_defaults(source):
     assert load_runs(source, Selection((1, 2), "lemniscate", False))[0].key == "job1"  # job 2 has none
 
 
-def test_a_job_keeps_its_colour_when_runs_are_added():
-    """Run colours follow the job, not its place in the selection (adding a run recolours none)."""
-    before = dict(zip([3, 7], stable_colours([3, 7])))
-    after = dict(zip([3, 5, 7], stable_colours([3, 5, 7])))
-    assert before[3] == after[3] and before[7] == after[7]
-    assert len(set(stable_colours([1, 9, 17]))) == 3  # a shared slot moves to the next free colour
+def test_a_run_is_drawn_in_its_algorithms_colour():
+    """Issue 26: the viewer colours by algorithm (the dashboard's and reports' palette), not by job id;
+    a second run of an algorithm gets a shade of its colour (by id order), and adding a run of another
+    algorithm recolours none."""
+    fpa, pso = rgb(ALGORITHM_COLOURS["fpa"]), rgb(ALGORITHM_COLOURS["pso"])
+    assert algorithm_colours([(7, "fpa")])[7] == fpa == algorithm_colours([(3, "pso"), (7, "fpa")])[7]
+    assert algorithm_colours([(3, "pso")])[3] == pso
+    before = algorithm_colours([(3, "fpa"), (9, "fpa")])
+    after = algorithm_colours([(9, "fpa"), (3, "fpa"), (5, "pso")])
+    assert before == {k: after[k] for k in before} and before[3] == fpa and before[9] != fpa

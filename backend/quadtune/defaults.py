@@ -28,6 +28,12 @@ ROBUST_EVAL_WIND_SEEDS = (0, 4, 5, 6, 7)
 ROBUST_HOLD_S = 2.0
 # Monte Carlo robustness studies (quadtune.robustness, `quadtune analyze`, the service, the report):
 # vehicles flown and each Table 1 parameter's relative spread, U(1 − spread, 1 + spread).
+# The kernel's throughput before any job has been measured on this machine: simulated flight-seconds
+# of a tuning run per second of the tuning loop, one job on the 2-core machine (paper-scale FPA,
+# 200 × 300 on the 30-s circle = 1.8 M flight-seconds, took 10–20 s: experiments/README.md). Only a
+# fallback: the service's time estimates use the jobs it has run (quadtune.jobs.estimate).
+FLIGHT_SECONDS_PER_S = 100_000.0
+JOB_OVERHEAD_S = 2.0  # a tiny job's wall time beyond its tuning loop (dispatch, evaluation flights): same source
 ROBUSTNESS_SAMPLES = 500
 ROBUSTNESS_SCENARIO = "circle"  # the flight each vehicle flies: the paper's wind test flies the circle
 ROBUSTNESS_SPREAD = 0.2

@@ -24,7 +24,12 @@ class QuadtuneError(Exception):
 
 class ConfigError(QuadtuneError, ValueError):
     """A configuration value is wrong: an unknown algorithm or scenario, bounds, a budget, a file
-    that does not parse. The message is one line that names the offending value."""
+    that does not parse. The message is one line that names the offending value; ``field``, where
+    given, is the key it is about (a hyper-parameter's name), so the API can put it in a 422's loc."""
+
+    def __init__(self, message: str, *, field: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
 
 
 class NotFound(QuadtuneError, LookupError):

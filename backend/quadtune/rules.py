@@ -25,6 +25,9 @@ SEEDS_MAX = 100  # seeds of one experiment or paper protocol (each is a job per 
 # Worker processes on one machine: each holds numba's compiled kernels (~0.2 GB); more than this is a
 # typo (a cluster scales out through --dask-scheduler instead).
 WORKERS_MAX = 64
+# A PID gain's search bound: gains are non-negative (a negative gain turns the loop's feedback into
+# positive feedback), and the upper end keeps a typo (1e9) from reaching the kernel as a bound.
+GAIN_BOUND_MAX = 1.0e6
 
 
 def budget_errors(population: int, iterations: int) -> list[str]:
@@ -104,3 +107,10 @@ def text_errors(text: str, name: str, *, multiline: bool = False) -> list[str]:
         return []
     return [f"{name} holds {_char_name(bad.group())} at position {bad.start()}; "
             "text must be printable Unicode" + ("" if multiline else " on one line")]
+
+
+def gain_bound_errors(value: float, name: str = "a gain bound") -> list[str]:
+    """A search bound of a PID gain lies in [0, GAIN_BOUND_MAX] (the API's and the form's rule)."""
+    if not 0.0 <= float(value) <= GAIN_BOUND_MAX:
+        return [f"{name} must lie between 0 and {GAIN_BOUND_MAX:,.0f} (gains are non-negative), not {value:g}"]
+    return []

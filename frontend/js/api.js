@@ -84,6 +84,7 @@ async function request(path, { method = "GET", body, query } = {}) {
 export const api = {
   info: () => request("/api/info"),
   meta: () => request("/api/meta"),
+  estimate: () => request("/api/estimate"),
   jobs: (query) => request("/api/jobs", { query }),
   job: (id) => request(`/api/jobs/${id}`),
   createJob: (body) => request("/api/jobs", { method: "POST", body }),

@@ -56,6 +56,16 @@ export function duration(seconds) {
   return `${hh} h ${String(m - hh * 60).padStart(2, "0")} min`;
 }
 
+/**
+ * A job's wall time in seconds: from its start to its end, to now while it runs (the server's
+ * `elapsed_s`, quadtune.store.serialize.wall_s, counted on here between updates). `tuning_s` is the
+ * tuning loop's share.
+ */
+export function wallSeconds(job, now = Date.now()) {
+  if (job.status === "running" && job.started_at) return Math.max(0, (now - Date.parse(job.started_at)) / 1000);
+  return job.elapsed_s || job.tuning_s || 0;
+}
+
 export function dateTime(iso) {
   if (!iso) return "—";
   const d = new Date(iso);

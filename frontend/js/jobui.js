@@ -2,7 +2,7 @@
 
 import { api } from "./api.js";
 import { h, toast } from "./dom.js";
-import { ACTIVE, duration, RETRYABLE, statusSymbol } from "./format.js";
+import { ACTIVE, duration, RETRYABLE, statusSymbol, wallSeconds } from "./format.js";
 
 export function statusBadge(status) {
   return h("span", { class: "status", dataset: { status } },
@@ -14,7 +14,7 @@ export function progressOf(job) {
   const max = job.iterations || 1;
   const value = Math.min(job.iteration ?? 0, max);
   const pct = Math.round((100 * value) / max);
-  let time = `${duration(job.elapsed_s)} elapsed`;
+  let time = `${duration(wallSeconds(job))} elapsed`;
   if (job.status === "running" || (job.status === undefined && value < max)) {
     time += job.eta_s !== null && job.eta_s !== undefined ? ` · ${duration(job.eta_s)} left` : " · estimating…";
   }

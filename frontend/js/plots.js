@@ -31,6 +31,20 @@ export function styleOf(i, name) {
 import { isDark, onThemeChange } from "./theme.js";
 
 const CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ["sendDataToCloud"] };
+// Below this width the plot toolbar is left out: on a phone it sat over the plot titles (and a tap
+// shows it), and pinch-zoom is there instead. Above it, titles sit at the left, the toolbar right.
+const NARROW = "(max-width: 720px)";
+
+function configNow() {
+  return window.matchMedia?.(NARROW).matches ? { ...CONFIG, displayModeBar: false } : CONFIG;
+}
+
+/** A plot title at the top left, out of the toolbar's way. */
+function leftTitle(title) {
+  if (!title) return title;
+  const t = typeof title === "string" ? { text: title } : title;
+  return { x: 0, xref: "paper", xanchor: "left", ...t };
+}
 
 export function plotlyReady() {
   return typeof window.Plotly !== "undefined";
@@ -71,7 +85,13 @@ export function draw(el, traces, layout = {}) {
     return Promise.resolve(null);
   }
   el.classList.add("plotted");
-  return window.Plotly.react(el, traces, { ...BASE_LAYOUT, ...themeLayout(), ...layout }, CONFIG);
+  const full = { ...BASE_LAYOUT, ...themeLayout(), ...layout };
+  if (full.title) { // the toolbar stands on the right edge, clear of the title in the top margin
+    full.title = leftTitle(full.title);
+    full.modebar = { orientation: "v", ...full.modebar };
+    full.margin = { ...BASE_LAYOUT.margin, ...full.margin, r: Math.max(full.margin?.r ?? 0, 36) };
+  }
+  return window.Plotly.react(el, traces, full, configNow());
 }
 
 /** Recolour every drawn plot when the theme changes (reference traces swap their ink too). */
@@ -86,8 +106,14 @@ onThemeChange((dark) => {
       if (t.marker?.color === from) out.marker = { ...t.marker, color: to };
       return out;
     });
-    window.Plotly.react(el, data, { ...el.layout, ...themeLayout(dark) }, CONFIG);
+    window.Plotly.react(el, data, { ...el.layout, ...themeLayout(dark) }, configNow());
   }
+});
+
+/** Crossing the narrow width (a rotated phone, a resized window) shows or hides the toolbars. */
+window.matchMedia?.(NARROW).addEventListener?.("change", () => {
+  if (!plotlyReady()) return;
+  for (const el of document.querySelectorAll(".plotted")) window.Plotly.react(el, el.data, el.layout, configNow());
 });
 
 export function extend(el, update, indices) {

@@ -95,7 +95,9 @@ class JobPublic(_Public):
     finished_at: Timestamp | None = None
     iteration: int | None = None
     evaluations: int | None = None
-    elapsed_s: float | None = None
+    elapsed_s: float | None = Field(None, description="wall time from the job's start to its end (to now while "
+                                    "it runs): start-up, tuning, evaluation flights and analyses")
+    tuning_s: float | None = Field(None, description="time inside the tuning loop alone (the optimizer's clock)")
     steps_simulated: int | None = None
     eta_s: float | None = None
     best_cost: float | None = None
@@ -147,7 +149,8 @@ class _JobExportRow(_Public):
     created_at: Timestamp | None = None
     started_at: Timestamp | None = None
     finished_at: Timestamp | None = None
-    elapsed_s: float | None = None
+    elapsed_s: float | None = Field(None, description="wall time, start to end")
+    tuning_s: float | None = Field(None, description="the tuning loop's own time")
     evaluations: int | None = None
     best_cost: float | None = None
     code_version: str | None = None
@@ -160,10 +163,18 @@ JobExportRowPublic = create_model(
     **_nullable_floats(GAIN_NAMES))
 
 
-class ConvergenceExportRowPublic(ConvergenceRowPublic):
-    """One row of GET /api/export/convergence.json."""
+class _Whose(_Public):
+    """Whose an exported row is (``export.WHOSE``)."""
 
     job_id: int
+    label: str
+    algorithm: Algorithm
+    seed: int
+    tuning_scenario: str = Field(description="the tuning scenarios' names, '+'-joined (step+circle)")
+
+
+class ConvergenceExportRowPublic(ConvergenceRowPublic, _Whose):
+    """One row of GET /api/export/convergence.json: an iteration, with whose it is."""
 
 
 class _EvaluationRow(_Public):
@@ -758,6 +769,17 @@ class ViewerSelectionPublic(_Public):
     wind: bool
 
 
+class EstimatePublic(_Public):
+    """The service's measured speed (``quadtune.jobs.estimate``): a job is estimated at
+    ``overhead_s + flight_seconds / flight_seconds_per_s``, ``workers`` jobs at a time."""
+
+    flight_seconds_per_s: float
+    overhead_s: float
+    workers: int
+    measured_jobs: int
+    source: str
+
+
 class ViewerInfoPublic(_Public):
     enabled: bool
     port: int | None = None
@@ -809,9 +831,5 @@ def json_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
             for st in sorted(set(statuses))}
 
 
-class MetricsExportRowPublic(EvaluationRowPublic):
-    """One row of GET /api/export/metrics.json: an evaluation flight, with its job's algorithm and seed."""
-
-    job_id: int
-    algorithm: Algorithm
-    seed: int
+class MetricsExportRowPublic(EvaluationRowPublic, _Whose):
+    """One row of GET /api/export/metrics.json: an evaluation flight, with whose it is."""

@@ -26,9 +26,10 @@ from pydantic import (
     model_validator,
 )
 
-from quadtune.api.validation import printable
+from quadtune.api.validation import printable, subfield_error
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SCENARIO, SEED
+from quadtune.errors import ConfigError
 from quadtune.jobs.config import (
     BATCH_JOBS_MAX,
     BUDGET_MAX,
@@ -43,13 +44,20 @@ from quadtune.jobs.config import (
 )
 from quadtune.optim import OPTIMIZERS
 from quadtune.optim.base import validate_hyper
-from quadtune.rules import DURATION_MIN, SEED_MAX, bounds_errors, repeated_errors, text_errors
+from quadtune.rules import (
+    DURATION_MIN,
+    GAIN_BOUND_MAX,
+    SEED_MAX,
+    bounds_errors,
+    gain_bound_errors,
+    repeated_errors,
+    text_errors,
+)
 from quadtune.scenarios import SCENARIOS, get_scenario
 from quadtune.scenarios.base import PARAM_ABS_MAX, POINTS_MAX, parameter_shapes
 from quadtune.store.models import ID_MAX
 
 N = len(GAIN_NAMES)
-BOUND_ABS_MAX = 1.0e6
 HYPER_KEYS_MAX = 20
 
 if TYPE_CHECKING:  # built from the registries at run time; plain names to the type checker
@@ -80,6 +88,12 @@ Seed = Annotated[int, Field(ge=0, le=SEED_MAX)]
 HYPER_KEY_MAX = 40
 
 
+def _gain_bound(v: float) -> float:
+    if problems := gain_bound_errors(v, "a gain's search bound"):
+        raise ValueError(problems[0])
+    return v
+
+
 def _line(v: str) -> str:
     if problems := text_errors(v, "the text"):
         raise ValueError(problems[0])
@@ -97,7 +111,9 @@ def _lines(v: str) -> str:
 Line = Annotated[str, AfterValidator(_line)]
 Lines = Annotated[str, AfterValidator(_lines)]
 HyperKey = Annotated[str, Field(max_length=HYPER_KEY_MAX), AfterValidator(_line)]
-Bound = Annotated[float, Field(ge=-BOUND_ABS_MAX, le=BOUND_ABS_MAX)]
+# A search bound of a PID gain: [0, GAIN_BOUND_MAX], with a sentence when not (rules.gain_bound_errors)
+Bound = Annotated[float, AfterValidator(_gain_bound),
+                  Field(json_schema_extra={"minimum": 0, "maximum": GAIN_BOUND_MAX})]
 
 
 def _wind_seeds_field() -> Any:
@@ -184,13 +200,17 @@ else:
         AfterValidator(_check_scenario), PlainSerializer(lambda v: v, return_type=Any)]
 
 
-def _check_hyper(algorithm: str | None, hyper: dict[str, float]) -> None:
+def _check_hyper(algorithm: str | None, hyper: dict[str, float], *where: str) -> None:
+    """``validate_hyper``'s rule; an error about one hyper-parameter names it in the 422's loc
+    (after ``where``: an experiment's algorithm key)."""
     if algorithm is None:
         return
     try:
         validate_hyper(OPTIMIZERS[algorithm], hyper)
-    except ValueError as exc:  # it names unknown keys
-        raise ValueError(printable(str(exc))) from None
+    except ConfigError as exc:
+        if exc.field is None:  # e.g. it names unknown keys
+            raise ValueError(printable(str(exc))) from None
+        raise subfield_error(printable(str(exc)), *where, exc.field) from None
 
 
 def _check_bounds(lower: list[float] | None, upper: list[float] | None) -> None:
@@ -313,7 +333,7 @@ class ExperimentCreate(_Strict):
     @classmethod
     def _hyper(cls, v: dict[str, dict[str, float]], info: ValidationInfo) -> dict[str, dict[str, float]]:
         for alg, params in v.items():
-            _check_hyper(alg, params)
+            _check_hyper(alg, params, alg)
         return v
 
 

@@ -6,6 +6,9 @@ Here each error keeps ``type``, ``loc`` and ``msg``; ``input`` only when it is a
 Every string echoed (a message, a location — a dict key is one —, an input) goes through
 ``printable``: a lone surrogate there would make the response itself fail to encode, so the
 handler that reports bad text could never report it.
+A validator's own message loses pydantic's "Value error, " prefix (the dashboard shows ``msg`` as
+it is), and one raised through ``subfield_error`` names the key inside the field in ``loc``
+(``["body", "hyper", "gamma"]``), so the form can show it beside that input.
 """
 
 from __future__ import annotations
@@ -16,9 +19,17 @@ from typing import Any
 from fastapi import HTTPException, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from pydantic_core import PydanticCustomError
 
 ECHO_MAX_CHARS = 200
 ERRORS_MAX = 50
+VALUE_ERROR_PREFIX = "Value error, "
+
+
+def subfield_error(message: str, *keys: str) -> PydanticCustomError:
+    """A validator's error about ``keys`` inside its field (a dict's entry): ``clean_error`` appends
+    them to the 422's ``loc``."""
+    return PydanticCustomError("value_error", "{message}", {"message": message, "subfield": ".".join(keys)})
 
 
 def printable(text: str) -> str:
@@ -44,14 +55,20 @@ def _echo(value: Any) -> Any:
 
 
 def clean_error(err: dict) -> dict:
+    msg = str(err.get("msg", ""))
+    if msg.startswith(VALUE_ERROR_PREFIX):
+        msg = msg[len(VALUE_ERROR_PREFIX):]
     out: dict[str, Any] = {"type": str(err.get("type", "value_error")),
                            "loc": [_loc_part(p) for p in err.get("loc", ())],
-                           "msg": printable(str(err.get("msg", ""))[:1000])}
+                           "msg": printable(msg[:1000])}
     if "input" in err and _small_scalar(err["input"]):
         out["input"] = _echo(err["input"])
     ctx = err.get("ctx")
+    if isinstance(ctx, dict) and isinstance(ctx.get("subfield"), str) and ctx["subfield"]:
+        out["loc"].extend(_loc_part(k) for k in ctx["subfield"].split("."))
     if isinstance(ctx, dict):
-        simple = {printable(str(k)): _echo(v) for k, v in ctx.items() if _small_scalar(v)}
+        simple = {printable(str(k)): _echo(v) for k, v in ctx.items()
+                  if _small_scalar(v) and k not in ("message", "subfield")}
         if simple:
             out["ctx"] = simple
     return out

@@ -39,12 +39,13 @@ def validate_hyper(cls: type[Optimizer], hyper: dict[str, float]) -> None:
     for key, value in hyper.items():
         low, high = cls.hyper_ranges.get(key, (-HYPER_ABS_MAX, HYPER_ABS_MAX))
         if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-            raise ConfigError(f"{cls.name} hyper-parameter {key} must be a number")
+            raise ConfigError(f"{cls.name} hyper-parameter {key} must be a number", field=key)
         if not (math.isfinite(value) and low <= value <= high):
-            raise ConfigError(f"{cls.name} hyper-parameter {key} must be a finite number in [{low:g}, {high:g}]")
+            raise ConfigError(f"{cls.name} hyper-parameter {key} must be a finite number in [{low:g}, {high:g}]",
+                              field=key)
         if key in cls.step_sizes and not value > 0:
             raise ConfigError(f"{cls.name} hyper-parameter {key} scales every step: it must be above 0 "
-                              f"(in (0, {high:g}]); with 0 the population never moves")
+                              f"(in (0, {high:g}]); with 0 the population never moves", field=key)
     cls.check_hyper({**cls.defaults, **{k: float(v) for k, v in hyper.items()}})
 
 

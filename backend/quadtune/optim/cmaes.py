@@ -93,7 +93,7 @@ class CMAES(Optimizer):
     @classmethod
     def check_hyper(cls, params: dict[str, float]) -> None:
         if not 0.0 < params.get("sigma0", cls.defaults["sigma0"]) <= 1.0:
-            raise ConfigError("cmaes sigma0 must be in (0, 1] (a fraction of each gain's range)")
+            raise ConfigError("cmaes sigma0 must be in (0, 1] (a fraction of each gain's range)", field="sigma0")
 
     def _scale(self, u: np.ndarray) -> np.ndarray:
         return self.lower + u * (self.upper - self.lower)

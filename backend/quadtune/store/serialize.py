@@ -23,6 +23,22 @@ def eta_s(job: Job) -> float | None:
     return float(job.elapsed_s / job.iteration * max(job.iterations - job.iteration, 0))
 
 
+def _aware(dt: datetime) -> datetime:
+    return dt.replace(tzinfo=UTC) if dt.tzinfo is None else dt
+
+
+def wall_s(job: Job, now: datetime | None = None) -> float:
+    """A job's wall time: from its first start to its end (to now while it runs), so worker start-up,
+    compilation, the evaluation flights and the analyses count, not only the tuning loop
+    (``tuning_s``); 0 before it started. A job resumed after a restart counts the time between."""
+    if job.started_at is None:
+        return 0.0
+    end = job.finished_at if job.finished_at is not None else (now or datetime.now(UTC))
+    if job.finished_at is None and job.status != JobStatus.RUNNING:
+        return float(job.elapsed_s or 0.0)  # queued again (a restart): no running clock
+    return max(0.0, (_aware(end) - _aware(job.started_at)).total_seconds())
+
+
 def job_to_dict(job: Job, result: Result | None) -> dict:
     return {
         "id": job.id,
@@ -48,7 +64,8 @@ def job_to_dict(job: Job, result: Result | None) -> dict:
         "finished_at": iso(job.finished_at),
         "iteration": job.iteration,
         "evaluations": job.evaluations,
-        "elapsed_s": job.elapsed_s,
+        "elapsed_s": wall_s(job),
+        "tuning_s": job.elapsed_s,
         "steps_simulated": job.steps_simulated,
         "eta_s": eta_s(job),
         "best_cost": result.best_cost if result is not None else job.best_cost,

@@ -96,7 +96,8 @@ def viewer_info(request: Request, jobs: str | None = None, job: ViewerJob = None
 
 
 _PAGE = """<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>quadtune 3-D playback</title><link rel="icon" href="data:,">
+<html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width, initial-scale=1">
+<title>quadtune 3-D playback</title><link rel="icon" href="data:,">
 <style>
 html,body{{margin:0;height:100%;font-family:system-ui,sans-serif}}
 body{{display:flex;flex-direction:column}}

@@ -69,25 +69,35 @@ class RunSpec:
     label: str  # shown next to the body and in the legend
     trajectory: Trajectory
     wind: bool
-    colour: int = -1  # index into PALETTE; -1: by position in the selection
+    colour: tuple[int, int, int] | None = None  # its RGB colour (algorithm_colours); None: by position in the selection
 
 
-def stable_colours(job_ids: list[int]) -> list[int]:
-    """A palette index per job that does not change when runs are added or removed: the job id's
-    own slot (id mod palette size), or the next free one when two jobs of the selection share it."""
-    taken: set[int] = set()
-    out = []
-    for job_id in job_ids:
-        slot = job_id % len(PALETTE)
-        while slot in taken and len(taken) < len(PALETTE):
-            slot = (slot + 1) % len(PALETTE)
-        taken.add(slot)
-        out.append(slot)
+def algorithm_colours(jobs: list[tuple[int, str]]) -> dict[int, tuple[int, int, int]]:
+    """Each job's colour: its algorithm's (``defaults.ALGORITHM_COLOURS``, the dashboard's and the
+    reports' colour: FPA is the same red wherever it is drawn). A second, third … job of the same
+    algorithm in one selection gets a lighter, then darker shade of it (by id order), so runs stay
+    apart and a job keeps its shade whichever order the selection lists it in."""
+    out: dict[int, tuple[int, int, int]] = {}
+    seen: dict[str, int] = {}
+    for i, (job_id, algorithm) in enumerate(sorted(jobs)):
+        k = seen.get(algorithm, 0)
+        seen[algorithm] = k + 1
+        out[job_id] = shade(rgb(defaults.algorithm_colour(algorithm or "", i)), k)
     return out
 
 
+SHADES = (0.0, 0.45, -0.4, 0.7, -0.65)  # mix towards white (> 0) or black (< 0)
+
+
+def shade(colour: tuple[int, int, int], k: int) -> tuple[int, int, int]:
+    """The ``k``-th shade of ``colour`` (0: itself)."""
+    f = SHADES[k % len(SHADES)]
+    target = 255 if f > 0 else 0
+    return tuple(round(c + (target - c) * abs(f)) for c in colour)  # type: ignore[return-value]
+
+
 def run_colour(run: RunSpec, i: int) -> tuple[int, int, int]:
-    return PALETTE[(run.colour if run.colour >= 0 else i) % len(PALETTE)]
+    return run.colour if run.colour is not None else PALETTE[i % len(PALETTE)]
 
 
 def _polyline(points: np.ndarray, max_points: int = MAX_PATH_POINTS) -> np.ndarray:

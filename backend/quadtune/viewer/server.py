@@ -37,7 +37,7 @@ import viser
 from quadtune.api.guards import host_rule
 from quadtune.errors import ConfigError
 from quadtune.viewer.guard import guarded_serve
-from quadtune.viewer.scene import RunSpec, Scene, build_scene, camera_framing, run_colour, stable_colours, wind_text
+from quadtune.viewer.scene import RunSpec, Scene, algorithm_colours, build_scene, camera_framing, run_colour, wind_text
 from quadtune.viewer.source import Selection, ViewerSource, available, has_trajectory, resolve, tab_from_path
 
 FPS = 20.0  # playback frame rate: smooth enough, light enough for software WebGL
@@ -61,8 +61,8 @@ def load_runs(source: ViewerSource, selection: Selection, jobs: list[dict] | Non
         return []
     by_id = {int(j["id"]): j for j in (jobs if jobs is not None else source.list_jobs())}
     runs = []
-    # sorted ids: a job keeps its colour whichever order or company it is selected in
-    colours = dict(zip(sorted(selection.jobs), stable_colours(sorted(selection.jobs))))
+    # the algorithm's colour (a shade of it for a second run of the same algorithm)
+    colours = algorithm_colours([(i, str(by_id.get(i, {}).get("algorithm") or "")) for i in selection.jobs])
     for job_id in selection.jobs:
         traj = source.load(job_id, selection.scenario, selection.wind)
         if traj is None:

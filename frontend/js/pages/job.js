@@ -75,7 +75,7 @@ export async function mount(root, params) {
     // Once a job has ended, the stored rows are the truth (a cancelled iteration is not kept).
     if (p.job_id !== id || FINISHED.has(ctx.job.status)) return;
     Object.assign(ctx.job, { iteration: p.iteration, iterations: p.iterations, best_cost: p.best_cost, evaluations: p.evaluations,
-      elapsed_s: p.elapsed_s, eta_s: p.eta_s });
+      tuning_s: p.elapsed_s, eta_s: p.eta_s }); // elapsed: wall time (format.wallSeconds)
     if (ctx.job.status === "queued") ctx.job.status = "running";
     page.emit("progress", p);
   }

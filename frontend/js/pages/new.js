@@ -10,7 +10,7 @@
  * (/api/meta), `d` (its defaults), `limits`, `cfg` (the job copied with ?from=, or null), `from`,
  * `algorithms`, `fields` and `kit` (fields.js: builders that register inputs for error placement),
  * and, set by the run panel, `mode()`, `selectedAlgorithm()`, `chosenAlgorithms()`,
- * `chosenScenarios()`. Hooks:
+ * `chosenScenarios()`, and `collect()` (the request body as the form stands). Hooks:
  * - `sync(mode)`: after any input (show/hide, hints);
  * - `preset(p)`: apply the paper preset `p`;
  * - `read(errors, mode)` (called directly, synchronously): this panel's part of the request body;
@@ -19,16 +19,18 @@
 
 import { api, fieldErrors, meta } from "../api.js";
 import { fill, h, toast } from "../dom.js";
+import { onEvent } from "../events.js";
 import { mountPanels } from "../panels.js";
 import { boundsPanel } from "./new/bounds.js";
 import { budgetPanel } from "./new/budget.js";
 import { errorPlacer } from "./new/errors.js";
+import { estimatePanel } from "./new/estimate.js";
 import { fieldKit } from "./new/fields.js";
 import { hyperPanel } from "./new/hyper.js";
 import { objectivePanel } from "./new/objective.js";
 import { runPanel } from "./new/run.js";
 
-export const FORM_PANELS = [runPanel, budgetPanel, objectivePanel, hyperPanel, boundsPanel];
+export const FORM_PANELS = [runPanel, budgetPanel, objectivePanel, hyperPanel, boundsPanel, estimatePanel];
 
 export async function mount(root, _params, query) {
   const m = await meta();
@@ -39,6 +41,7 @@ export async function mount(root, _params, query) {
     m, d: m.defaults, limits: m.limits || {}, from, cfg: from ? from.config || from : null,
     algorithms: Object.keys(m.algorithms), fields, kit: fieldKit(fields),
   };
+  ctx.collect = () => collect();
   const page = mountPanels(FORM_PANELS, ctx);
   const { limits } = ctx;
 
@@ -73,7 +76,11 @@ export async function mount(root, _params, query) {
   }
   form.addEventListener("input", sync);
   form.addEventListener("change", sync);
+  form.addEventListener("input", (event) => showErrors.clearField(event.target)); // an edited field's message is stale
   sync();
+  // "The service is unreachable" is stale once it answers again: drop it when the stream is live
+  let unreachable = false;
+  const offState = onEvent("state", (st) => { if (st === "live" && unreachable) { unreachable = false; showErrors([]); } });
 
   function applyPaperPreset() {
     const p = m.presets.paper; // quadtune.jobs.config.PAPER_PRESET
@@ -81,7 +88,9 @@ export async function mount(root, _params, query) {
     form.dataset.preset = "paper";
     sync();
     showErrors([]);
-    toast("Paper preset: FPA, PSO and CMA-ES, Table 2 settings, 10 seeds, each tuned on step, circle and lemniscate separately. Submit to queue it.");
+    const n = p.algorithms.length * p.seeds.length * p.scenarios.length;
+    toast(`Paper preset: ${p.algorithms.join(", ")} × ${p.seeds.length} seeds × ${p.scenarios.join(", ")} (each tuned separately), `
+      + `${p.population} × ${p.iterations}: ${n} jobs. The estimated time is under the form; submit to queue it.`, { ms: 9000 });
     submit.focus();
   }
 
@@ -102,6 +111,7 @@ export async function mount(root, _params, query) {
     event.preventDefault();
     const { body, errors } = collect();
     showErrors(errors);
+    unreachable = false;
     if (errors.length) return;
     submit.disabled = true;
     try {
@@ -118,6 +128,7 @@ export async function mount(root, _params, query) {
       const fe = fieldErrors(err);
       if (fe.length) showErrors(fe);
       else if (err.unreachable) {
+        unreachable = true;
         showErrors([{ field: "", path: [], msg: `${err.message}. The form keeps what you entered: submit again once the header shows ● live.` }],
           "The service is unreachable:");
       }
@@ -127,5 +138,5 @@ export async function mount(root, _params, query) {
       submit.disabled = false;
     }
   }
-  return () => page.destroy();
+  return () => { offState(); page.destroy(); };
 }

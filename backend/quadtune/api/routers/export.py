@@ -1,5 +1,10 @@
 """``/api/export/{jobs,convergence,metrics}.{csv,json}``: the stored rows, flat, for other tools
-(six operations: each export as CSV and as typed JSON)."""
+(six operations: each export as CSV and as typed JSON).
+
+Every convergence and metrics row says whose it is (job id, label, algorithm, seed, tuning
+scenario), and a CSV's file name says what it holds (``convergence-job-7.csv``,
+``metrics-experiment-3.csv``): a downloaded file read later, away from the page that made it,
+still names its run."""
 
 from __future__ import annotations
 
@@ -32,9 +37,25 @@ router = APIRouter(prefix="/api/export", tags=["export"])
 JobsFilter = Annotated[str | None, Query(description="only these jobs: a comma list of ids")]
 JOB_COLUMNS = ("id", "experiment_id", "label", "tags", "notes", "status", "algorithm", "scenario", "scenarios",
                "scenario_specs", "population", "iterations", "seed", "alpha", "wind_seeds", "created_at", "started_at",
-               "finished_at", "elapsed_s", "evaluations", "best_cost", *GAIN_NAMES, "code_version", "engine_version")
-COLUMNS = {"jobs": JOB_COLUMNS, "convergence": ("job_id", *CONVERGENCE_FIELDS),
-           "metrics": ("job_id", "algorithm", "seed", *EVALUATION_FIELDS)}
+               "finished_at", "elapsed_s", "tuning_s", "evaluations", "best_cost", *GAIN_NAMES, "code_version",
+               "engine_version")
+WHOSE = ("job_id", "label", "algorithm", "seed", "tuning_scenario")  # the run a convergence or metric row is of
+COLUMNS = {"jobs": JOB_COLUMNS, "convergence": (*WHOSE, *CONVERGENCE_FIELDS),
+           "metrics": (*WHOSE, *EVALUATION_FIELDS)}
+
+
+def _whose(job) -> dict:
+    scen = "+".join(s if isinstance(s, str) else str(s.get("type")) for s in (job.scenarios or [job.scenario]))
+    return {"job_id": job.id, "label": job.label, "algorithm": job.algorithm, "seed": job.seed, "tuning_scenario": scen}
+
+
+def _file_name(kind: str, experiment_id: int | None, ids: list[int] | None) -> str:
+    """``convergence-job-7``, ``convergence-jobs-7-8``, ``convergence-experiment-3`` or ``convergence-all``."""
+    if experiment_id is not None:
+        return f"{kind}-experiment-{experiment_id}"
+    if ids:
+        return f"{kind}-job-{ids[0]}" if len(ids) == 1 else f"{kind}-jobs-{'-'.join(map(str, ids[:20]))}"
+    return f"{kind}-all"
 
 
 def _jobs(s: Session, experiment_id: int | None, jobs: str | None):
@@ -80,7 +101,7 @@ def csv_cell(value):
     return value
 
 
-def _render(rows: list[dict], fmt: str, name: str) -> Response:
+def _render(rows: list[dict], fmt: str, name: str, file_name: str = "") -> Response:
     if fmt == "json":
         return JSONResponse(rows)
     buf = io.StringIO()
@@ -88,18 +109,17 @@ def _render(rows: list[dict], fmt: str, name: str) -> Response:
     w.writeheader()
     w.writerows({k: csv_cell(v) for k, v in row.items()} for row in rows)
     return Response(buf.getvalue(), media_type="text/csv",
-                    headers={"Content-Disposition": f'attachment; filename="{name}.csv"'})
+                    headers={"Content-Disposition": f'attachment; filename="{file_name or name}.csv"'})
 
 
 def _rows(s: Session, kind: str, fmt: str, experiment_id: int | None, jobs: str | None) -> list[dict]:
     found = _jobs(s, experiment_id, jobs)
     if kind == "jobs":
         return _job_rows(s, found, fmt)
+    whose = {j.id: _whose(j) for j in found}
     if kind == "convergence":
-        return [{"job_id": r.job_id, **convergence_to_dict(r)} for r in repo.convergence(s, [j.id for j in found])]
-    by_id = {j.id: j for j in found}
-    return [{"job_id": r.job_id, "algorithm": by_id[r.job_id].algorithm, "seed": by_id[r.job_id].seed,
-             **r.to_dict()} for r in repo.evaluations(s, list(by_id))]
+        return [{**whose[r.job_id], **convergence_to_dict(r)} for r in repo.convergence(s, list(whose))]
+    return [{**whose[r.job_id], **r.to_dict()} for r in repo.evaluations(s, list(whose))]
 
 
 #: Each export's JSON row model; every export is two operations, one per media type, so each has
@@ -112,7 +132,8 @@ WHAT = {"jobs": "one row per job, its gains as columns", "convergence": "one row
 
 def _add_exports(kind: str) -> None:
     def export_csv(s: SessionDep, experiment_id: ExperimentFilter = None, jobs: JobsFilter = None) -> Response:
-        return _render(_rows(s, kind, "csv", experiment_id, jobs), "csv", kind)
+        return _render(_rows(s, kind, "csv", experiment_id, jobs), "csv", kind,
+                       _file_name(kind, experiment_id, parse_ids(jobs)))
 
     def export_json(s: SessionDep, experiment_id: ExperimentFilter = None, jobs: JobsFilter = None) -> Response:
         return _render(_rows(s, kind, "json", experiment_id, jobs), "json", kind)

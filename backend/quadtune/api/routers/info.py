@@ -5,7 +5,8 @@ from __future__ import annotations
 from fastapi import APIRouter, Request
 
 from quadtune import defaults
-from quadtune.api.models import READ, InfoPublic, MetaPublic, responses
+from quadtune.api.deps import SessionDep
+from quadtune.api.models import READ, EstimatePublic, InfoPublic, MetaPublic, responses
 from quadtune.api.schemas import (
     CROSSCHECK_DURATION_MAX,
     SPREAD_MAX,
@@ -15,8 +16,11 @@ from quadtune.api.schemas import (
 )
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.jobs import config as jc
+from quadtune.jobs.estimate import measured_speed
 from quadtune.names import METRIC_FIELDS
 from quadtune.optim import OPTIMIZERS
+from quadtune.optim.base import HYPER_ABS_MAX
+from quadtune.rules import GAIN_BOUND_MAX
 from quadtune.scenarios import PAPER_SCENARIOS, SCENARIOS, get_scenario
 from quadtune.store.status import ACTIVE, FINISHED, RETRYABLE, JobStatus
 from quadtune.version import ENGINE_VERSION, __version__, code_version
@@ -49,7 +53,10 @@ def info(request: Request) -> dict:
 @router.get("/meta", operation_id="get_meta", response_model=MetaPublic, responses=responses(*READ))
 def meta(request: Request) -> dict:
     return {
-        "algorithms": {name: {"defaults": dict(cls.defaults)} for name, cls in OPTIMIZERS.items()},
+        "algorithms": {name: {"defaults": dict(cls.defaults),
+                              "ranges": {k: list(cls.hyper_ranges.get(k, (-HYPER_ABS_MAX, HYPER_ABS_MAX)))
+                                         for k in cls.defaults}}
+                       for name, cls in OPTIMIZERS.items()},
         "scenarios": list(SCENARIOS),
         "paper_scenarios": list(PAPER_SCENARIOS),
         "gain_names": list(GAIN_NAMES),
@@ -62,7 +69,7 @@ def meta(request: Request) -> dict:
             "population_min": jc.POPULATION_MIN, "population_max": jc.POPULATION_MAX,
             "iterations_min": jc.ITERATIONS_MIN, "iterations_max": jc.ITERATIONS_MAX,
             "budget_max": jc.BUDGET_MAX, "seeds_max": jc.SEEDS_MAX, "wind_seeds_max": jc.WIND_SEEDS_MAX,
-            "batch_jobs_max": jc.BATCH_JOBS_MAX,
+            "batch_jobs_max": jc.BATCH_JOBS_MAX, "gain_bound_max": GAIN_BOUND_MAX,
             "flight_seconds_max": request.app.state.settings.flight_seconds_max,
             "max_body_bytes": request.app.state.settings.max_body_bytes,
         },
@@ -86,6 +93,14 @@ def _crosscheck_form() -> dict:
     return {"defaults": {name: fields[name].default for name in ("sim", "mode", "scenario", "duration", "wind_seed")},
             "modes": [m.value for m in CrosscheckMode], "duration_max": CROSSCHECK_DURATION_MAX,
             "unavailable": rotorpy_available()}
+
+
+@router.get("/estimate", response_model=EstimatePublic, responses=responses(*READ))
+def estimate(request: Request, s: SessionDep) -> dict:
+    """The kernel's speed measured on this service's recent jobs, for the forms' time estimates."""
+    ex = request.app.state.manager.executor
+    workers = (ex.info() if hasattr(ex, "info") else {}).get("workers") or request.app.state.settings.workers
+    return measured_speed(s, int(workers)).to_dict()
 
 
 def _robustness_form() -> dict:

@@ -1,7 +1,7 @@
 /** Job page panel: title, status badge, live progress, the actions and the error of a failed run. */
 
 import { fill, h } from "../../dom.js";
-import { duration, num, scenariosText } from "../../format.js";
+import { duration, num, scenariosText, wallSeconds } from "../../format.js";
 import { actionButtons, progressBar, statusBadge, updateProgressBar } from "../../jobui.js";
 
 export function headerPanel(ctx) {
@@ -17,7 +17,7 @@ export function headerPanel(ctx) {
   function timeText(job) {
     if (job.status === "queued") return "waiting for a worker";
     const eta = job.status === "running" ? ` · ${job.eta_s == null ? "estimating…" : `${duration(job.eta_s)} left`}` : "";
-    return `${duration(job.elapsed_s)} elapsed${eta}`;
+    return `${duration(wallSeconds(job))} elapsed${eta}`;
   }
 
   function render(job) {

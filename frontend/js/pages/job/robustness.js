@@ -36,6 +36,7 @@ export function robustnessPanel(ctx) {
     h("label", {}, wind, " wind (own seed each)"), start);
   let studies = [];
   let shown = null;
+  let pending = null; // the study the "queued" message is about: the message goes once it has ended
 
   async function submit(event) {
     event.preventDefault();
@@ -44,8 +45,9 @@ export function robustnessPanel(ctx) {
     const body = { samples: Number(samples.value), spread: Number(spread.value), scenario: scenario.value, wind: wind.checked };
     try {
       const study = await api.startRobustness(ctx.id, body);
-      upsert(study);
+      pending = study.id;
       message.textContent = `Study #${study.id} queued.`;
+      upsert(study);
     } catch (err) {
       const fields = fieldErrors(err);
       message.textContent = fields.length ? fields.map((f) => `${f.field}: ${f.msg}`).join("; ") : err.message;
@@ -56,6 +58,10 @@ export function robustnessPanel(ctx) {
   function upsert(study) {
     const i = studies.findIndex((s) => s.id === study.id);
     if (i >= 0) studies[i] = study; else studies.push(study);
+    if (study.id === pending && study.status !== "queued") {
+      message.textContent = study.status === "running" ? `Study #${study.id} running…` : "";
+      if (study.status !== "running") pending = null;
+    }
     renderList();
     if (study.status === "succeeded") showStudy(study.id);
   }

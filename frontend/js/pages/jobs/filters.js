@@ -3,6 +3,9 @@
 import { h } from "../../dom.js";
 import { scenarioNames, STATUSES } from "../../format.js";
 
+/** The state keys that filter (the others sort). */
+export const FILTER_KEYS = ["status", "algorithm", "scenario", "experiment", "text"];
+
 /** What the search box looks in: id, label, tags and notes. */
 export function searchText(job) {
   return `#${job.id} ${job.label || ""} ${(job.tags || []).join(" ")} ${job.notes || ""}`.toLowerCase();
@@ -20,16 +23,31 @@ export function matches(state, job) {
 
 export function filtersPanel(ctx) {
   const { state, metaInfo, firstPage, experiments } = ctx;
+  const controls = {};
   const select = (name, label, options) => {
-    const el = h("select", { id: `filter-${name}`, name, onchange: () => { state[name] = el.value; ctx.refresh(); } },
-      h("option", { value: "" }, "all"), options.map(([v, t]) => h("option", { value: v }, t)));
+    if (state[name] === "all") state[name] = "";
+    // a value from an old link that is not offered any more still shows (not a blank select)
+    const known = options.some(([v]) => v === state[name]);
+    const extra = state[name] && !known ? [[state[name], `${state[name]} (not known here)`]] : [];
+    const el = h("select", { id: `filter-${name}`, name, onchange: () => { state[name] = el.value; ctx.refresh(); sync(); } },
+      h("option", { value: "" }, "all"), [...options, ...extra].map(([v, t]) => h("option", { value: v }, t)));
     el.value = state[name];
+    controls[name] = el;
     return h("div", { class: "field" }, h("label", { for: `filter-${name}` }, label), el);
   };
   const algorithms = metaInfo ? Object.keys(metaInfo.algorithms) : [...new Set(firstPage.map((j) => j.algorithm))];
   const scenarios = metaInfo ? metaInfo.scenarios : [...new Set(firstPage.map((j) => j.scenario))];
   const textInput = h("input", { id: "filter-text", type: "search", value: state.text, placeholder: "id, label, tag or note",
-    oninput: () => { state.text = textInput.value.trim().toLowerCase(); ctx.refresh(); } });
+    oninput: () => { state.text = textInput.value.trim().toLowerCase(); ctx.refresh(); sync(); } });
+  controls.text = textInput;
+  // the filters of a past visit apply until cleared: one button clears them all (the sort stays)
+  const clear = h("button", { type: "button", id: "clear-filters", onclick: () => {
+    for (const k of FILTER_KEYS) { state[k] = ""; if (controls[k]) controls[k].value = ""; }
+    ctx.refresh();
+    sync();
+    textInput.focus();
+  } }, "Clear filters");
+  const sync = () => { clear.disabled = FILTER_KEYS.every((k) => !state[k]); };
   return {
     el: h("section", { class: "card", "aria-label": "Filters" },
       h("div", { class: "filters" },
@@ -37,6 +55,8 @@ export function filtersPanel(ctx) {
         select("algorithm", "Algorithm", algorithms.map((a) => [a, a])),
         select("scenario", "Scenario", scenarios.map((s) => [s, s])),
         select("experiment", "Experiment", experiments.map((e) => [String(e.id), `#${e.id} ${e.name || ""}`])),
-        h("div", { class: "field" }, h("label", { for: "filter-text" }, "Search"), textInput))),
+        h("div", { class: "field" }, h("label", { for: "filter-text" }, "Search"), textInput),
+        clear)),
+    mounted: sync,
   };
 }

@@ -5,19 +5,20 @@
  */
 
 import { fill, h } from "../../dom.js";
-import { duration, num, scenariosText, STATUSES } from "../../format.js";
+import { duration, num, scenariosText, STATUSES, wallSeconds } from "../../format.js";
 import { actionButtons, budgetText, progressBar, statusBadge, updateProgressBar } from "../../jobui.js";
 
 export const COLUMNS = [
   { key: "id", label: "#", num: true, value: (j) => j.id },
   { key: "status", label: "Status", value: (j) => STATUSES.indexOf(j.status) },
+  { key: "label", label: "Label", value: (j) => (j.label || "").toLowerCase() },
   { key: "algorithm", label: "Algorithm", value: (j) => j.algorithm },
   { key: "scenario", label: "Scenario", value: (j) => scenariosText(j) },
   { key: "seed", label: "Seed", num: true, value: (j) => j.seed },
   { key: "budget", label: "Budget (pop × iter)", num: true, value: (j) => j.population * j.iterations },
   { key: "best_cost", label: "Best cost J", num: true, value: (j) => j.best_cost ?? Infinity },
   { key: "progress", label: "Progress", value: (j) => (j.iteration || 0) / (j.iterations || 1) },
-  { key: "elapsed", label: "Elapsed / remaining", value: (j) => j.elapsed_s ?? 0 },
+  { key: "elapsed", label: "Elapsed / remaining", value: (j) => wallSeconds(j) },
   { key: "tags", label: "Tags / notes", value: (j) => (j.tags || []).join(",") || "\uffff" },
   { key: "created", label: "Created", value: (j) => j.created_at || "", narrowHide: true },
 ];
@@ -45,7 +46,7 @@ function tagsAndNotes(job) {
 function timeText(job) {
   if (job.status === "queued") return "waiting";
   const left = job.status === "running" ? ` / ${job.eta_s === null || job.eta_s === undefined ? "…" : duration(job.eta_s)}` : "";
-  return `${duration(job.elapsed_s)}${left}`;
+  return `${duration(wallSeconds(job))}${left}`;
 }
 
 export function tablePanel(ctx) {
@@ -76,6 +77,7 @@ export function tablePanel(ctx) {
       h("td", {}, check),
       h("td", { class: "num" }, h("a", { href: `#/jobs/${job.id}`, "aria-label": `Open job ${job.id}` }, `#${job.id}`)),
       h("td", { class: "status-cell", "data-label": "Status" }, statusBadge(job.status)),
+      h("td", { class: "label-cell wrap", "data-label": "Label" }, job.label || "—"),
       h("td", { "data-label": "Algorithm" }, job.algorithm),
       h("td", { class: "scenario-cell", title: JSON.stringify(job.scenarios || job.scenario), "data-label": "Scenario" }, scenariosText(job),
         (job.wind_seeds || []).length ? h("span", { title: `wind seeds ${job.wind_seeds.join(", ")}` }, " · wind") : ""),

@@ -24,7 +24,7 @@ export function jobUpdates(ctx) {
     const job = ctx.jobs.get(p.job_id);
     if (!job) return;
     Object.assign(job, { iteration: p.iteration, iterations: p.iterations, best_cost: p.best_cost,
-      evaluations: p.evaluations, elapsed_s: p.elapsed_s, eta_s: p.eta_s });
+      evaluations: p.evaluations, tuning_s: p.elapsed_s, eta_s: p.eta_s }); // elapsed: wall time (format.wallSeconds)
     if (job.status === "queued") job.status = "running";
     ctx.emit("progress", job);
     if (ctx.state.sort === "progress" || ctx.state.sort === "best_cost") ctx.refresh();

@@ -8,6 +8,9 @@ export const TERMS = ["kp", "ki", "kd"];
 
 export function boundsPanel(ctx) {
   const { m, cfg, kit, fields } = ctx;
+  // gains are non-negative; the upper end is the API's (rules.GAIN_BOUND_MAX via /api/meta limits)
+  const boundMax = ctx.limits.gain_bound_max ?? 1e6;
+  const range = { min: 0, max: boundMax };
   const lowerInputs = [];
   const upperInputs = [];
   const details = h("details", { class: "card", id: "bounds-details" });
@@ -18,6 +21,7 @@ export function boundsPanel(ctx) {
     const i = 3 * a + t;
     const mk = (side, list, start) => {
       const input = h("input", { id: `f-${side}-${i}`, name: `${side}.${i}`, type: "number", step: "any", value: start, required: true,
+        min: 0, max: boundMax,
         "aria-label": `${side} bound of ${term} ${axis}` });
       const error = kit.errorSpan(`${side}.${i}`);
       kit.register(`${side}.${i}`, input, error, { reveal: details });
@@ -43,8 +47,8 @@ export function boundsPanel(ctx) {
     wide: true,
     preset: reset,
     read(errors) {
-      const lower = lowerInputs.map((input, i) => readNumber(`lower.${i}`, input, {}, errors));
-      const upper = upperInputs.map((input, i) => readNumber(`upper.${i}`, input, {}, errors));
+      const lower = lowerInputs.map((input, i) => readNumber(`lower.${i}`, input, range, errors));
+      const upper = upperInputs.map((input, i) => readNumber(`upper.${i}`, input, range, errors));
       lower.forEach((lo, i) => {
         if (lo !== null && upper[i] !== null && !(lo < upper[i])) errors.push({ field: `upper.${i}`, msg: `upper bound must exceed the lower bound (${lo})` });
       });

@@ -35,7 +35,7 @@ export function errorPlacer(ctx, formErrors) {
     return null;
   }
 
-  return function showErrors(errors, heading = "The request was refused:") {
+  function showErrors(errors, heading = "The request was refused:") {
     for (const { input, error, group } of fields.values()) {
       error.textContent = "";
       if (input) input.removeAttribute("aria-invalid");
@@ -59,5 +59,16 @@ export function errorPlacer(ctx, formErrors) {
         h("ul", {}, unplaced.map((e) => h("li", {}, e.field ? `${e.field}: ${e.msg}` : e.msg))));
     }
     if (errors.length) (first || formErrors).focus();
+  }
+
+  /** The user edited `input`: its message (and its group's) no longer applies. */
+  showErrors.clearField = (input) => {
+    for (const f of fields.values()) {
+      if (f.input !== input && !(f.group && f.group.contains(input))) continue;
+      f.error.textContent = "";
+      f.input?.removeAttribute("aria-invalid");
+      f.group?.removeAttribute("aria-invalid");
+    }
   };
+  return showErrors;
 }

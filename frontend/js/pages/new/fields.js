@@ -58,8 +58,8 @@ export function readNumber(key, input, { integer = false, min = -Infinity, max =
   const v = Number(raw);
   if (!Number.isFinite(v)) errors.push({ field: key, msg: "not a number" });
   else if (integer && !Number.isInteger(v)) errors.push({ field: key, msg: "must be a whole number" });
-  else if (v < min) errors.push({ field: key, msg: `must be at least ${min}` });
-  else if (v > max) errors.push({ field: key, msg: `must be at most ${max}` });
+  else if (v < min) errors.push({ field: key, msg: `must be at least ${min.toLocaleString("en")}` });
+  else if (v > max) errors.push({ field: key, msg: `must be at most ${max.toLocaleString("en")}` });
   return v;
 }
 
