@@ -156,10 +156,12 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
     page.fill("#rob-samples", "12")
     page.select_option("#rob-scenario", "step")  # the job's own tuning scenario: its tiny budget flies it
     page.uncheck("#rob-wind")
+    before = page.eval_on_selector_all("#rob-studies li", "els => els.map(e => e.dataset.id)")
     page.click("#rob-start")
-    # read in the same poll that sees it: the message goes once the study has ended (issue 26)
+    # the new study's row; its "queued" message may flash by (the events can beat the POST's answer)
     study_id = int(page.wait_for_function(
-        "() => /Study #(\\d+) queued/.exec(document.getElementById('rob-message').textContent)?.[1]").json_value())
+        "(before) => [...document.querySelectorAll('#rob-studies li')].map(e => e.dataset.id)"
+        ".find(id => !before.includes(id))", arg=before).json_value())
     caption = "(document.querySelector('#rob-quantiles caption')?.textContent ?? '')"
     page.wait_for_function(f"() => {caption}.startsWith('Study #{study_id}:')", timeout=120_000)
     success = page.wait_for_selector("#rob-success")

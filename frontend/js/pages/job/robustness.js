@@ -47,7 +47,9 @@ export function robustnessPanel(ctx) {
       const study = await api.startRobustness(ctx.id, body);
       pending = study.id;
       message.textContent = `Study #${study.id} queued.`;
-      upsert(study);
+      // its events may have come before this answer: keep the newer state they brought
+      const known = studies.find((x) => x.id === study.id);
+      upsert(known && known.status !== "queued" ? known : study);
     } catch (err) {
       const fields = fieldErrors(err);
       message.textContent = fields.length ? fields.map((f) => `${f.field}: ${f.msg}`).join("; ") : err.message;
