@@ -185,6 +185,24 @@ def test_elapsed_is_wall_time_and_exports_say_whose_rows_they_are(client, runs):
     assert speed["source"] == "default" and speed["measured_jobs"] == 0  # tiny jobs do not time the kernel
 
 
+def test_filter_language_over_rest(client, runs):
+    """Issue 26 step 2: ?filter= on jobs and experiments; a filter that cannot run is a 422 on
+    filter naming the bad token."""
+    pso = runs["pair"][1]
+    r = client.get("/api/jobs", params={"filter": 'algorithm = "pso" and scenario = "step" and seed = 0'})
+    assert r.status_code == 200 and [j["id"] for j in r.json()["items"]] == [pso] and r.json()["total"] == 1
+    r = client.get("/api/jobs", params={"filter": 'algorithm = "pso" and best_cost < 1e9 and hyper.w >= 0'})
+    assert {j["id"] for j in r.json()["items"]} >= {pso}
+    r = client.get("/api/jobs", params={"filter": "best_cost <"})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["query", "filter"]
+    assert "unexpected the end of the filter at position 12" in r.json()["detail"][0]["msg"]
+    r = client.get("/api/jobs", params={"filter": 'colour = "red"'})
+    assert r.status_code == 422 and "unknown field 'colour'" in r.json()["detail"][0]["msg"]
+    r = client.get("/api/experiments", params={"filter": 'name ilike "%PAIR%"'})
+    assert r.status_code == 200 and runs["experiment"] in [e["id"] for e in r.json()]
+    assert client.get("/api/experiments", params={"filter": "seed = 1"}).status_code == 422
+
+
 # ---- pages ----------------------------------------------------------------------------------------
 
 
@@ -271,6 +289,27 @@ def test_jobs_list_shows_labels_and_clears_its_filters(page, browser, server, ru
     assert page.input_value("#filter-algorithm") == "" and page.is_disabled("#clear-filters")
     assert page.locator("#jobs-table tbody tr[data-job-id]").count() > shown
     _fits(page, browser, f"dashboard-jobs-cleared-{width}")
+
+
+def test_jobs_page_runs_a_filter_query_and_names_a_bad_token(page, server, runs):
+    """Issue 26 step 2: the Filter box runs the service's search language; the query lands in the
+    URL; a bad one shows the server's message beside the box and changes nothing."""
+    _open(page, server.url, "#/jobs")
+    page.wait_for_selector("#jobs-table tbody tr[data-job-id]")
+    page.fill("#filter-query", 'algorithm = "pso" and seed = 0 and scenario = "step"')
+    page.press("#filter-query", "Enter")
+    page.wait_for_function("() => document.querySelectorAll('#jobs-table tbody tr[data-job-id]').length === 1")
+    assert page.locator(f"#jobs-table tr[data-job-id='{runs['pair'][1]}']").count() == 1
+    page.wait_for_function("() => decodeURIComponent(location.hash).includes('filter=algorithm')")
+    page.fill("#filter-query", "seed <")
+    page.press("#filter-query", "Enter")
+    page.wait_for_function("() => document.getElementById('filter-query-error').textContent.length > 0")
+    assert "unexpected the end of the filter" in page.inner_text("#filter-query-error")
+    assert page.get_attribute("#filter-query", "aria-invalid") == "true"
+    assert page.locator("#jobs-table tbody tr[data-job-id]").count() == 1  # the last good query stands
+    page.click("#clear-filters")
+    page.wait_for_function("() => document.querySelectorAll('#jobs-table tbody tr[data-job-id]').length > 1")
+    assert page.inner_text("#filter-query-error") == ""
 
 
 def test_robust_job_is_titled_by_all_its_scenarios(page, server, runs):

@@ -127,8 +127,11 @@ def jobs_dicts(s: Session, jobs: Sequence[Job]) -> list[dict]:
 
 def list_jobs(s: Session, *, status: JobStatus | None = None, algorithm: str | None = None, scenario: str | None = None,
               experiment_id: int | None = None, ids: Iterable[int] | None = None, limit: int = 100,
-              offset: int = 0, newest_first: bool = True) -> tuple[list[Job], int]:
+              offset: int = 0, newest_first: bool = True, where: Any = None) -> tuple[list[Job], int]:
+    """A page of jobs and how many match in all; ``where``: a further clause (``store.filters.job_filter``)."""
     q = select(Job)
+    if where is not None:
+        q = q.where(where)
     if status:
         q = q.where(Job.status == status)
     if algorithm:
@@ -398,8 +401,12 @@ def update_experiment(s: Session, exp_id: int, *, name: str | None = None,
     return exp
 
 
-def list_experiments(s: Session) -> list[Experiment]:
-    return list(s.scalars(select(Experiment).order_by(Experiment.id.desc())))
+def list_experiments(s: Session, where: Any = None) -> list[Experiment]:
+    """Every experiment, newest first; ``where``: a clause of ``store.filters.experiment_filter``."""
+    q = select(Experiment)
+    if where is not None:
+        q = q.where(where)
+    return list(s.scalars(q.order_by(Experiment.id.desc())))
 
 
 def delete_experiment(s: Session, exp_id: int) -> bool:

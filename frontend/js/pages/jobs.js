@@ -25,7 +25,7 @@ import { jobUpdates, PAGE } from "./jobs/updates.js";
 
 export const JOBS_PANELS = [toolbarPanel, filtersPanel, tablePanel];
 
-const DEFAULTS = { status: "", algorithm: "", scenario: "", experiment: "", text: "", sort: "id", dir: "desc" };
+const DEFAULTS = { status: "", algorithm: "", scenario: "", experiment: "", text: "", filter: "", sort: "id", dir: "desc" };
 const PARAM = { text: "q" }; // URL parameter names that differ from the state's
 // Filters and sort live in the URL (a view can be shared or bookmarked); without any in the URL,
 // the last ones of this session apply.

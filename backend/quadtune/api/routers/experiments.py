@@ -5,7 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Query, Request, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import ExperimentId, ManagerDep, SessionDep, parse_ids
+from quadtune.api.deps import ExperimentId, FilterQuery, ManagerDep, SessionDep, parse_ids, where_of
 from quadtune.api.models import (
     READ,
     WRITE,
@@ -22,6 +22,7 @@ from quadtune.jobs.config import BudgetExceeded, check_flight_budget
 from quadtune.scenarios import get_scenario
 from quadtune.store import repository as repo
 from quadtune.store.comparison import compare_jobs, transfer_of_jobs
+from quadtune.store.filters import experiment_filter
 from quadtune.store.models import Experiment
 
 router = APIRouter(prefix="/api", tags=["experiments"])
@@ -52,8 +53,8 @@ def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
 
 @router.get("/experiments", operation_id="list_experiments",
             response_model=list[ExperimentPublic], responses=responses(*READ))
-def list_experiments(s: SessionDep) -> list[dict]:
-    return [repo.experiment_dict(s, e) for e in repo.list_experiments(s)]
+def list_experiments(s: SessionDep, filter: FilterQuery = None) -> list[dict]:  # noqa: A002
+    return [repo.experiment_dict(s, e) for e in repo.list_experiments(s, where_of(experiment_filter, filter))]
 
 
 @router.get("/experiments/{exp_id}", operation_id="get_experiment",

@@ -8,7 +8,7 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Query, Request, Response
 from sqlalchemy.orm import Session
 
-from quadtune.api.deps import ID_MAX, ExperimentFilter, JobId, ManagerDep, SessionDep
+from quadtune.api.deps import ID_MAX, ExperimentFilter, FilterQuery, JobId, ManagerDep, SessionDep, where_of
 from quadtune.api.models import (
     READ,
     WRITE,
@@ -37,6 +37,7 @@ from quadtune.jobs import normalize_config
 from quadtune.jobs.config import BudgetExceeded, check_flight_budget
 from quadtune.sim.trajectory import Trajectory
 from quadtune.store import repository as repo
+from quadtune.store.filters import job_filter
 from quadtune.store.models import Experiment
 from quadtune.store.serialize import convergence_to_dict
 from quadtune.store.status import JobStatus
@@ -70,9 +71,10 @@ def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> d
 def list_jobs(s: SessionDep, status: JobStatus | None = None, algorithm: AlgorithmName | None = None,
               scenario: ScenarioName | None = None,
               experiment_id: ExperimentFilter = None, limit: int = Query(100, ge=1, le=500),
-              offset: int = Query(0, ge=0, le=ID_MAX)) -> dict:
+              offset: int = Query(0, ge=0, le=ID_MAX), filter: FilterQuery = None) -> dict:  # noqa: A002
     jobs, total = repo.list_jobs(s, status=status, algorithm=algorithm, scenario=scenario,
-                                 experiment_id=experiment_id, limit=limit, offset=offset)
+                                 experiment_id=experiment_id, limit=limit, offset=offset,
+                                 where=where_of(job_filter, filter))
     return {"items": repo.jobs_dicts(s, jobs), "total": total, "limit": limit, "offset": offset}
 
 
