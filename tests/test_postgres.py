@@ -34,7 +34,7 @@ def test_jobs_then_sigkill_resume_is_exact_on_postgres(tmp_path, database_url):
     from quadtune import tune
     from quadtune.jobs import tune_kwargs
 
-    env = {"QUADTUNE_CHECKPOINT_S": "0.3"}
+    env = {"QUADTUNE_CHECKPOINT_S": "0.3", "QUADTUNE_LEASE_S": "2"}  # the dead server's lease lapses in 2 s
     with live_server(tmp_path / "a", workers=1, env=env, extra_args=_pg(database_url)) as srv:
         c = httpx.Client(base_url=srv.url, timeout=30)
         tiny = c.post("/api/jobs", json={**BODY, "algorithm": "random", "iterations": 2}).json()
@@ -52,6 +52,48 @@ def test_jobs_then_sigkill_resume_is_exact_on_postgres(tmp_path, database_url):
     reference = tune(**tune_kwargs(done["config"]))
     assert done["best_cost"] == reference.cost and np.array_equal(np.array(done["gains"]), reference.gains)
     assert [r["iteration"] for r in conv] == list(range(BODY["iterations"]))
+    assert [r["best_cost"] for r in conv] == reference.best_history
+
+
+def test_two_servers_share_one_database_each_job_runs_once(tmp_path, database_url):
+    """Server B starts while A runs a job: B leaves it alone (A's lease is live) and runs the next
+    one itself; A is SIGKILLed: once its lease lapses, B takes the job over and resumes it from the
+    checkpoint to the result of an uninterrupted run."""
+    import time
+
+    from quadtune import tune
+    from quadtune.jobs import tune_kwargs
+
+    lease = 2.0
+    env = {"QUADTUNE_CHECKPOINT_S": "0.3", "QUADTUNE_LEASE_S": str(lease)}
+    body = {**BODY, "seed": 11, "iterations": 2000}  # outlasts the lease periods below
+    a = live_server(tmp_path / "a", workers=1, env=env, extra_args=_pg(database_url))
+    srv_a = a.__enter__()
+    try:
+        ca = httpx.Client(base_url=srv_a.url, timeout=30)
+        job = ca.post("/api/jobs", json=body).json()
+        wait_until(lambda: (ca.get(f"/api/jobs/{job['id']}").json()["iteration"] or 0) >= 20, 90, "iteration 20")
+        with live_server(tmp_path / "b", workers=1, env=env, extra_args=_pg(database_url)) as srv_b, \
+                httpx.Client(base_url=srv_b.url, timeout=30) as cb:
+            other = cb.post("/api/jobs", json={**body, "algorithm": "random", "iterations": 3}).json()
+            assert wait_job(cb, other["id"])["attempts"] == 1
+            # several lease periods with both servers up: A renews, B must not take the job
+            time.sleep(3 * lease)
+            live = cb.get(f"/api/jobs/{job['id']}").json()
+            assert live["status"] == "running" and live["attempts"] == 1, live
+            assert "requeued" not in srv_b.log() and "took over" not in srv_b.log()
+            srv_a.kill()  # SIGKILL: A's lease stops being renewed
+            ca.close()
+            done = wait_job(cb, job["id"], timeout=240)
+            notes = [ln for ln in srv_b.log().splitlines() if "quadtune" in ln and "GET /" not in ln]
+            assert "took over 1 job(s)" in srv_b.log(), (done, notes[-10:])
+            conv = cb.get(f"/api/jobs/{job['id']}/convergence").json()
+    finally:
+        a.__exit__(None, None, None)
+    assert done["status"] == "succeeded" and done["attempts"] == 2, done
+    reference = tune(**tune_kwargs(done["config"]))
+    assert done["best_cost"] == reference.cost and np.array_equal(np.array(done["gains"]), reference.gains)
+    assert [r["iteration"] for r in conv] == list(range(body["iterations"]))
     assert [r["best_cost"] for r in conv] == reference.best_history
 
 

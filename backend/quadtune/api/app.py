@@ -135,7 +135,8 @@ def create_app(settings: Settings | None = None, *, executor=None) -> FastAPI:
     manager = JobManager(factory, executor or make_executor(settings.workers, settings.checkpoint_every_s,
                                                            settings.dask_scheduler),
                          max_attempts=settings.max_attempts, heartbeat_s=settings.heartbeat_s,
-                         journal=SuccessJournal(Path(settings.data_dir) / "succeeded.log"), ids=ids)
+                         journal=SuccessJournal(Path(settings.data_dir) / "succeeded.log"), ids=ids,
+                         shared=not settings.url().startswith("sqlite"), lease_s=settings.lease_s)
     studies = RobustnessStudies(factory, manager.events)
     crosschecks = Crosschecks(factory, manager.events)
 

@@ -50,6 +50,7 @@ class Settings(BaseSettings):
     # worker deaths and silence (docs/service.md, "Jobs and crash safety")
     max_attempts: int = Field(3, ge=1)
     heartbeat_s: float = Field(120.0, gt=0)  # QUADTUNE_HEARTBEAT_S
+    lease_s: float = Field(30.0, gt=0)  # QUADTUNE_LEASE_S: a job's lease (several servers on one database)
     # accept a database that has handed out fewer ids than the data folder's records show (docs/service.md,
     # "Recovery"): new ids continue above the records' highest
     start_anew: bool = False

@@ -9,8 +9,11 @@ cancellations, then publish; the loop picks queued jobs up within ``POLL_S``.
 from __future__ import annotations
 
 import logging
+import os
+import socket
 import threading
 import time
+import uuid
 from collections.abc import Sequence
 
 from sqlalchemy.orm import Session, sessionmaker
@@ -32,13 +35,15 @@ SHUTDOWN_GRACE_S = 15.0
 MAX_ATTEMPTS = 3  # starts of one job after which a worker death fails it (attempts counts starts)
 HEARTBEAT_S = 120.0  # a worker silent this long (and HEARTBEAT_FACTOR × its slowest gap) is abandoned
 HEARTBEAT_FACTOR = 10.0
+LEASE_S = 30.0  # a job's lease: renewed every LEASE_S / 3; a peer takes over one expired this long
 STARTUP_GRACE_S = 300.0  # extra silence before a job's first message (worker start) and after its last iteration
 
 
 class JobManager:
     def __init__(self, session_factory: sessionmaker[Session], executor: Executor, events: EventBus | None = None,
                  *, max_attempts: int = MAX_ATTEMPTS, heartbeat_s: float = HEARTBEAT_S,
-                 journal: SuccessJournal | None = None, ids: IdRecord | None = None):
+                 journal: SuccessJournal | None = None, ids: IdRecord | None = None,
+                 shared: bool = False, lease_s: float = LEASE_S):
         self.factory = session_factory
         self.executor = executor
         self.events = events or EventBus()
@@ -46,6 +51,12 @@ class JobManager:
         self.heartbeat_s = float(heartbeat_s)
         self.journal = journal
         self.ids = ids  # the data folder's record of ids handed out (store.folder), after each commit
+        # leases (docs/service.md, "Several servers, one database"): ``shared`` when other servers may
+        # use the same database (PostgreSQL); then only expired leases are taken over, never a live peer's
+        self.shared = shared
+        self.lease_s = float(lease_s)
+        self.owner = f"{socket.gethostname()[:40]}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+        self._leases_at = 0.0
         self._last_seen: dict[int, float] = {}  # running job → when its worker last sent anything
         self._longest_gap: dict[int, float] = {}
         self._abandoned: set[int] = set()
@@ -59,10 +70,11 @@ class JobManager:
     # -- life cycle ---------------------------------------------------------------------------
     def start(self) -> None:
         with self.factory.begin() as s:
-            requeued = repo.requeue_running(s)
+            requeued = repo.requeue_running(s, expired_only=self.shared)
             lost = self.journal.lost(s) if self.journal is not None else {}
         if requeued:
-            log.warning("requeued %d job(s) left running by the last run: %s", len(requeued), requeued)
+            log.warning("requeued %d job(s) left running by %s: %s", len(requeued),
+                        "servers whose leases expired" if self.shared else "the last run", requeued)
         if lost:
             log.warning("the database has lost results it had committed (a deleted or damaged write-ahead log?): "
                         "job(s) reported succeeded are now %s; they run again",
@@ -83,6 +95,7 @@ class JobManager:
                 self._handle(self.executor.messages(POLL_S))
                 self._retry_unstorable()
                 self._check_heartbeats()
+                self._keep_leases()
                 self._dispatch()
             except Exception:  # keep serving; a transient DB error must not stop the queue
                 log.exception("job loop error")
@@ -96,14 +109,14 @@ class JobManager:
         while self._running and time.monotonic() < deadline:
             self._handle(self.executor.messages(POLL_S))
         with self.factory.begin() as s:
-            repo.requeue_running(s)
+            repo.requeue_running(s, owner=self.owner if self.shared else None)
         self.executor.shutdown()
 
     # -- dispatch and messages ----------------------------------------------------------------
     def _dispatch(self) -> None:
         while self.executor.free_slots() > 0 and not self._stop.is_set():
             with self.factory.begin() as s:
-                claimed = repo.claim_next(s)
+                claimed = repo.claim_next(s, self.owner, self.lease_s)
                 if claimed is None:
                     return
                 job, state = claimed
@@ -238,6 +251,21 @@ class JobManager:
             if data is not None:
                 self._forget(job_id)
                 self.events.publish("job", data)
+
+    # -- leases -------------------------------------------------------------------------------
+    def _keep_leases(self) -> None:
+        """Every third of ``lease_s``: renew this server's leases on its running jobs and, on a
+        shared database, take over (requeue) jobs whose lease expired — a peer that died; they
+        resume from their checkpoint to the identical result."""
+        now = time.monotonic()
+        if now - self._leases_at < self.lease_s / 3:
+            return
+        self._leases_at = now
+        with self.factory.begin() as s:
+            repo.renew_leases(s, self.owner, sorted(self._running), self.lease_s)
+            taken = repo.requeue_running(s, expired_only=True) if self.shared else []
+        if taken:
+            log.warning("took over %d job(s) whose server's lease expired: %s", len(taken), taken)
 
     # -- heartbeat ----------------------------------------------------------------------------
     def _heard_from(self, job_id: int, now: float) -> None:

@@ -103,6 +103,9 @@ class Job(Base):
     best_cost: Mapped[float | None] = mapped_column(Float, nullable=True)
     error: Mapped[str | None] = mapped_column(Text, nullable=True)
     attempts: Mapped[int] = mapped_column(Integer, default=0)
+    # the server running it (revision 0008): its owner id and when the lease lapses unless renewed
+    lease_owner: Mapped[str | None] = mapped_column(String(80), nullable=True, default=None)
+    lease_expires: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True, default=None)
     # RK4 steps the run integrated (``TuneResult.steps_simulated``; lower with exact pruning).
     # Null for jobs finished before Alembic revision 0002.
     steps_simulated: Mapped[int | None] = mapped_column(Integer, nullable=True)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from collections import Counter
 from collections.abc import Iterable, Sequence
+from datetime import timedelta
 from enum import StrEnum
 from typing import Any, cast
 
@@ -147,19 +148,25 @@ def list_jobs(s: Session, *, status: JobStatus | None = None, algorithm: str | N
     return list(s.scalars(q)), int(total)
 
 
-def claim_next(s: Session) -> tuple[Job, dict | None] | None:
-    """Mark the oldest queued job running and return it with its checkpoint state (or None).
+def claim_next(s: Session, owner: str | None = None, lease_s: float = 0.0) -> tuple[Job, dict | None] | None:
+    """Mark the oldest queued job running under ``owner``'s lease (``lease_s`` from now) and return
+    it with its checkpoint state (or None).
 
-    Convergence rows past the checkpoint are deleted, so a resumed run appends exactly the rows
-    an uninterrupted one would have written — never duplicates."""
+    On PostgreSQL the candidate row is locked ``FOR UPDATE SKIP LOCKED``, so servers sharing the
+    database claim different jobs without waiting on each other; the conditional UPDATE makes the
+    claim safe on any database. Convergence rows past the checkpoint are deleted, so a resumed run
+    appends exactly the rows an uninterrupted one would have written — never duplicates."""
+    skip_locked = s.get_bind().dialect.name == "postgresql"
     while True:
-        job_id = s.scalar(select(Job.id).where(Job.status == JobStatus.QUEUED).order_by(Job.id).limit(1))
+        q = select(Job.id).where(Job.status == JobStatus.QUEUED).order_by(Job.id).limit(1)
+        job_id = s.scalar(q.with_for_update(skip_locked=True) if skip_locked else q)
         if job_id is None:
             return None
+        expires = utcnow() + timedelta(seconds=lease_s) if owner else None
         claimed = _rowcount(s.execute(
             update(Job).where(Job.id == job_id, Job.status == JobStatus.QUEUED)
             .values(status=JobStatus.RUNNING, started_at=func.coalesce(Job.started_at, utcnow()),
-                    attempts=Job.attempts + 1, error=None)
+                    attempts=Job.attempts + 1, error=None, lease_owner=owner, lease_expires=expires)
         ))
         if claimed:
             break
@@ -179,13 +186,28 @@ def claim_next(s: Session) -> tuple[Job, dict | None] | None:
     return job, state
 
 
-def requeue_running(s: Session) -> list[int]:
-    """After a crash or restart: every job left ``running`` goes back to the queue (it resumes from its
-    checkpoint when dispatched)."""
-    ids = list(s.scalars(select(Job.id).where(Job.status == JobStatus.RUNNING)))
+def requeue_running(s: Session, *, owner: str | None = None, expired_only: bool = False) -> list[int]:
+    """Jobs left ``running`` go back to the queue (each resumes from its checkpoint when dispatched):
+    all of them (one server per store: after a crash or restart), only ``owner``'s (its graceful
+    stop), or only those whose lease has expired or that have none (``expired_only``: a server
+    sharing the database takes over a dead peer's jobs, never a live one's)."""
+    q = select(Job.id).where(Job.status == JobStatus.RUNNING)
+    if owner is not None:
+        q = q.where(Job.lease_owner == owner)
+    if expired_only:
+        q = q.where((Job.lease_expires.is_(None)) | (Job.lease_expires < utcnow()))
+    ids = list(s.scalars(q.with_for_update(skip_locked=True) if s.get_bind().dialect.name == "postgresql" else q))
     if ids:
-        s.execute(update(Job).where(Job.id.in_(ids)).values(status=JobStatus.QUEUED))
+        s.execute(update(Job).where(Job.id.in_(ids), Job.status == JobStatus.RUNNING)
+                  .values(status=JobStatus.QUEUED, lease_owner=None, lease_expires=None))
     return ids
+
+
+def renew_leases(s: Session, owner: str, job_ids: Sequence[int], lease_s: float) -> None:
+    """Extend ``owner``'s leases on its running ``job_ids`` to ``lease_s`` from now (the heartbeat)."""
+    if job_ids:
+        s.execute(update(Job).where(Job.id.in_(list(job_ids)), Job.lease_owner == owner)
+                  .values(lease_expires=utcnow() + timedelta(seconds=lease_s)))
 
 
 def record_progress(s: Session, job_id: int, rows: Sequence[dict]) -> None:
