@@ -64,7 +64,8 @@ def _open(page, url: str, route: str) -> None:
 
 # What "fits" means at a width (issue 26): the page never scrolls sideways; a table box never runs past
 # the screen, and a table wider than its box scrolls inside it (at 1400 px only the config diff, up to
-# 12 runs side by side, may: Table 3/4 blocks, the jobs and metrics tables fit); a caption spans its
+# 12 runs side by side, and a jobs table with columns the user added may: Table 3/4 blocks, the jobs
+# and metrics tables fit); a caption spans its
 # table (on a phone it had shrunk to one word a line); no plot toolbar covers a plot title; a plot is
 # no wider than the screen and its text is at least 11 px.
 FITS = """() => {
@@ -82,7 +83,8 @@ FITS = """() => {
     const scrolls = w.scrollWidth > w.clientWidth + 1;
     const own = ['auto', 'scroll'].includes(getComputedStyle(w).overflowX);
     if (scrolls && !own) out.push(`table ${name} overflows its box`);
-    if (scrolls && W >= 1400 && t?.id !== 'config-diff-table') {
+    const wideByChoice = t?.id === 'config-diff-table' || t?.classList.contains('chosen-columns');
+    if (scrolls && W >= 1400 && !wideByChoice) {
       out.push(`table ${name} ${w.scrollWidth} > ${w.clientWidth}`);
     }
   }
@@ -310,6 +312,25 @@ def test_jobs_page_runs_a_filter_query_and_names_a_bad_token(page, server, runs)
     page.click("#clear-filters")
     page.wait_for_function("() => document.querySelectorAll('#jobs-table tbody tr[data-job-id]').length > 1")
     assert page.inner_text("#filter-query-error") == ""
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_column_chooser_adds_configuration_fields_kept_in_the_url(page, browser, server, client, runs, width):
+    """Issue 26 step 2: any configuration or result field as a column; the choice is in the URL."""
+    page.set_viewport_size({"width": width, "height": 900})
+    pso = runs["pair"][1]
+    _open(page, server.url, "#/jobs?cols=alpha,hyper.w")
+    cell = page.locator(f"#jobs-table tr[data-job-id='{pso}'] td[data-col='hyper.w']")
+    cell.wait_for()
+    assert cell.inner_text() == f"{client.get(f'/api/jobs/{pso}').json()['hyper']['w']:g}"
+    assert page.locator("#jobs-table th[data-key='alpha']").count() == 1
+    page.click("#column-chooser summary")
+    page.check("#column-chooser input[value='evaluations']")
+    page.wait_for_selector("#jobs-table th[data-key='evaluations']")
+    assert "cols=alpha%2Cevaluations%2Chyper.w" in page.url or "cols=alpha,evaluations,hyper.w" in page.url, page.url
+    evals = page.locator(f"#jobs-table tr[data-job-id='{pso}'] td[data-col='evaluations']").inner_text()
+    assert int(evals.replace(",", "")) == client.get(f"/api/jobs/{pso}").json()["evaluations"]
+    _fits(page, browser, f"dashboard-jobs-columns-{width}")
 
 
 def test_robust_job_is_titled_by_all_its_scenarios(page, server, runs):

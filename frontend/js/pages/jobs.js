@@ -25,7 +25,7 @@ import { jobUpdates, PAGE } from "./jobs/updates.js";
 
 export const JOBS_PANELS = [toolbarPanel, filtersPanel, tablePanel];
 
-const DEFAULTS = { status: "", algorithm: "", scenario: "", experiment: "", text: "", filter: "", sort: "id", dir: "desc" };
+const DEFAULTS = { status: "", algorithm: "", scenario: "", experiment: "", text: "", filter: "", cols: "", sort: "id", dir: "desc" };
 const PARAM = { text: "q" }; // URL parameter names that differ from the state's
 // Filters and sort live in the URL (a view can be shared or bookmarked); without any in the URL,
 // the last ones of this session apply.
@@ -70,13 +70,15 @@ function pageContext({ metaInfo, first, experiments }, query) {
     highlight: Number(query.get("highlight")) || null,
   };
   const updates = jobUpdates(ctx);
-  Object.assign(ctx, { refresh: () => refresh(ctx), loadMore: updates.loadMore, afterAction: updates.afterAction });
+  Object.assign(ctx, { refresh: () => refresh(ctx), loadMore: updates.loadMore, afterAction: updates.afterAction,
+    // the table's columns changed: mount the page again from the URL (a hash change), list and all
+    remount: () => { location.hash = hashOf(ctx.highlight); } });
   return { ctx, updates };
 }
 
 /** Show the filtered, sorted jobs and put the filters into the URL. */
 function refresh(ctx) {
-  const visible = [...ctx.jobs.values()].filter((j) => matches(state, j)).sort(comparator(state));
+  const visible = [...ctx.jobs.values()].filter((j) => matches(state, j)).sort(comparator(state, ctx.metaInfo));
   ctx.emit("render", visible);
   const hash = hashOf(ctx.highlight);
   if (location.hash !== hash) history.replaceState(null, "", hash); // no hashchange: the page stays

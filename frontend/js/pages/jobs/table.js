@@ -7,6 +7,7 @@
 import { fill, h } from "../../dom.js";
 import { duration, num, scenariosText, STATUSES, wallSeconds } from "../../format.js";
 import { actionButtons, budgetText, progressBar, statusBadge, updateProgressBar } from "../../jobui.js";
+import { cellText, chosenColumns, optionalColumns } from "./columns.js";
 
 export const COLUMNS = [
   { key: "id", label: "#", num: true, value: (j) => j.id },
@@ -24,8 +25,8 @@ export const COLUMNS = [
 ];
 
 /** Sort comparator for the page's `state.sort` / `state.dir` (ties: newest first). */
-export function comparator(state) {
-  const col = COLUMNS.find((c) => c.key === state.sort) || COLUMNS[0];
+export function comparator(state, metaInfo = null) {
+  const col = COLUMNS.find((c) => c.key === state.sort) || optionalColumns(metaInfo).find((c) => c.key === state.sort) || COLUMNS[0];
   const sign = state.dir === "asc" ? 1 : -1;
   return (a, b) => {
     const va = col.value(a);
@@ -35,6 +36,7 @@ export function comparator(state) {
 }
 
 const NOTE_PREVIEW = 60;
+let chooserOpen = false; // the column chooser stays open across the remount a choice causes
 
 function tagsAndNotes(job) {
   const tags = (job.tags || []).map((t) => h("span", { class: "tag" }, t));
@@ -51,6 +53,7 @@ function timeText(job) {
 
 export function tablePanel(ctx) {
   const { state, selected } = ctx;
+  const extra = chosenColumns(state, ctx.metaInfo); // the column chooser's, from the URL
   const rows = new Map();
   const tbody = h("tbody");
   const countEl = h("p", { class: "hint", "aria-live": "polite" });
@@ -61,7 +64,7 @@ export function tablePanel(ctx) {
 
   const headRow = h("tr", {},
     h("th", { scope: "col" }, h("span", { class: "sr-only" }, "Select")),
-    COLUMNS.map((c) => h("th", { scope: "col", class: [c.num ? "num" : "", c.narrowHide ? "hide-narrow" : ""].join(" "), dataset: { key: c.key } },
+    [...COLUMNS.slice(0, -1), ...extra, COLUMNS.at(-1)].map((c) => h("th", { scope: "col", class: [c.num ? "num" : "", c.narrowHide ? "hide-narrow" : ""].join(" "), dataset: { key: c.key } },
       h("button", { type: "button", class: "sort-button", onclick: () => {
         if (state.sort === c.key) state.dir = state.dir === "asc" ? "desc" : "asc";
         else { state.sort = c.key; state.dir = c.num ? "desc" : "asc"; }
@@ -87,6 +90,7 @@ export function tablePanel(ctx) {
       h("td", { class: "progress-cell", "data-label": "Progress" }, progressBar(job)),
       h("td", { class: "time-cell", "data-label": "Time" }, timeText(job)),
       h("td", { class: "tags-cell", "data-label": "Tags / notes" }, tagsAndNotes(job)),
+      extra.map((c) => h("td", { class: c.num ? "num" : "wrap", "data-label": c.label, dataset: { col: c.key } }, cellText(c, job))),
       h("td", { class: "hide-narrow wrap" }, job.created_at ? new Date(job.created_at).toLocaleString() : "—"),
       h("td", { class: "actions" }, actionButtons(job, (kind, result) => ctx.afterAction(job.id, kind, result))));
     if (job.error) tr.title = job.error;
@@ -105,7 +109,7 @@ export function tablePanel(ctx) {
       for (const tr of current) if (!wanted.includes(tr)) tr.remove();
       wanted.forEach((tr, i) => { if (tbody.children[i] !== tr) tbody.insertBefore(tr, tbody.children[i] || null); });
     }
-    if (!visible.length) tbody.append(h("tr", { class: "empty-row" }, h("td", { colspan: COLUMNS.length + 2, class: "empty" },
+    if (!visible.length) tbody.append(h("tr", { class: "empty-row" }, h("td", { colspan: COLUMNS.length + extra.length + 2, class: "empty" },
       ctx.jobs.size ? "No job matches these filters." : "No jobs yet. Submit one from New job.")));
     else for (const tr of tbody.querySelectorAll("tr.empty-row")) tr.remove();
     countEl.textContent = `${visible.length} shown of ${ctx.jobs.size} loaded` + (ctx.total > ctx.jobs.size ? ` (${ctx.total} in all)` : "");
@@ -141,8 +145,20 @@ export function tablePanel(ctx) {
     rows.delete(id);
   }
 
+  // the column chooser: any configuration or result field as an extra column, kept in the URL (cols=)
+  const chosen = new Set(extra.map((c) => c.key));
+  const chooser = h("details", { id: "column-chooser", class: "card", open: chooserOpen, ontoggle: () => { chooserOpen = chooser.open; } }, h("summary", {}, `Columns${extra.length ? ` (+${extra.length})` : ""}`),
+    h("fieldset", { class: "choices" }, h("legend", { class: "sr-only" }, "Extra columns"),
+      optionalColumns(ctx.metaInfo).map((c) => h("label", {}, h("input", { type: "checkbox", value: c.key, checked: chosen.has(c.key),
+        onchange: (e) => {
+          if (e.target.checked) chosen.add(c.key); else chosen.delete(c.key);
+          state.cols = optionalColumns(ctx.metaInfo).map((x) => x.key).filter((k) => chosen.has(k)).join(",");
+          ctx.remount();
+        } }), c.label))),
+    h("p", { class: "hint" }, "Per-flight metrics (RMSE, settling time, …) are on the job and compare pages."));
+
   return {
-    el: [countEl, h("div", { class: "table-wrap" }, h("table", { id: "jobs-table", class: "cards" }, h("caption", { class: "sr-only" }, "Jobs"),
+    el: [chooser, countEl, h("div", { class: "table-wrap" }, h("table", { id: "jobs-table", class: extra.length ? "cards chosen-columns" : "cards" }, h("caption", { class: "sr-only" }, "Jobs"),
       h("thead", {}, headRow), tbody)), moreButton],
     render,
     changed,
