@@ -528,7 +528,7 @@ class AnalysisPublic(_Public):
     id: int
     job_id: int
     kind: str = Field(description="robustness")
-    status: str = Field(description="queued | running | succeeded | failed")
+    status: JobStatus = Field(description="queued | running | succeeded | failed (a study is never cancelled)")
     config: RobustnessConfigPublic
     summary: RobustnessSummaryPublic | None = Field(description="once it succeeded")
     error: str | None
