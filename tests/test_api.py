@@ -120,6 +120,30 @@ def test_robust_jobs_are_evaluated_under_a_wind_they_were_not_tuned_on(client):
         assert {e["wind_seed"] for e in evals if e["wind"]} == {2}
 
 
+def test_jobs_fly_and_record_their_vehicle(client):
+    """A job names its vehicle in its config (the paper model when none is given), flies it, and
+    the two are different set-ups; an experiment's jobs carry the experiment's vehicle."""
+    from quadtune import QuadParams, tune
+
+    vehicle = {"attitude_input": "torque", "dynamics": "rigid-body", "rotors": {"layout": "x"}}
+    tiny = {"population": 8, "iterations": 2, "algorithm": "random", "scenario": "step"}
+    plain = client.post("/api/jobs", json=tiny).json()
+    rich = client.post("/api/jobs", json={**tiny, "vehicle": vehicle})
+    assert rich.status_code == 201, rich.text
+    exp = client.post("/api/experiments", json={"population": 8, "iterations": 2, "algorithms": ["random"],
+                                                "vehicle": {"attitude_input": "torque"}})
+    assert exp.status_code == 201, exp.text
+    assert plain["config"]["vehicle"] == QuadParams().to_dict()
+    expected = QuadParams.from_dict(vehicle)
+    assert rich.json()["config"]["vehicle"] == expected.to_dict()
+    done = wait_status(client, rich.json()["id"])
+    assert done["status"] == "succeeded", done["error"]
+    assert done["best_cost"] == tune("random", "step", 8, 2, 0, params=expected).cost
+    exp_job = wait_status(client, exp.json()["jobs"][0]["id"])
+    assert exp_job["config"]["vehicle"]["attitude_input"] == "torque"
+    wait_status(client, plain["id"])
+
+
 @pytest.mark.parametrize("body,field", [
     ({"population": 2}, "population"),
     ({"population": 1001}, "population"),
@@ -133,6 +157,10 @@ def test_robust_jobs_are_evaluated_under_a_wind_they_were_not_tuned_on(client):
     ({"lower": [1.0] * 18, "upper": [1.0] * 18}, "upper"),
     ({"seed": -1}, "seed"),
     ({"nonsense": 1}, "nonsense"),
+    ({"vehicle": {"attitude_input": "moment"}}, "attitude_input"),
+    ({"vehicle": {"m": -1.0}}, "m"),
+    ({"vehicle": {"rotors": {"motor_time_constant": 2.0}}}, "motor_time_constant"),
+    ({"vehicle": {"rotors": {"thrust_to_weight": 0.9}}}, "vehicle"),  # cannot hover
 ])
 def test_validation_names_the_field(client, body, field):
     r = client.post("/api/jobs", json={**SMALL, **body})

@@ -55,6 +55,9 @@ def test_upgrade_a_v1_database_keeps_its_data(tmp_path):
         done = repo.job_dict(s, jobs[0])
         assert len(done["gains"]) == 18 and done["best_cost"] > 0
         assert {repo.job_dict(s, j)["engine_version"] for j in jobs} == {1}  # revision 0007's default
+        # revision 0009: each old job flew the paper model, and its config now says so
+        from quadtune import QuadParams
+        assert all(repo.job_dict(s, j)["config"]["vehicle"] == QuadParams().to_dict() for j in jobs)
         assert len(repo.convergence(s, [jobs[0].id])) == 2 and len(repo.evaluations(s, [jobs[0].id])) == 6
         assert repo.trajectory_blob(s, jobs[0].id, "step", False)
     engine.dispose()

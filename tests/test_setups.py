@@ -27,11 +27,13 @@ def test_the_seed_is_not_part_of_the_set_up_and_everything_else_is():
 
 
 def test_a_config_stored_before_a_field_existed_reads_the_value_it_ran_with(monkeypatch):
-    monkeypatch.setitem(setups.ABSENT_FIELDS, "vehicle", {"dynamics": "paper"})
-    old = cfg()
-    new = {**cfg(), "vehicle": {"dynamics": "paper"}}
-    assert setup_of(old) == setup_of(new)
-    assert setup_of({**cfg(), "vehicle": {"dynamics": "rigid-body"}}) != setup_of(old)
+    # the vehicle: a job from before jobs had one flew the paper model, as a new default job does
+    old = {k: v for k, v in cfg().items() if k != "vehicle"}
+    assert setup_of(old) == setup_of(cfg())
+    assert setup_of({**old, "vehicle": {**cfg()["vehicle"], "attitude_input": "torque"}}) != setup_of(old)
+    monkeypatch.setitem(setups.ABSENT_FIELDS, "stability_aware", False)
+    assert setup_of(old) == setup_of({**old, "stability_aware": False})
+    assert setup_of({**old, "stability_aware": True}) != setup_of(old)
 
 
 def test_names_show_only_what_differs():

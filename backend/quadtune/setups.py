@@ -24,6 +24,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from quadtune.model.params import QuadParams
 from quadtune.scenarios import get_scenario
 
 SEED_FIELD = "seed"
@@ -33,7 +34,9 @@ ENGINE_FIELD = "engine_version"
 # The value a job ran with when its stored config predates the field: a config lacking the key is
 # read with this value. A change that adds a config field whose absent value is not "the same as
 # before" registers it here (e.g. a model choice whose default is the paper's model).
-ABSENT_FIELDS: dict[str, Any] = {ENGINE_FIELD: 1}
+# A job stored before jobs had a vehicle flew the paper model (eq. 1 as printed, lever reading,
+# ideal actuators, Table 1).
+ABSENT_FIELDS: dict[str, Any] = {ENGINE_FIELD: 1, "vehicle": QuadParams().to_dict()}
 
 
 def _canonical(value: Any) -> str:

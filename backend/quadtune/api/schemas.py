@@ -259,6 +259,50 @@ def _bounds_field(upper: bool = False):
                  description="18 gains' search bounds (Table 2 when not given)")
 
 
+def _positive(upper: float, default: float | None = None, ge: float | None = None):
+    if ge is not None:
+        return Field(default, ge=ge, le=upper)
+    return Field(default, gt=0, le=upper)
+
+
+class RotorSpec(_Strict):
+    """``quadtune.RotorParams`` over REST (docs/api.md, "vehicle"; docs/engine.md, "Rotors and motors")."""
+
+    layout: Literal["+", "x"] = "+"
+    thrust_coefficient: float = _positive(1.0, 5.57e-06)
+    drag_torque_coefficient: float = _positive(1.0, 1.36e-07)
+    thrust_to_weight: float = _positive(20.0, 2.0)
+    thrust_max: float | None = Field(None, gt=0, le=10_000)
+    motor_time_constant: float = _positive(1.0, 0.03, ge=0)
+    rotor_drag: float = _positive(1.0, 0.0, ge=0)
+
+
+class VehicleSpec(_Strict):
+    """``quadtune.QuadParams`` over REST: Table 1 (the defaults) and the model's choices; a vehicle
+    that cannot hover is a 422 on ``vehicle``."""
+
+    m: float = _positive(100.0, 1.0)
+    L: float = _positive(10.0, 0.25)
+    g: float = _positive(100.0, 9.81)
+    Ix: float = _positive(100.0, 0.02)
+    Iy: float = _positive(100.0, 0.02)
+    Iz: float = _positive(100.0, 0.04)
+    Kx: float = _positive(100.0, 0.1, ge=0)
+    Ky: float = _positive(100.0, 0.1, ge=0)
+    Kz: float = _positive(100.0, 0.2, ge=0)
+    c_min: float = _positive(1.0, 0.1)
+    attitude_input: Literal["lever", "torque"] = "lever"
+    dynamics: Literal["paper", "rigid-body"] = "paper"
+    rotors: RotorSpec | None = None
+
+    @model_validator(mode="after")
+    def _hovers(self) -> VehicleSpec:
+        from quadtune.model.params import QuadParams
+
+        QuadParams.from_dict(self.model_dump())  # ConfigError (a ValueError) → 422 on ``vehicle``
+        return self
+
+
 class JobCreate(_Strict):
     algorithm: AlgorithmName = DEFAULTS["algorithm"]
     scenario: ScenarioSpec = DEFAULTS["scenario"]
@@ -274,6 +318,7 @@ class JobCreate(_Strict):
     upper: list[Bound] | None = _bounds_field(upper=True)
     label: Line | None = Field(None, max_length=200)
     experiment_id: Annotated[int, Field(ge=1, le=ID_MAX)] | None = None
+    vehicle: VehicleSpec | None = Field(None, description="the vehicle and its model (default: the paper's)")
 
     _winds = field_validator("wind_seeds")(classmethod(lambda cls, v: _distinct(v, "wind_seeds")))
 
@@ -303,6 +348,7 @@ class ExperimentCreate(_Strict):
     hyper: dict[AlgorithmName, dict[HyperKey, float]] = Field(default_factory=dict)
     lower: list[Bound] | None = _bounds_field()
     upper: list[Bound] | None = _bounds_field(upper=True)
+    vehicle: VehicleSpec | None = Field(None, description="the vehicle and its model (default: the paper's)")
 
     @model_validator(mode="before")
     @classmethod

@@ -9,6 +9,7 @@ from typing import Any
 from quadtune import defaults, rules
 from quadtune.control import LOWER_BOUNDS, UPPER_BOUNDS
 from quadtune.errors import ConfigError
+from quadtune.model.params import QuadParams
 from quadtune.optim import OPTIMIZERS
 from quadtune.scenarios import PAPER_SCENARIOS, get_scenario
 
@@ -60,6 +61,7 @@ def normalize_config(
     upper: Sequence[float] | None = None,
     eval_scenarios: Sequence[str | dict] = PAPER_SCENARIOS,
     eval_wind_seed: int | None = None,
+    vehicle: dict | QuadParams | None = None,
 ) -> dict:
     """The full, explicit JSON config of one job (defaults filled in, scenarios as specs).
 
@@ -88,7 +90,15 @@ def normalize_config(
         "upper": [float(v) for v in (UPPER_BOUNDS if upper is None else upper)],
         "eval_scenarios": [get_scenario(s).to_dict() for s in eval_scenarios],
         "eval_wind_seed": int(eval_wind_seed) if eval_wind_seed is not None else unseen_wind_seed(wind),
+        "vehicle": (vehicle if isinstance(vehicle, QuadParams) else QuadParams.from_dict(vehicle)).to_dict(),
     }
+
+
+def job_vehicle(config: dict) -> QuadParams:
+    """The vehicle a stored config flies (``normalize_config``'s ``vehicle``: the ``QuadParams``
+    fields, model choices included), or the paper model for a config stored before jobs had one
+    (Alembic revision 0009 fills it in)."""
+    return QuadParams.from_dict(config.get("vehicle"))
 
 
 def tune_kwargs(config: dict) -> dict:
@@ -105,6 +115,7 @@ def tune_kwargs(config: dict) -> dict:
         "lower": config["lower"],
         "upper": config["upper"],
         "hyper": config["hyper"],
+        "params": job_vehicle(config),
     }
 
 

@@ -17,7 +17,7 @@ from collections.abc import Callable
 from quadtune.analysis import stability
 from quadtune.errors import public_error
 from quadtune.evaluation import DEFAULT_WIND_SEED, evaluate_gains
-from quadtune.jobs.config import tune_kwargs
+from quadtune.jobs.config import job_vehicle, tune_kwargs
 from quadtune.jobs.messages import Checkpoint, Done, Failed, Progress, RunnerMessage, Stopped, StopReason
 from quadtune.scenarios import PAPER_SCENARIOS
 from quadtune.tuning import IterationInfo, tune
@@ -63,7 +63,7 @@ def run_job(
             "gains": [float(g) for g in result.gains], "cost": float(result.cost),
             "evaluations": int(result.evaluations), "elapsed_s": float(result.elapsed_s),
             "steps_simulated": int(result.steps_simulated),
-            "stability": stability(result.gains, dt=config.get("dt", 0.01)).to_dict(),
+            "stability": stability(result.gains, params=job_vehicle(config), dt=config.get("dt", 0.01)).to_dict(),
         }, evals, trajs))
     except Exception as exc:  # a job's failure must never take the worker down
         emit(Failed(job_id, public_error(exc), traceback.format_exc(limit=8)))
@@ -74,7 +74,8 @@ def evaluate_result(gains, config: dict) -> tuple[list[dict], list[tuple[str, bo
     trajectory blobs."""
     rows, trajs = [], []
     scenarios = config.get("eval_scenarios") or PAPER_SCENARIOS
-    for e in evaluate_gains(gains, scenarios, (None, config.get("eval_wind_seed", DEFAULT_WIND_SEED))):
+    for e in evaluate_gains(gains, scenarios, (None, config.get("eval_wind_seed", DEFAULT_WIND_SEED)),
+                            params=job_vehicle(config)):
         rows.append({"scenario": e.scenario, "wind": e.wind, "wind_seed": e.wind_seed, "diverged": bool(e.diverged),
                      "exit_reason": e.result.exit_reason.label, **e.metrics})
         trajs.append((e.scenario, e.wind, e.trajectory.to_bytes()))

@@ -42,7 +42,8 @@ def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
             for seed in body.seeds:
                 cfg = normalize_config(alg, [scen], body.population, body.iterations, seed, wind_seeds=body.wind_seeds,
                                        alpha=body.alpha, duration=body.duration, hyper=body.hyper.get(alg),
-                                       lower=body.lower, upper=body.upper)
+                                       lower=body.lower, upper=body.upper,
+                                       vehicle=None if body.vehicle is None else body.vehicle.model_dump())
                 try:
                     check_flight_budget(cfg, request.app.state.settings.flight_seconds_max)
                 except BudgetExceeded as exc:

@@ -59,7 +59,8 @@ def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> d
         raise NotFound(f"experiment {body.experiment_id} not found")
     cfg = normalize_config(body.algorithm, body.tuning_scenarios(), body.population, body.iterations, body.seed,
                            wind_seeds=body.wind_seeds, alpha=body.alpha, duration=body.duration, hyper=body.hyper,
-                           lower=body.lower, upper=body.upper)
+                           lower=body.lower, upper=body.upper,
+                           vehicle=None if body.vehicle is None else body.vehicle.model_dump())
     try:
         check_flight_budget(cfg, request.app.state.settings.flight_seconds_max)
     except BudgetExceeded as exc:
