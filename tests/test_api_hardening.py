@@ -68,7 +68,20 @@ STRICT_AND_FINITE = [
     (f'"lower": [-1e400{", 0" * (N18 - 1)}]', "lower"),
     ('"experiment_id": 9223372036854775808', "experiment_id"),
     ('"algorithm": 3', "algorithm"),
+    ('"require_stable": "yes"', "require_stable"),
+    ('"require_stable": 1', "require_stable"),
+    ('"min_phase_margin_deg": -1', "min_phase_margin_deg"),
+    ('"min_phase_margin_deg": 120', "min_phase_margin_deg"),
+    ('"min_gain_margin_db": NaN', "min_gain_margin_db"),
 ]
+
+
+def test_stability_aware_tuning_is_stored_in_the_job_config(client):
+    """The default is on; the opt-out and the floors travel to the job record's config."""
+    on = client.post("/api/jobs", json=TINY).json()["config"]
+    assert on["require_stable"] is True and on["min_gain_margin_db"] is None
+    off = client.post("/api/jobs", json={**TINY, "require_stable": False, "min_phase_margin_deg": 30}).json()
+    assert off["config"]["require_stable"] is False and off["config"]["min_phase_margin_deg"] == 30.0
 
 
 @pytest.mark.parametrize("fragment,field", STRICT_AND_FINITE)

@@ -17,12 +17,13 @@ from quadtune.paper import ProtocolConfig, run_protocol
 from quadtune.paper.tables import fmt
 from quadtune.reference import PAPER_TABLE3, PAPER_TABLE4
 
-# Two tuning set-ups (step, circle) and a one-algorithm robust row keep it small: 2 × 2 × 2 + 2 = 10 jobs.
+# Two tuning set-ups (step, circle), a one-algorithm robust row and the stability-aware step beside
+# them keep it small: 2 × 2 × 2 + 2 + 2 × 2 = 14 jobs.
 TINY = {"name": "tiny", "algorithms": ["fpa", "pso"], "seeds": [0, 1], "population": 12, "iterations": 4,
         "tuning_scenarios": ["step", "circle"],
         "robust": {"scenario": "step", "wind_seeds": [1, 2], "algorithms": ["pso"]}, "analysis_samples": 12,
-        "transfer_duration": 0.3}
-N_JOBS = 10
+        "transfer_duration": 0.3, "stable_scenarios": ["step"]}
+N_JOBS = 14
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +43,7 @@ def test_report_folder_has_tables_with_the_papers_numbers(report):
                   "Differences from the paper", "Convergence", "## Configuration",
                   "## Beyond the paper: stability margins, Monte Carlo robustness, transfer to RotorPy",
                   "Stability margins of the step-tuned gains", "Monte Carlo robustness of each algorithm's best",
-                  "Transfer to RotorPy's full model"):
+                  "Transfer to RotorPy's full model", "Stability-aware tuning beside the paper's objective"):
         assert title in md, title
     # The paper's own values printed beside ours.
     assert f"| {fmt(PAPER_TABLE4['fpa']['lemniscate']['itae'])} |" in md
@@ -62,7 +63,8 @@ def test_report_folder_has_tables_with_the_papers_numbers(report):
     assert "0.1.0" in md  # code version recorded
     # the transfer table: one row per algorithm × tuning set-up × model, every seed flown in RotorPy
     transfer = [line for line in md.splitlines() if line.startswith(("| fpa | ", "| pso | ")) and "dynamics" in line]
-    assert len(transfer) == 5, transfer  # fpa × (step, circle), pso × (step, circle, step+wind)
+    # fpa × (step, circle, step · stability-aware), pso × (step, circle, step+wind, step · stability-aware)
+    assert len(transfer) == 7, transfer
     assert all(re.search(r"\| [0-2]/2 \|", r) for r in transfer), transfer
 
 
@@ -95,7 +97,12 @@ def test_results_json_holds_every_number(report):
     by_setup = {}
     for run in res["runs"]:
         by_setup.setdefault(run["tuning_setup"], []).append(run)
-    assert {k: len(v) for k, v in by_setup.items()} == {"step": 4, "circle": 4, "step+wind": 2}
+    assert {k: len(v) for k, v in by_setup.items()} == {"step": 8, "circle": 4, "step+wind": 2}
+    # the reproduction tunes the paper's plain eq. 6; the stability-aware twins of the step tune with the gate
+    stable = [r["config"]["objective"]["require_stable"] for r in res["runs"]]
+    assert stable == [False] * 10 + [True] * 4
+    assert "step · require_stable true" in res["comparison"]["tuning_setups"]
+    assert "step" in res["comparison"]["tuning_setups"]
     run = by_setup["circle"][0]
     assert len(run["gains"]) == 18 and len(run["best_history"]) == 4
     assert [sc["type"] for sc in run["config"]["objective"]["scenarios"]] == ["circle"]  # tuned on the circle
@@ -143,10 +150,12 @@ def test_report_is_rendered_from_its_store_and_a_rerun_resumes(report):
 def test_same_config_and_seed_give_the_same_numbers_in_a_pool(report, tmp_path):
     """Determinism, and the process pool reproduces the in-process run exactly."""
     again = run_protocol(ProtocolConfig.from_dict({**TINY, "seeds": [1], "workers": 2, "out": str(tmp_path / "r")}))
-    first = {(r["algorithm"], r["tuning_setup"], r["seed"]): r
-             for r in json.loads((report / "results.json").read_text())["runs"]}
+    def key(r):
+        return r["algorithm"], r["tuning_setup"], r["config"]["objective"]["require_stable"], r["seed"]
+
+    first = {key(r): r for r in json.loads((report / "results.json").read_text())["runs"]}
     for r in json.loads((again / "results.json").read_text())["runs"]:
-        ref = first[(r["algorithm"], r["tuning_setup"], r["seed"])]
+        ref = first[key(r)]
         assert r["gains"] == ref["gains"] and r["best_history"] == ref["best_history"]
         assert r["evaluations_rows"] == ref["evaluations_rows"]
 
@@ -219,7 +228,8 @@ def test_experiment_files_load():
     assert full.algorithms == ("fpa", "pso", "cmaes")
     assert full.tuning_scenarios == ("step", "circle", "lemniscate") and full.robust.wind_seeds == (1, 2, 3)
     assert full.robust.eval_wind_seeds == (0, 4, 5, 6, 7) and full.robust.hold_s == 2.0
-    assert full.job_count() == 3 * 10 * 3 + 3 * 10 == len(protocol_jobs(full))
+    # per scenario, the reproduction (plain eq. 6), the robust row, the stability-aware twins
+    assert full.job_count() == 3 * 10 * 3 + 3 * 10 + 3 * 10 * 3 == len(protocol_jobs(full))
     quick = ProtocolConfig.load(EXPERIMENTS_DIR / "paper-quick.json")
     assert quick.population * quick.iterations * len(quick.seeds) < full.population * full.iterations * 10
     assert quick.algorithms == full.algorithms and quick.tuning_scenarios == full.tuning_scenarios
@@ -264,13 +274,15 @@ def test_protocol_jobs_tune_each_scenario_and_the_robust_row():
     jobs = protocol_jobs(config)
     assert [label for _, label in jobs] == [
         f"{a} {s} seed {seed}" for s in ("step", "circle") for a in ("fpa", "pso") for seed in (0, 1)
-    ] + ["pso step+wind seed 0", "pso step+wind seed 1"]
+    ] + ["pso step+wind seed 0", "pso step+wind seed 1"] + [f"{a} step stable seed {seed}" for a in ("fpa", "pso")
+                                                          for seed in (0, 1)]
+    assert [cfg["require_stable"] for cfg, _ in jobs] == [False] * 10 + [True] * 4
     for cfg, label in jobs:
         assert cfg["eval_wind_seed"] == 0 and [s["type"] for s in cfg["eval_scenarios"]] == [
             "step", "circle", "lemniscate"]
         assert cfg["wind_seeds"] == ([1, 2] if "wind" in label else [])
     no_robust = config.with_overrides(robust=False)
-    assert no_robust.robust is None and len(protocol_jobs(no_robust)) == 8
+    assert no_robust.robust is None and len(protocol_jobs(no_robust)) == 12
 
 
 def _fake_outcomes(values: dict[str, list[float]], setup: str = "step", first_id: int = 1) -> list:

@@ -18,8 +18,11 @@ from quadtune.sim.exits import ExitReason
 from quadtune.sim.kernel import N_OUT, OUT_COST, OUT_EXIT, OUT_STEPS, eq6_cost
 from quadtune.tuning import DIVERGENCE_PENALTY
 
-# Small and short, but robust (2 scenarios × 2 winds: pruning on the running sum over flights).
-SMALL = dict(population=20, iterations=10, seed=4, scenario=["step", "circle"], wind=[None, 2], duration=3.0)
+# Small and short, but robust (2 scenarios × 2 winds: pruning on the running sum over flights). The
+# plain eq. 6: at this budget stability-aware tuning rejects nearly every candidate unflown, leaving
+# little to prune (tests/test_hover.py checks pruning under it).
+SMALL = dict(population=20, iterations=10, seed=4, scenario=["step", "circle"], wind=[None, 2], duration=3.0,
+             require_stable=False)
 
 
 def _same_run(a, b):
@@ -144,9 +147,9 @@ def test_a_pruned_flight_is_never_counted_as_diverged(stable_gains):
     cut, _, _ = run_batch(setup, gains[i:i + 1], alpha=10.0, pruning=Pruning(limit, np.zeros(1), DIVERGENCE_PENALTY, 1))
     assert cut[0, OUT_EXIT] == ExitReason.PRUNED and cut[0, OUT_STEPS] < full[i, OUT_STEPS]
     assert limit[0] < cut[0, OUT_COST] <= full[i, OUT_COST]
-    evaluated = Objective("step", duration=4.0).evaluate(gains[i:i + 1], limit)
+    evaluated = Objective("step", duration=4.0, require_stable=False).evaluate(gains[i:i + 1], limit)
     assert evaluated.pruned[0] and evaluated.cost[0] == cut[0, OUT_COST] < DIVERGENCE_PENALTY
-    assert Objective("step", duration=4.0)(gains[i:i + 1])[0] >= DIVERGENCE_PENALTY
+    assert Objective("step", duration=4.0, require_stable=False)(gains[i:i + 1])[0] >= DIVERGENCE_PENALTY
     assert not ExitReason.PRUNED.diverged
 
 

@@ -9,13 +9,15 @@ import pytest
 
 from quadtune import Objective, tune
 from quadtune.control import UPPER_BOUNDS
-from quadtune.tuning import DIVERGENCE_PENALTY
+from quadtune.sim.exits import ExitReason
+from quadtune.tuning import DIVERGENCE_PENALTY, UNSTABLE_PENALTY
 
 
 def test_zero_gains_hover_cost_is_exact():
     """Zero gains: U_z = m g, the vehicle hovers at the origin; errors (1, 0.5, 1) for 10 s give
-    ITAE = Σ e·T²/2 = 2.5·50 = 125 and no overshoot past the set-point."""
-    cost = Objective("step")(np.zeros((1, 18)))
+    ITAE = Σ e·T²/2 = 2.5·50 = 125 and no overshoot past the set-point (the plain eq. 6: zero gains
+    are marginal at hover, and stability-aware tuning would reject them)."""
+    cost = Objective("step", require_stable=False)(np.zeros((1, 18)))
     assert cost[0] == pytest.approx(125.0, rel=1e-12)
 
 
@@ -25,10 +27,14 @@ def test_diverging_candidates_get_finite_ordered_penalties():
     pop[0] = np.full(18, 1e6)
     pop[1] = np.full(18, np.inf)
     pop[2] = np.full(18, np.nan)
-    cost = Objective(["step", "circle"], [None, 1])(pop)
+    cost = Objective(["step", "circle"], [None, 1], require_stable=False)(pop)
     assert np.all(np.isfinite(cost))
     assert np.all(cost[:3] >= DIVERGENCE_PENALTY)
     assert np.all(cost <= 2 * DIVERGENCE_PENALTY)
+    # stability-aware: the unstable ones (NaN and inf gains included) are rejected unflown, finite
+    aware = Objective(["step", "circle"], [None, 1]).evaluate(pop)
+    assert np.all(np.isfinite(aware.cost)) and np.all(aware.cost[aware.rejected != 0] >= UNSTABLE_PENALTY)
+    assert np.all(aware.rejected[:3] == ExitReason.UNSTABLE)
 
 
 def test_tune_is_deterministic_and_records_everything():

@@ -37,9 +37,10 @@ def test_paper_model_is_bit_identical():
     assert _hex(simulate(STABLE_GAINS, "step").state[-1]) == GOLDEN["step"]
     assert _hex(simulate(STABLE_GAINS, "circle", wind=0).state[-1]) == GOLDEN["circle_wind"]
     assert _hex(simulate(STABLE_GAINS, "lemniscate", duration=8.0).state[-1]) == GOLDEN["lemniscate"]
-    t = tune("fpa", "step", population=8, iterations=3, seed=0)
+    # the paper's plain eq. 6 (stability-aware tuning, the default since, is another objective)
+    t = tune("fpa", "step", population=8, iterations=3, seed=0, require_stable=False)
     assert [float(t.cost).hex()] + _hex(t.gains) == GOLDEN["tune_fpa"]
-    t = tune("pso", "circle", population=8, iterations=2, seed=1, duration=5.0)
+    t = tune("pso", "circle", population=8, iterations=2, seed=1, duration=5.0, require_stable=False)
     assert [float(t.cost).hex()] + _hex(t.gains) == GOLDEN["tune_pso"]
     rb = robustness(STABLE_GAINS, samples=4, seed=0, duration=4.0)
     assert {k: _hex(v) for k, v in rb.metrics.items()} == GOLDEN["robust"]

@@ -153,6 +153,14 @@ def add_job_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"eq. 6 overshoot weight per metre (default {defaults.ALPHA:g})")
     parser.add_argument("--duration", type=float, default=None, help="override the scenario's duration (s)")
     parser.add_argument("--hyper", action="append", metavar="NAME=VALUE", help="optimizer hyper-parameter")
+    parser.add_argument("--no-require-stable", dest="require_stable", action="store_false",
+                        default=defaults.REQUIRE_STABLE,
+                        help="the paper's plain eq. 6: fly candidates that are unstable at hover too (default: "
+                             "reject them unflown; docs/engine.md, \"Stability-aware tuning\")")
+    parser.add_argument("--min-gain-margin", type=float, default=None, metavar="DB",
+                        help="also reject stable candidates whose loops have less gain margin, up or down (dB)")
+    parser.add_argument("--min-phase-margin", type=float, default=None, metavar="DEG",
+                        help="also reject stable candidates whose loops have less phase margin (degrees)")
 
 
 def job_fields(args) -> dict:
@@ -161,7 +169,8 @@ def job_fields(args) -> dict:
     specs = [scenario_spec(s) for s in args.scenario or [defaults.SCENARIO]]
     fields = {"algorithm": args.algorithm, "population": args.population, "iterations": args.iterations,
               "seed": args.seed, "wind_seeds": list(args.wind or []), "alpha": args.alpha,
-              "duration": args.duration, "hyper": _hyper(args.hyper)}
+              "duration": args.duration, "hyper": _hyper(args.hyper), "require_stable": args.require_stable,
+              "min_gain_margin_db": args.min_gain_margin, "min_phase_margin_deg": args.min_phase_margin}
     fields.update({"scenario": specs[0]} if len(specs) == 1 else {"scenarios": specs})
     return fields
 
@@ -187,7 +196,8 @@ def _cmd_tune(args) -> int:
     result = tune(
         args.algorithm, scenarios, args.population, args.iterations, args.seed,
         wind=args.wind or None, alpha=args.alpha, duration=args.duration, hyper=_hyper(args.hyper),
-        callback=progress, prune=args.prune, params=vehicle,
+        callback=progress, prune=args.prune, params=vehicle, require_stable=args.require_stable,
+        min_gain_margin_db=args.min_gain_margin, min_phase_margin_deg=args.min_phase_margin,
     )
     if not args.quiet:
         print(file=sys.stderr)

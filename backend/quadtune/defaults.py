@@ -15,6 +15,9 @@ ITERATIONS = 300  # Table 2: iterations per run (200 × 300 = 60,000 simulated f
 SEED = 0
 DT = 0.01  # s: the paper's fixed RK4 step (eq. 1); the kernel, the metrics and the linearisation use it
 ALPHA = 10.0  # eq. 6's overshoot weight, per metre of overshoot (docs/engine.md)
+# Stability-aware tuning (docs/engine.md, "Stability-aware tuning"): the objective rejects, unflown,
+# every candidate whose closed loop at hover is unstable in any axis. False: the paper's plain eq. 6.
+REQUIRE_STABLE = True
 WIND_SEED = 0  # the wind realisation of every "with wind" evaluation unless told otherwise
 ALGORITHM = "fpa"
 SCENARIO = "step"

@@ -28,6 +28,10 @@ WORKERS_MAX = 64
 # A PID gain's search bound: gains are non-negative (a negative gain turns the loop's feedback into
 # positive feedback), and the upper end keeps a typo (1e9) from reaching the kernel as a bound.
 GAIN_BOUND_MAX = 1.0e6
+# Stability-aware tuning's optional margin floors (docs/engine.md, "Stability-aware tuning"):
+# a gain margin above 40 dB (100×) or a phase margin of 90° or more no PID loop here can meet.
+GAIN_MARGIN_FLOOR_MAX_DB = 40.0
+PHASE_MARGIN_FLOOR_MAX_DEG = 90.0
 
 
 def budget_errors(population: int, iterations: int) -> list[str]:
@@ -65,6 +69,18 @@ def alpha_errors(alpha: object) -> list[str]:
     if isinstance(alpha, bool) or not isinstance(alpha, Real) or not math.isfinite(float(alpha)):
         return [f"alpha (eq. 6's overshoot weight) must be a finite number, not {alpha}"]
     return []
+
+
+def margin_floor_errors(min_gain_margin_db: object, min_phase_margin_deg: object) -> list[str]:
+    """Each floor is None (no floor) or a finite number in [0, its maximum]."""
+    out = []
+    for name, value, high, unit in (("min_gain_margin_db", min_gain_margin_db, GAIN_MARGIN_FLOOR_MAX_DB, "dB"),
+                                    ("min_phase_margin_deg", min_phase_margin_deg, PHASE_MARGIN_FLOOR_MAX_DEG, "°")):
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= float(value) <= high:
+            out.append(f"{name} must be a number in [0, {high:g}] {unit} (or absent: no floor), not {value}")
+    return out
 
 
 def bounds_errors(lower: Sequence[float], upper: Sequence[float], names: Sequence[str] | None = None) -> list[str]:

@@ -36,7 +36,9 @@ ENGINE_FIELD = "engine_version"
 # before" registers it here (e.g. a model choice whose default is the paper's model).
 # A job stored before jobs had a vehicle flew the paper model (eq. 1 as printed, lever reading,
 # ideal actuators, Table 1).
-ABSENT_FIELDS: dict[str, Any] = {ENGINE_FIELD: 1, "vehicle": QuadParams().to_dict()}
+ABSENT_FIELDS: dict[str, Any] = {ENGINE_FIELD: 1, "vehicle": QuadParams().to_dict(),
+                                 # stability-aware tuning (docs/engine.md): a job stored before it ran plain eq. 6
+                                 "require_stable": False, "min_gain_margin_db": None, "min_phase_margin_deg": None}
 
 
 def _canonical(value: Any) -> str:

@@ -10,22 +10,28 @@ from typing import Any
 import numpy as np
 
 from quadtune.control.pid import LOWER_BOUNDS, UPPER_BOUNDS
-from quadtune.defaults import ALGORITHM, ALPHA, DT, ITERATIONS, POPULATION, SCENARIO, SEED
+from quadtune.defaults import ALGORITHM, ALPHA, DT, ITERATIONS, POPULATION, REQUIRE_STABLE, SCENARIO, SEED
 from quadtune.errors import ConfigError
 from quadtune.model.params import QuadParams
 from quadtune.model.wind import WindConfig
 from quadtune.optim import get_optimizer
 from quadtune.optim.base import Optimizer
-from quadtune.rules import alpha_errors
+from quadtune.rules import alpha_errors, margin_floor_errors
 from quadtune.scenarios import Scenario, get_scenario
 from quadtune.sim.core import Pruning, SimSetup, prepare, run_batch
 from quadtune.sim.exits import ExitReason
+from quadtune.sim.hover import hover_gate
 from quadtune.sim.kernel import OUT_COST, OUT_EXIT, OUT_STEPS
 
 DEFAULT_ALPHA = ALPHA  # eq. 6's overshoot weight (the name callers know; the value lives in quadtune.defaults)
 # Far above any finite-flight cost; see ``flight_costs``. It is also the floor exact pruning uses:
 # ``divergence_cost`` never goes below it.
 DIVERGENCE_PENALTY = 1.0e6
+# Stability-aware tuning: a candidate unstable at hover costs UNSTABLE_PENALTY·(2 − e^(−x)) ∈ [3e6, 6e6),
+# x = Σ ln ρ over its unstable axes; one below a margin floor (stable) costs in [LOW_MARGIN_PENALTY, 3e6). Both
+# rank after every flight, diverged ones included (``divergence_cost`` ≤ 2e6): see ``rejected_cost``.
+UNSTABLE_PENALTY = 3.0e6
+LOW_MARGIN_PENALTY = 2.5e6
 
 
 def divergence_cost(steps_done: np.ndarray, n_steps: int) -> np.ndarray:
@@ -33,6 +39,28 @@ def divergence_cost(steps_done: np.ndarray, n_steps: int) -> np.ndarray:
     optimizer still sees a slope towards longer-lived candidates. Never below DIVERGENCE_PENALTY
     (steps_done ≤ n_steps), which exact pruning relies on."""
     return DIVERGENCE_PENALTY * (2.0 - steps_done / n_steps)
+
+
+def unstable_cost(excess: np.ndarray) -> np.ndarray:
+    """Finite cost of a candidate rejected as unstable at hover: UNSTABLE_PENALTY·(2 − e^(−x)) for
+    x = Σ ln ρ_b over its unstable hover blocks b (x, y, z, psi; ρ_b the block's spectral radius,
+    ``quadtune.sim.hover.HoverGate.excess``), from 3e6 (marginal) towards 6e6 (a non-finite x costs
+    6e6). Above every diverged flight's penalty (≤ 2e6): a stable candidate that diverges is nearer
+    to a usable one than an unstable one. The slope leads the optimizers back to stability, in every
+    unstable axis at once (the spectral radius alone would only see the worst)."""
+    x = np.asarray(excess, dtype=float)
+    return UNSTABLE_PENALTY * (2.0 - np.exp(-np.where(np.isnan(x), np.inf, np.maximum(x, 0.0))))
+
+
+def low_margin_cost(phase_margin_deg: np.ndarray, floor_deg: float | None) -> np.ndarray:
+    """Finite cost of a stable candidate below a margin floor: LOW_MARGIN_PENALTY plus up to 5e5 for
+    the share of the phase-margin floor it lacks (flat LOW_MARGIN_PENALTY when only a gain-margin
+    floor rejected it): in [2.5e6, 3e6), after every flight, before every unstable candidate."""
+    pm = np.asarray(phase_margin_deg, dtype=float)
+    if floor_deg is None or floor_deg <= 0:
+        return np.full(pm.shape, LOW_MARGIN_PENALTY)
+    lack = np.clip(1.0 - np.where(np.isfinite(pm), pm, floor_deg) / floor_deg, 0.0, 1.0)
+    return LOW_MARGIN_PENALTY + (UNSTABLE_PENALTY - LOW_MARGIN_PENALTY) * 0.999 * lack
 
 
 def flight_costs(out: np.ndarray, n_steps: int) -> np.ndarray:
@@ -60,13 +88,21 @@ class PopulationCost:
     cost: np.ndarray  # (n,) the objective; for a pruned candidate a lower bound above its threshold
     pruned: np.ndarray  # (n,) bool: abandoned early (never diverged, never penalised for it)
     steps: int  # RK4 steps integrated over every flight of the population
+    rejected: np.ndarray  # (n,) int8: ExitReason UNSTABLE / LOW_MARGIN of a candidate rejected unflown, else 0
 
 
 @dataclass
 class Objective:
     """eq. 6 averaged over scenarios × wind settings (robust tuning when there is more than one).
 
-    Calling it with a population (n, 18) returns n finite costs; ``evaluate`` also prunes."""
+    Calling it with a population (n, 18) returns n finite costs; ``evaluate`` also prunes.
+
+    ``require_stable`` (default ``defaults.REQUIRE_STABLE``): candidates whose closed loop at hover
+    is unstable in any axis (``quadtune.sim.hover``, the model of ``params``) are rejected before
+    their flights with ``unstable_cost``; ``min_gain_margin_db`` / ``min_phase_margin_deg`` (None:
+    no floor) also reject stable ones below those margins in any of the six loops
+    (``low_margin_cost``). Every other candidate's cost is eq. 6 as without them, bit for bit;
+    ``require_stable=False`` is the paper's plain objective (and ignores the floors)."""
 
     scenarios: Sequence[str | dict | Scenario] = ("step",)
     winds: Sequence[None | int | dict | WindConfig] = (None,)
@@ -74,6 +110,9 @@ class Objective:
     duration: float | None = None
     dt: float = DT
     params: QuadParams | dict | None = None
+    require_stable: bool = REQUIRE_STABLE
+    min_gain_margin_db: float | None = None
+    min_phase_margin_deg: float | None = None
     setups: list[SimSetup] = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -87,6 +126,8 @@ class Objective:
             raise ConfigError(problems[0])
         if not self.winds:
             self.winds = [None]
+        if problems := margin_floor_errors(self.min_gain_margin_db, self.min_phase_margin_deg):
+            raise ConfigError(problems[0])
         self.setups = [
             prepare(s, self.duration, self.dt, w, self.params) for s in self.scenarios for w in self.winds
         ]
@@ -110,7 +151,17 @@ class Objective:
         limit = np.broadcast_to(np.asarray(reject_above if prune else np.inf, dtype=float), (n,))
         total = np.zeros(n)
         bound = np.full(n, np.nan)
-        active = np.arange(n)
+        rejected = np.zeros(n, dtype=np.int8)
+        fixed = np.full(n, np.nan)  # the cost of a candidate rejected unflown
+        if self.require_stable:
+            gate = hover_gate(population, self.setups[0].params, self.dt, self.min_gain_margin_db,
+                              self.min_phase_margin_deg)
+            rejected[:] = gate.reason
+            unstable = gate.reason == ExitReason.UNSTABLE
+            low = gate.reason == ExitReason.LOW_MARGIN
+            fixed[unstable] = unstable_cost(gate.excess[unstable])
+            fixed[low] = low_margin_cost(gate.phase_margin_deg[low], self.min_phase_margin_deg)
+        active = np.flatnonzero(rejected == 0)
         steps = 0
         for setup in self.setups:
             if len(active) == 0:
@@ -126,7 +177,9 @@ class Objective:
             bound[gone] = (total[gone] + np.minimum(cost[cut], DIVERGENCE_PENALTY)) / m  # Pruning.bound
             active = kept
         pruned = ~np.isnan(bound)
-        return PopulationCost(np.where(pruned, bound, total / m), pruned, steps)
+        cost = np.where(pruned, bound, total / m)
+        cost = np.where(rejected != 0, fixed, cost)
+        return PopulationCost(cost, pruned, steps, rejected)
 
     def describe(self) -> dict:
         return {
@@ -135,6 +188,9 @@ class Objective:
             "alpha": self.alpha,
             "duration": self.duration,
             "dt": self.dt,
+            "require_stable": bool(self.require_stable),
+            "min_gain_margin_db": self.min_gain_margin_db,
+            "min_phase_margin_deg": self.min_phase_margin_deg,
         }
 
 
@@ -152,6 +208,7 @@ class TuneResult:
     seed: int
     config: dict
     steps_simulated: int = 0  # RK4 steps integrated over the run (lower with pruning; same result)
+    rejected: int = 0  # candidates rejected unflown by stability-aware tuning (unstable or below a margin floor)
 
     def to_dict(self) -> dict:
         return {
@@ -164,6 +221,7 @@ class TuneResult:
             "evaluations": int(self.evaluations),
             "elapsed_s": float(self.elapsed_s),
             "steps_simulated": int(self.steps_simulated),
+            "rejected": int(self.rejected),
             "config": self.config,
         }
 
@@ -180,6 +238,8 @@ class IterationInfo:
     elapsed_s: float
     steps_simulated: int
     best_gains: np.ndarray
+    rejected: int  # candidates of this iteration rejected unflown (stability-aware tuning)
+    rejected_total: int  # … of the run so far
     optimizer: Optimizer  # call .state_dict() on it to checkpoint
 
 
@@ -202,6 +262,9 @@ def tune(
     state: dict | None = None,
     prune: bool = True,
     evaluate: Callable[[np.ndarray, np.ndarray | None], PopulationCost] | None = None,
+    require_stable: bool = REQUIRE_STABLE,
+    min_gain_margin_db: float | None = None,
+    min_phase_margin_deg: float | None = None,
 ) -> TuneResult:
     """Tune the 18 gains with ``algorithm`` (``fpa``, ``pso``, ``cmaes``, ``de``, ``random``) on eq. 6.
 
@@ -219,10 +282,17 @@ def tune(
     population, e.g. to split it over a cluster (``quadtune.jobs.dask_split``); it must return what
     the objective would (each candidate's cost depends on that candidate alone, so splitting the rows
     changes nothing).
+
+    ``require_stable`` (default ``defaults.REQUIRE_STABLE``) rejects, unflown, every candidate
+    whose closed loop at hover is unstable, and with ``min_gain_margin_db`` /
+    ``min_phase_margin_deg`` every one below those floors (``Objective``; docs/engine.md,
+    "Stability-aware tuning"); ``TuneResult.rejected`` counts them. ``require_stable=False`` is the
+    paper's plain eq. 6, bit for bit as before the option existed.
     """
     scenarios: list[Any] = list(scenario) if isinstance(scenario, (list, tuple)) else [scenario]
     winds: list[Any] = list(wind) if isinstance(wind, (list, tuple)) else [wind]
-    objective = Objective(scenarios, winds, alpha, duration, dt, params)
+    objective = Objective(scenarios, winds, alpha, duration, dt, params, require_stable, min_gain_margin_db,
+                          min_phase_margin_deg)
     lb = np.asarray(LOWER_BOUNDS if lower is None else lower, dtype=float)
     ub = np.asarray(UPPER_BOUNDS if upper is None else upper, dtype=float)
     opt = get_optimizer(algorithm, lb, ub, population=population, iterations=iterations, seed=seed, **(hyper or {}))
@@ -246,6 +316,8 @@ def tune(
         evaluated = (evaluate or objective.evaluate)(x, opt.reject_above() if prune else None)
         opt.tell(x, evaluated.cost)
         opt.steps_simulated += evaluated.steps
+        rejected_now = int(np.count_nonzero(evaluated.rejected))
+        opt.rejected += rejected_now
         opt.elapsed_s = elapsed0 + time.perf_counter() - t0
         if callback is not None:
             info = IterationInfo(
@@ -258,6 +330,8 @@ def tune(
                 steps_simulated=opt.steps_simulated,
                 best_gains=opt.best_x.copy(),
                 optimizer=opt,
+                rejected=rejected_now,
+                rejected_total=opt.rejected,
             )
             if callback(info):
                 break
@@ -272,4 +346,5 @@ def tune(
         seed=seed,
         config=config,
         steps_simulated=opt.steps_simulated,
+        rejected=opt.rejected,
     )

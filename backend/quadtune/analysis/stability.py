@@ -412,6 +412,21 @@ def _kept_states(gains: np.ndarray, motors: bool = False) -> np.ndarray:
     return np.array(keep)
 
 
+def closed_loop_eigen(g: np.ndarray, quad: QuadParams, dt: float) -> tuple[np.ndarray, np.ndarray, tuple[str, ...],
+                                                                           np.ndarray]:
+    """The eigenvalues z of the minimal realisation (sorted by |z| descending), their eigenvectors,
+    the state labels of its rows and its Jacobian: what ``stability``'s verdict max |z| < 1 reads
+    (and what ``quadtune.sim.hover``'s per-axis test is checked against)."""
+    keep = _kept_states(g, _motor_lag(quad))
+    labels = tuple((STATE_LABELS + MOTOR_LABELS)[i] for i in keep)
+    jac = closed_loop_jacobian(g, quad, dt)[np.ix_(keep, keep)]
+    # z − 1 from the eigenvalues of J − I keeps slow integrator poles (|z| ≈ 1 − 1e-7) accurate.
+    dz, vectors = np.linalg.eig(jac - np.eye(len(keep)))
+    z = 1.0 + dz
+    order = np.lexsort((-z.imag, -np.abs(z)))
+    return z[order], vectors[:, order], labels, jac
+
+
 def stability(gains, params: QuadParams | dict | None = None, dt: float = DT) -> StabilityResult:
     """Linearise the simulated closed loop at hover and judge its stability (module docstring).
 
@@ -424,14 +439,8 @@ def stability(gains, params: QuadParams | dict | None = None, dt: float = DT) ->
     if not dt > 0:
         raise ConfigError("dt must be positive")
     quad = _params(params)
+    z, vectors, labels, jac = closed_loop_eigen(g, quad, dt)
     keep = _kept_states(g, _motor_lag(quad))
-    labels = tuple((STATE_LABELS + MOTOR_LABELS)[i] for i in keep)
-    jac = closed_loop_jacobian(g, quad, dt)[np.ix_(keep, keep)]
-    # z − 1 from the eigenvalues of J − I keeps slow integrator poles (|z| ≈ 1 − 1e-7) accurate.
-    dz, vectors = np.linalg.eig(jac - np.eye(len(keep)))
-    z = 1.0 + dz
-    order = np.lexsort((-z.imag, -np.abs(z)))
-    z, vectors = z[order], vectors[:, order]
     axes = [_axis_of(vectors[:, i], labels) for i in range(len(z))]
     modes = [_mode(v, dt, ax) for v, ax in zip(z, axes)]
     radius = float(np.max(np.abs(z)))

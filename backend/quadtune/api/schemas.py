@@ -28,7 +28,14 @@ from pydantic import (
 
 from quadtune.api.validation import printable, subfield_error
 from quadtune.control import GAIN_NAMES, LOWER_BOUNDS, UPPER_BOUNDS
-from quadtune.defaults import ROBUSTNESS_SAMPLES, ROBUSTNESS_SCENARIO, ROBUSTNESS_SPREAD, SCENARIO, SEED
+from quadtune.defaults import (
+    REQUIRE_STABLE,
+    ROBUSTNESS_SAMPLES,
+    ROBUSTNESS_SCENARIO,
+    ROBUSTNESS_SPREAD,
+    SCENARIO,
+    SEED,
+)
 from quadtune.errors import ConfigError
 from quadtune.jobs.config import (
     BATCH_JOBS_MAX,
@@ -47,6 +54,8 @@ from quadtune.optim.base import validate_hyper
 from quadtune.rules import (
     DURATION_MIN,
     GAIN_BOUND_MAX,
+    GAIN_MARGIN_FLOOR_MAX_DB,
+    PHASE_MARGIN_FLOOR_MAX_DEG,
     SEED_MAX,
     bounds_errors,
     gain_bound_errors,
@@ -246,6 +255,25 @@ class _Strict(BaseModel):
         return v
 
 
+def _stability_fields() -> tuple[Any, Any, Any]:
+    """Stability-aware tuning's fields (docs/engine.md, "Stability-aware tuning"), one definition
+    for jobs and experiments."""
+    return (
+        Field(REQUIRE_STABLE, description="reject, unflown, every candidate unstable at hover (false: the "
+                                          "paper's plain eq. 6)"),
+        Field(None, ge=0, le=GAIN_MARGIN_FLOOR_MAX_DB,
+              description="also reject stable candidates with less gain margin, up or down, in any loop (dB)"),
+        Field(None, ge=0, le=PHASE_MARGIN_FLOOR_MAX_DEG,
+              description="also reject stable candidates with less phase margin in any loop (degrees)"),
+    )
+
+
+def stability_fields(body: JobCreate | ExperimentCreate) -> dict[str, Any]:
+    """The stability-aware tuning keywords of ``normalize_config`` from a job or experiment body."""
+    return {"require_stable": body.require_stable, "min_gain_margin_db": body.min_gain_margin_db,
+            "min_phase_margin_deg": body.min_phase_margin_deg}
+
+
 def _population():
     return Field(DEFAULTS["population"], ge=POPULATION_MIN, le=POPULATION_MAX)
 
@@ -313,6 +341,9 @@ class JobCreate(_Strict):
     wind_seeds: list[Seed] = _wind_seeds_field()
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
     duration: float | None = Field(None, ge=DURATION_MIN, le=120)
+    require_stable: bool = _stability_fields()[0]
+    min_gain_margin_db: float | None = _stability_fields()[1]
+    min_phase_margin_deg: float | None = _stability_fields()[2]
     hyper: dict[HyperKey, float] = Field(default_factory=dict, max_length=HYPER_KEYS_MAX)
     lower: list[Bound] | None = _bounds_field()
     upper: list[Bound] | None = _bounds_field(upper=True)
@@ -345,6 +376,9 @@ class ExperimentCreate(_Strict):
     wind_seeds: list[Seed] = _wind_seeds_field()
     alpha: float = Field(DEFAULTS["alpha"], ge=0, le=1e6)
     duration: float | None = Field(None, ge=DURATION_MIN, le=120)
+    require_stable: bool = _stability_fields()[0]
+    min_gain_margin_db: float | None = _stability_fields()[1]
+    min_phase_margin_deg: float | None = _stability_fields()[2]
     hyper: dict[AlgorithmName, dict[HyperKey, float]] = Field(default_factory=dict)
     lower: list[Bound] | None = _bounds_field()
     upper: list[Bound] | None = _bounds_field(upper=True)

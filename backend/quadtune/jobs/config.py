@@ -26,12 +26,14 @@ WIND_SEEDS_MAX = 10
 BATCH_JOBS_MAX = 500
 DEFAULTS: dict[str, Any] = {
     "algorithm": defaults.ALGORITHM, "scenario": defaults.SCENARIO, "population": defaults.POPULATION,
-    "iterations": defaults.ITERATIONS, "seed": defaults.SEED, "alpha": defaults.ALPHA, "wind_seeds": []}
+    "iterations": defaults.ITERATIONS, "seed": defaults.SEED, "alpha": defaults.ALPHA, "wind_seeds": [],
+    "require_stable": defaults.REQUIRE_STABLE}
 # The paper's per-scenario protocol (docs/paper.md): each algorithm × seed tuned on each scenario
-# separately. The robust row (step under wind seeds) needs other wind seeds: a second experiment.
+# separately. The robust row (step under wind seeds) needs other wind seeds: a second experiment. A
+# reproduction tunes the paper's own objective, plain eq. 6 (docs/engine.md, "Stability-aware tuning").
 PAPER_PRESET = {"algorithms": ["fpa", "pso", "cmaes"], "scenarios": ["step", "circle", "lemniscate"],
                 "population": defaults.POPULATION, "iterations": defaults.ITERATIONS,
-                "seeds": list(range(defaults.PAPER_SEEDS))}
+                "seeds": list(range(defaults.PAPER_SEEDS)), "require_stable": False}
 
 
 def unseen_wind_seed(wind_seeds: Sequence[int]) -> int:
@@ -62,6 +64,9 @@ def normalize_config(
     eval_scenarios: Sequence[str | dict] = PAPER_SCENARIOS,
     eval_wind_seed: int | None = None,
     vehicle: dict | QuadParams | None = None,
+    require_stable: bool = defaults.REQUIRE_STABLE,
+    min_gain_margin_db: float | None = None,
+    min_phase_margin_deg: float | None = None,
 ) -> dict:
     """The full, explicit JSON config of one job (defaults filled in, scenarios as specs).
 
@@ -91,6 +96,9 @@ def normalize_config(
         "eval_scenarios": [get_scenario(s).to_dict() for s in eval_scenarios],
         "eval_wind_seed": int(eval_wind_seed) if eval_wind_seed is not None else unseen_wind_seed(wind),
         "vehicle": (vehicle if isinstance(vehicle, QuadParams) else QuadParams.from_dict(vehicle)).to_dict(),
+        "require_stable": bool(require_stable),
+        "min_gain_margin_db": None if min_gain_margin_db is None else float(min_gain_margin_db),
+        "min_phase_margin_deg": None if min_phase_margin_deg is None else float(min_phase_margin_deg),
     }
 
 
@@ -116,7 +124,16 @@ def tune_kwargs(config: dict) -> dict:
         "upper": config["upper"],
         "hyper": config["hyper"],
         "params": job_vehicle(config),
+        **stability_kwargs(config),
     }
+
+
+def stability_kwargs(config: dict) -> dict:
+    """The stability-aware tuning settings of a stored config (or an objective spec). A config
+    stored before the option existed has none and ran the paper's plain eq. 6: it replays so."""
+    return {"require_stable": bool(config.get("require_stable", False)),
+            "min_gain_margin_db": config.get("min_gain_margin_db"),
+            "min_phase_margin_deg": config.get("min_phase_margin_deg")}
 
 
 def flight_seconds(config: dict) -> float:

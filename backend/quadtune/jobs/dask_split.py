@@ -23,6 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from quadtune.jobs.config import stability_kwargs
 from quadtune.tuning import Objective, PopulationCost
 
 ROUND_TRIP_S = 0.05  # submit + gather of a few chunk tasks on a loaded 2-core loopback cluster (measured)
@@ -37,7 +38,7 @@ _lock = threading.Lock()
 def objective_spec(config: dict) -> dict:
     """What a worker needs to build the job's objective (small and JSON-able: no arrays travel)."""
     return {"scenarios": list(config["scenarios"]), "winds": list(config["wind_seeds"]) or [None],
-            "alpha": config["alpha"], "duration": config["duration"]}
+            "alpha": config["alpha"], "duration": config["duration"], **stability_kwargs(config)}
 
 
 def _objective(spec_json: str) -> Objective:
@@ -46,7 +47,8 @@ def _objective(spec_json: str) -> Objective:
         obj = _objectives.get(spec_json)
         if obj is None:
             spec = json.loads(spec_json)
-            obj = _objectives[spec_json] = Objective(spec["scenarios"], spec["winds"], spec["alpha"], spec["duration"])
+            obj = _objectives[spec_json] = Objective(spec["scenarios"], spec["winds"], spec["alpha"], spec["duration"],
+                                                     **stability_kwargs(spec))
         return obj
 
 
@@ -95,6 +97,6 @@ def split_evaluator(config: dict, chunks: int) -> Callable[[np.ndarray, np.ndarr
         finally:
             rejoin()
         return PopulationCost(np.concatenate([r.cost for r in results]), np.concatenate([r.pruned for r in results]),
-                              int(sum(r.steps for r in results)))
+                              int(sum(r.steps for r in results)), np.concatenate([r.rejected for r in results]))
 
     return evaluate

@@ -87,6 +87,7 @@ class Optimizer:
         self.mean_history: list[float] = []
         self.elapsed_s = 0.0
         self.steps_simulated = 0  # RK4 steps behind the evaluations so far (kept by ``tune``)
+        self.rejected = 0  # candidates rejected unflown by stability-aware tuning so far (kept by ``tune``)
 
     @classmethod
     def check_hyper(cls, params: dict[str, float]) -> None:
@@ -172,6 +173,7 @@ class Optimizer:
             "mean_history": list(self.mean_history),
             "elapsed_s": self.elapsed_s,
             "steps_simulated": self.steps_simulated,
+            "rejected": self.rejected,
             "rng": self.rng.bit_generator.state,
             "arrays": {k: _to_json(getattr(self, k, None)) for k in self.state_arrays},
         }
@@ -187,6 +189,7 @@ class Optimizer:
         self.mean_history = [float(v) for v in state["mean_history"]]
         self.elapsed_s = float(state.get("elapsed_s", 0.0))
         self.steps_simulated = int(state.get("steps_simulated", 0))  # absent in older checkpoints
+        self.rejected = int(state.get("rejected", 0))  # absent before stability-aware tuning
         self.rng.bit_generator.state = state["rng"]
         for k in self.state_arrays:
             v = state["arrays"].get(k)

@@ -39,21 +39,25 @@ def protocol_jobs(config: ProtocolConfig) -> list[tuple[dict, str]]:
     Each algorithm × seed is tuned on every ``tuning_scenarios`` entry separately (eq. 6 over the
     tested trajectory), then the robust row (``config.robust``: the step under several wind seeds).
     Every job is evaluated on ``scenarios`` without and with wind ``wind_seed`` by the worker's
-    ``run_job``, exactly like a job submitted to the service."""
+    ``run_job``, exactly like a job submitted to the service. The reproduction tunes the paper's own
+    objective, plain eq. 6 (``require_stable=False``); ``config.stable_scenarios`` are tuned again
+    with stability-aware tuning, last, as the stability-aware set-ups reported beside it."""
     from quadtune.jobs import normalize_config
     from quadtune.setups import scenario_label
 
-    def job(alg: str, scen: str, seed: int, wind_seeds=()) -> tuple[dict, str]:
+    def job(alg: str, scen: str, seed: int, wind_seeds=(), stable: bool = False) -> tuple[dict, str]:
         cfg = normalize_config(alg, [scen], config.population, config.iterations, seed, wind_seeds=wind_seeds,
                                alpha=config.alpha, hyper=config.hyper.get(alg), eval_scenarios=config.scenarios,
-                               eval_wind_seed=config.wind_seed)
-        return cfg, f"{alg} {scenario_label([scen], wind_seeds)} seed {seed}"
+                               eval_wind_seed=config.wind_seed, require_stable=stable)
+        return cfg, f"{alg} {scenario_label([scen], wind_seeds)}{' stable' if stable else ''} seed {seed}"
 
     out = [job(alg, scen, seed)
            for scen in config.tuning_scenarios for alg in config.algorithms for seed in config.seeds]
     if config.robust is not None:
         out += [job(alg, config.robust.scenario, seed, config.robust.wind_seeds)
                 for alg in config.robust_algorithms() for seed in config.seeds]
+    out += [job(alg, scen, seed, stable=True)
+            for scen in config.stable_scenarios for alg in config.algorithms for seed in config.seeds]
     return out
 
 

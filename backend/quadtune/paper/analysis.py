@@ -100,12 +100,56 @@ def robustness_table(outcomes: Sequence[JobOutcome], algorithms: Sequence[str], 
                  f"±{spread:.0%})", header, rows, note)
 
 
+def _require_stable(o: JobOutcome) -> bool:
+    return bool(o.the_setup().problem.value("require_stable"))
+
+
+def stable_table(outcomes: Sequence[JobOutcome], algorithms: Sequence[str]) -> Table | None:
+    """Stability-aware tuning beside the reproduction: per tuning scenario that was also tuned with
+    ``require_stable`` (the protocol's ``stable_scenarios``) and algorithm, how many tuned vectors are
+    stable at hover under each objective and their median final J (None when none was)."""
+    twins = sorted({o.tuning_scenario for o in outcomes if _require_stable(o)})
+    if not twins:
+        return None
+    header = ["tuned on", "algorithm", "plain eq. 6: stable k/n", "median J", "stability-aware: stable k/n",
+              "median J", "J ratio"]
+    rows = []
+    for setup in twins:
+        for alg in algorithms:
+            mine = [o for o in outcomes if o.algorithm == alg and o.tuning_scenario == setup]
+            aware = [o for o in mine if _require_stable(o)]
+            if not aware:
+                continue
+            cells = [setup, alg]
+            medians: list[float | None] = []
+            for runs in ([o for o in mine if not _require_stable(o)], aware):
+                if not runs:
+                    cells += ["–", "–"]
+                    medians.append(None)
+                    continue
+                stable = sum(stability(o.gains).stable for o in runs)
+                med = float(np.median([o.cost for o in runs]))
+                medians.append(med)
+                cells += [f"{stable}/{len(runs)}", fmt(med)]
+            m_plain, m_aware = medians
+            cells.append(fmt(m_aware / m_plain, 3) if m_plain is not None and m_aware is not None else "–")
+            rows.append(cells)
+    note = ("The reproduction tables tune the paper's own objective, plain eq. 6, which cannot see the yaw "
+            "(no scenario excites it). The stability-aware set-ups (\"· require_stable true\") tune the same "
+            "scenarios with candidates unstable at hover rejected unflown (docs/engine.md, \"Stability-aware "
+            "tuning\"), so every vector they return with a cost below the penalties (< 1e6) is stable. "
+            "J ratio: stability-aware median over plain median.")
+    return Table("Stability-aware tuning beside the paper's objective", header, rows, note)
+
+
 def analysis_tables(outcomes: Sequence[JobOutcome], algorithms: Sequence[str], samples: int = ROBUSTNESS_SAMPLES,
                     spread: float = ROBUSTNESS_SPREAD) -> list[Table]:
     """The section's tables (empty when no algorithm was tuned on the step)."""
-    if not any(_step_outcomes(outcomes, a) for a in algorithms):
-        return []
-    out = [margins_table(outcomes, algorithms)]
-    if samples > 0:
-        out.append(robustness_table(outcomes, algorithms, samples, spread))
+    out = []
+    if any(_step_outcomes(outcomes, a) for a in algorithms):
+        out.append(margins_table(outcomes, algorithms))
+        if samples > 0:
+            out.append(robustness_table(outcomes, algorithms, samples, spread))
+    if (stable := stable_table(outcomes, algorithms)) is not None:
+        out.append(stable)
     return out

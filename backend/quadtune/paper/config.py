@@ -137,6 +137,9 @@ class ProtocolConfig:
     iterations: int = ITERATIONS
     tuning_scenarios: tuple[str, ...] = PAPER_SCENARIOS
     robust: RobustRow | None = field(default_factory=RobustRow)
+    # tuned again with stability-aware tuning (docs/engine.md), reported beside the reproduction,
+    # which keeps the paper's plain eq. 6; () for none
+    stable_scenarios: tuple[str, ...] = PAPER_SCENARIOS
     alpha: float = DEFAULT_ALPHA
     hyper: dict[str, dict[str, float]] = field(default_factory=dict)  # per algorithm overrides
     scenarios: tuple[str, ...] = PAPER_SCENARIOS
@@ -185,7 +188,9 @@ class ProtocolConfig:
             out.append("at least one tuning scenario is needed")
         if len(set(self.tuning_scenarios)) != len(self.tuning_scenarios):
             out.append("a tuning scenario is listed twice")
-        for spec in (*self.tuning_scenarios, *self.scenarios):
+        if len(set(self.stable_scenarios)) != len(self.stable_scenarios):
+            out.append("a stable_scenarios entry is listed twice")
+        for spec in (*self.tuning_scenarios, *self.stable_scenarios, *self.scenarios):
             try:
                 get_scenario(spec)
             except (ValueError, TypeError) as exc:
@@ -223,11 +228,12 @@ class ProtocolConfig:
         return self.robust.algorithms or self.algorithms
 
     def job_count(self) -> int:
-        return len(self.seeds) * (len(self.algorithms) * len(self.tuning_scenarios) + len(self.robust_algorithms()))
+        return len(self.seeds) * (len(self.algorithms) * (len(self.tuning_scenarios) + len(self.stable_scenarios))
+                                  + len(self.robust_algorithms()))
 
     def to_dict(self) -> dict:
         d = asdict(self)
-        for key in ("algorithms", "seeds", "scenarios", "tuning_scenarios"):
+        for key in ("algorithms", "seeds", "scenarios", "tuning_scenarios", "stable_scenarios"):
             d[key] = list(getattr(self, key))
         d["robust"] = None if self.robust is None else self.robust.to_dict()
         return d
@@ -244,7 +250,7 @@ class ProtocolConfig:
         data = {k: v for k, v in data.items() if k in known}
         if "robust" in data:
             data["robust"] = RobustRow.from_dict(data["robust"])
-        for key in ("algorithms", "seeds", "scenarios", "tuning_scenarios"):
+        for key in ("algorithms", "seeds", "scenarios", "tuning_scenarios", "stable_scenarios"):
             if key in data:
                 if key == "seeds" and isinstance(data[key], int):
                     data[key] = list(range(data[key]))

@@ -118,7 +118,7 @@ def write_figures(folder: Path, v: View, config) -> list[tuple[str, str]]:
     for setup in setups:
         tuners = {a: v.tuner(a, setup) for a in v.algorithms}
         tuners = {a: t for a, t in tuners.items() if t is not None}
-        tag = setup.replace("+", "_")
+        tag = re.sub(r"[^A-Za-z0-9_.-]+", "_", setup.replace("+", "_"))  # "step · require_stable true" → a plain name
         curves = {a.upper(): [c["best_cost"] for c in v.cmp["convergence"][t]] for a, t in tuners.items()}
         save(figures.convergence(curves, f"Convergence of the best J (eq. 6), tuned on {setup}"),
              f"convergence_{tag}.html", f"Convergence on {setup}: best J per iteration, median and mean over seeds "
@@ -178,7 +178,10 @@ BEYOND_TEXT = (
     "linearised closed loop at hover (docs/engine.md, \"Stability at hover\"), and each algorithm's best "
     "step-tuned gains flown on perturbed vehicles under wind (docs/engine.md, \"Monte Carlo robustness\"). "
     "And one the paper cannot make: every tuned vector flown in an independent simulator, RotorPy, with "
-    "motors, speed limits and rotor drag (docs/engine.md, \"Cross-checking in RotorPy\")."
+    "motors, speed limits and rotor drag (docs/engine.md, \"Cross-checking in RotorPy\"). "
+    "And, beside the reproduction, the same scenarios tuned with stability-aware tuning (set-ups "
+    "\"· require_stable true\": candidates unstable at hover are rejected; docs/engine.md, "
+    "\"Stability-aware tuning\")."
 )
 
 
@@ -281,7 +284,7 @@ def write_documents(folder: Path, outcomes: list[JobOutcome], v: View, config, m
 
 def _run_record(o: JobOutcome) -> dict:
     """One run in results.json: the outcome, its job config with the tuning objective under
-    ``config.objective`` (scenarios as specs, wind seeds, α) and each flight's metrics in
+    ``config.objective`` (scenarios as specs, wind seeds, α, stability-aware or not) and each flight's metrics in
     ``evaluations_rows``."""
     run = {**asdict(o), "gains": list(o.gains), "best_history": list(o.best_history),
            "mean_history": list(o.mean_history), "tuning_setup": o.tuning_scenario}
@@ -290,7 +293,8 @@ def _run_record(o: JobOutcome) -> dict:
     cfg = dict(o.extra.get("config") or {})
     if cfg:
         cfg["objective"] = {"scenarios": cfg.get("scenarios"), "wind_seeds": cfg.get("wind_seeds"),
-                            "alpha": cfg.get("alpha"), "duration": cfg.get("duration")}
+                            "alpha": cfg.get("alpha"), "duration": cfg.get("duration"),
+                            "require_stable": bool(cfg.get("require_stable", False))}
     run["config"] = cfg
     run["evaluations_rows"] = list(o.evaluations)
     return run

@@ -129,8 +129,11 @@ class View:
 
     @property
     def setups(self) -> list[str]:
-        """Tuning set-ups in report order: the step, the trajectories, then robust (under-wind) ones."""
-        return sorted(self.cmp.get("tuning_setups", []), key=lambda s: (s != "step", s.endswith("+wind"), s))
+        """Tuning set-ups in report order: the step, the trajectories, then robust (under-wind) ones, then
+        set-ups whose label names a further difference (the stability-aware twins, "step · require_stable
+        true") in the same order."""
+        return sorted(self.cmp.get("tuning_setups", []),
+                      key=lambda s: (" · " in s, s.split(" · ")[0] != "step", "+wind" in s, s))
 
     def tuner(self, algorithm: str, setup: str) -> str | None:
         return tuner_for(self.cmp, algorithm, setup)

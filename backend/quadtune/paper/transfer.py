@@ -13,6 +13,14 @@ from quadtune.paper.tables import Table, fmt
 from quadtune.transfer import TransferEntry, flight_scenario, transfer_rows
 
 
+def setup_label(o: JobOutcome) -> str:
+    """The outcome's tuning set-up as the table names it: its scenario label, and "· stability-aware"
+    for a job tuned with ``require_stable`` (the protocol's ``stable_scenarios``), never pooled with
+    the plain eq. 6 jobs of the same scenario."""
+    stable = bool(o.the_setup().problem.value("require_stable"))
+    return f"{o.tuning_scenario} · stability-aware" if stable else o.tuning_scenario
+
+
 def transfer_entries(outcomes: Sequence[JobOutcome], algorithms: Sequence[str],
                      duration: float | None) -> list[TransferEntry]:
     """Fly every outcome of ``algorithms`` (in that order) in RotorPy's full model."""
@@ -20,9 +28,9 @@ def transfer_entries(outcomes: Sequence[JobOutcome], algorithms: Sequence[str],
 
     entries = []
     for alg in algorithms:
-        for o in sorted((o for o in outcomes if o.algorithm == alg), key=lambda o: (o.tuning_scenario, o.seed)):
+        for o in sorted((o for o in outcomes if o.algorithm == alg), key=lambda o: (setup_label(o), o.seed)):
             res = crosscheck(o.gains, flight_scenario(o), mode=CrosscheckMode.FULL, duration=duration)
-            entries.append(TransferEntry.from_summary(alg, o.tuning_scenario, o.seed, res.to_dict(), o.job_id))
+            entries.append(TransferEntry.from_summary(alg, setup_label(o), o.seed, res.to_dict(), o.job_id))
     return entries
 
 

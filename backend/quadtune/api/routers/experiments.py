@@ -15,7 +15,7 @@ from quadtune.api.models import (
     TransferPublic,
     responses,
 )
-from quadtune.api.schemas import ExperimentCreate, ExperimentUpdate
+from quadtune.api.schemas import ExperimentCreate, ExperimentUpdate, stability_fields
 from quadtune.api.validation import field_error
 from quadtune.jobs import normalize_config
 from quadtune.jobs.config import BudgetExceeded, check_flight_budget
@@ -43,7 +43,8 @@ def create(body: ExperimentCreate, m: ManagerDep, request: Request) -> dict:
                 cfg = normalize_config(alg, [scen], body.population, body.iterations, seed, wind_seeds=body.wind_seeds,
                                        alpha=body.alpha, duration=body.duration, hyper=body.hyper.get(alg),
                                        lower=body.lower, upper=body.upper,
-                                       vehicle=None if body.vehicle is None else body.vehicle.model_dump())
+                                       vehicle=None if body.vehicle is None else body.vehicle.model_dump(),
+                                       **stability_fields(body))
                 try:
                     check_flight_budget(cfg, request.app.state.settings.flight_seconds_max)
                 except BudgetExceeded as exc:

@@ -30,6 +30,7 @@ from quadtune.api.schemas import (
     JobUpdate,
     RobustnessCreate,
     ScenarioName,
+    stability_fields,
 )
 from quadtune.api.validation import field_error
 from quadtune.errors import NotFound
@@ -60,7 +61,8 @@ def submit(body: JobCreate, m: ManagerDep, s: SessionDep, request: Request) -> d
     cfg = normalize_config(body.algorithm, body.tuning_scenarios(), body.population, body.iterations, body.seed,
                            wind_seeds=body.wind_seeds, alpha=body.alpha, duration=body.duration, hyper=body.hyper,
                            lower=body.lower, upper=body.upper,
-                           vehicle=None if body.vehicle is None else body.vehicle.model_dump())
+                           vehicle=None if body.vehicle is None else body.vehicle.model_dump(),
+                           **stability_fields(body))
     try:
         check_flight_budget(cfg, request.app.state.settings.flight_seconds_max)
     except BudgetExceeded as exc:
