@@ -66,7 +66,8 @@ def test_two_servers_share_one_database_each_job_runs_once(tmp_path, database_ur
 
     lease = 2.0
     env = {"QUADTUNE_CHECKPOINT_S": "0.3", "QUADTUNE_LEASE_S": str(lease)}
-    body = {**BODY, "seed": 11, "iterations": 2000}  # outlasts the lease periods below
+    # 30-s circle flights: the job outlasts B's start and the lease periods below even on an idle machine
+    body = {**BODY, "scenario": "circle", "seed": 11, "iterations": 1500}
     a = live_server(tmp_path / "a", workers=1, env=env, extra_args=_pg(database_url))
     srv_a = a.__enter__()
     try:
