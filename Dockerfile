@@ -6,7 +6,9 @@ WORKDIR /app
 COPY pyproject.toml README.md ./
 COPY backend ./backend
 COPY frontend ./frontend
-RUN pip install .
+# the rotorpy extra answers POST /api/jobs/{id}/crosscheck (without it: 409); postgres lets
+# QUADTUNE_DATABASE_URL name a PostgreSQL server (docs/service.md)
+RUN pip install '.[rotorpy,postgres]'
 VOLUME ["/data"]
 EXPOSE 8000 8080
 # 0.0.0.0 inside the container only; docker-compose publishes the ports on the host's loopback.

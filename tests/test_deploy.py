@@ -37,8 +37,9 @@ def test_compose_runs_the_service_on_a_dask_cluster():
 
 def test_dockerfile_installs_quadtune_with_distributed():
     text = (ROOT / "Dockerfile").read_text()
-    assert "RUN pip install ." in text and 'CMD ["quadtune", "serve"' in text
+    assert "RUN pip install '.[rotorpy,postgres]'" in text and 'CMD ["quadtune", "serve"' in text
     pyproject = (ROOT / "pyproject.toml").read_text()
+    assert "\nrotorpy = [" in pyproject and "\npostgres = [" in pyproject  # the extras the image installs
     assert '"distributed>=' in pyproject  # the image's `dask` CLI comes with quadtune's dependencies
 
 
