@@ -187,7 +187,9 @@ def test_split_population_over_workers_is_identical(cluster):
         r = tune(**tune_kwargs(config), evaluate=split_evaluator(config, chunks))
         return {**r.to_dict(), "steps_simulated": int(r.steps_simulated)}
 
-    config = normalize_config("fpa", ["step", "circle"], 24, 3, 5, wind_seeds=[0, 1], duration=4.0)
+    # the torque reading: a split that flew the default vehicle on the workers would differ
+    config = normalize_config("fpa", ["step", "circle"], 24, 3, 5, wind_seeds=[0, 1], duration=4.0,
+                              vehicle={"attitude_input": "torque"})
     with cluster.client() as c:
         split = c.submit(tune_split, config, 3, pure=False).result(timeout=120)
     ref = tune(**tune_kwargs(config))

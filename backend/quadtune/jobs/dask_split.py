@@ -23,7 +23,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from quadtune.jobs.config import stability_kwargs
+from quadtune.jobs.config import job_vehicle, stability_kwargs
+from quadtune.model.params import QuadParams
 from quadtune.tuning import Objective, PopulationCost
 
 ROUND_TRIP_S = 0.05  # submit + gather of a few chunk tasks on a loaded 2-core loopback cluster (measured)
@@ -36,9 +37,11 @@ _lock = threading.Lock()
 
 
 def objective_spec(config: dict) -> dict:
-    """What a worker needs to build the job's objective (small and JSON-able: no arrays travel)."""
+    """What a worker needs to build the job's objective (small and JSON-able: no arrays travel),
+    the vehicle model included: a worker that built the default vehicle would tune another problem."""
     return {"scenarios": list(config["scenarios"]), "winds": list(config["wind_seeds"]) or [None],
-            "alpha": config["alpha"], "duration": config["duration"], **stability_kwargs(config)}
+            "alpha": config["alpha"], "duration": config["duration"], "vehicle": job_vehicle(config).to_dict(),
+            **stability_kwargs(config)}
 
 
 def _objective(spec_json: str) -> Objective:
@@ -48,6 +51,7 @@ def _objective(spec_json: str) -> Objective:
         if obj is None:
             spec = json.loads(spec_json)
             obj = _objectives[spec_json] = Objective(spec["scenarios"], spec["winds"], spec["alpha"], spec["duration"],
+                                                     params=QuadParams.from_dict(spec["vehicle"]),
                                                      **stability_kwargs(spec))
         return obj
 
