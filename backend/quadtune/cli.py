@@ -161,6 +161,7 @@ def add_job_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also reject stable candidates whose loops have less gain margin, up or down (dB)")
     parser.add_argument("--min-phase-margin", type=float, default=None, metavar="DEG",
                         help="also reject stable candidates whose loops have less phase margin (degrees)")
+    add_vehicle_arguments(parser)  # the vehicle is part of the problem a run solves
 
 
 def job_fields(args) -> dict:
@@ -170,7 +171,8 @@ def job_fields(args) -> dict:
     fields = {"algorithm": args.algorithm, "population": args.population, "iterations": args.iterations,
               "seed": args.seed, "wind_seeds": list(args.wind or []), "alpha": args.alpha,
               "duration": args.duration, "hyper": _hyper(args.hyper), "require_stable": args.require_stable,
-              "min_gain_margin_db": args.min_gain_margin, "min_phase_margin_deg": args.min_phase_margin}
+              "min_gain_margin_db": args.min_gain_margin, "min_phase_margin_deg": args.min_phase_margin,
+              "vehicle": _vehicle(args).to_dict()}
     fields.update({"scenario": specs[0]} if len(specs) == 1 else {"scenarios": specs})
     return fields
 
@@ -368,7 +370,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fly every candidate to the end (the same result as the default exact early "
                         "abandoning, with more simulation work; docs/engine.md)")
     t.add_argument("--quiet", "-q", action="store_true")
-    add_vehicle_arguments(t)
     t.set_defaults(func=_cmd_tune)
 
     e = sub.add_parser("evaluate", help="fly gains from a JSON file and print the metrics table")
