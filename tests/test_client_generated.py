@@ -105,6 +105,9 @@ def test_a_generated_client_submits_waits_and_reads_typed_results(generated, ser
     job = get_job.sync(job_id=ids[0], client=api)
     assert isinstance(job, JobPublic) and job.status == JobStatus.SUCCEEDED and len(job.gains) == 18
     assert job.config.algorithm == Algorithm.RANDOM and job.config.population == 4
+    # the vehicle model and the objective's options are typed fields of the config, not free keys
+    assert job.config.vehicle.attitude_input == "lever" and job.config.vehicle.dynamics == "paper"
+    assert job.config.require_stable is True and not job.config.additional_properties
     assert not _declared(job), _declared(job)
 
     traj = get_job_trajectory.sync(job_id=ids[0], client=api, scenario=NamedScenario.CIRCLE, wind=True)

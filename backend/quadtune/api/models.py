@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema, create_model
 
-from quadtune.api.schemas import Algorithm, NamedScenario, ScenarioSpecModel
+from quadtune.api.schemas import Algorithm, NamedScenario, ScenarioSpecModel, VehicleSpec
 from quadtune.names import GAIN_NAMES, METRIC_FIELDS
 from quadtune.sim.exits import EXIT_LABELS
 from quadtune.store.status import JobStatus
@@ -69,6 +69,15 @@ class JobConfigPublic(_Public):
     eval_scenarios: list[ScenarioSpecModel] | None = Field(
         None, description="the evaluation flights' scenarios (null for older jobs: the paper's)")
     eval_wind_seed: int | None = Field(None, description="the wind of the evaluation flights with wind")
+    vehicle: VehicleSpec | None = Field(
+        None, description="the vehicle model it flew: Table 1 and the model's choices (docs/api.md, \"vehicle\"); "
+                          "jobs stored before the choice existed carry the paper model")
+    require_stable: bool = Field(
+        False, description="stability-aware tuning: candidates unstable at hover were rejected unflown "
+                           "(false: the paper's plain eq. 6, as every job stored before the option ran)")
+    min_gain_margin_db: float | None = Field(None, description="the gain-margin floor of stability-aware tuning (dB)")
+    min_phase_margin_deg: float | None = Field(
+        None, description="the phase-margin floor of stability-aware tuning (degrees)")
 
 
 class JobPublic(_Public):
