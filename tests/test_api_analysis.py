@@ -183,6 +183,7 @@ def test_job_page_shows_poles_margins_and_a_live_robustness_study(page, browser,
 def test_compare_page_sets_tuners_side_by_side_on_margins_and_robustness(page, server, client, job):
     doc = client.get(f"/api/jobs/{job['id']}/analysis").json()
     page.goto(f"{server.url}/#/compare?jobs={job['id']}")
+    page.click("#sec-margins summary")  # the margins section is closed by default; its table is read opened
     row = page.wait_for_selector("#cmp-analysis-table tr[data-tuner='pso']")
     assert row.query_selector("td[data-metric='stable']").inner_text() == f"{int(doc['stability']['stable'])}/1"
     done = [a for a in doc["robustness"] if a["status"] == "succeeded"]

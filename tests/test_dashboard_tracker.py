@@ -511,6 +511,11 @@ def test_no_page_scrolls_sideways_at_390_and_1400_px(page, browser, server, runs
         else:
             _open(page, server.url, route)
             page.wait_for_selector("main h1")
+            if name == "compare":  # its sections are closed by default: opened, every plot and table is checked
+                page.wait_for_selector("details.compare-section")
+                for summary in page.query_selector_all("details.compare-section:not([open]) > summary"):
+                    summary.click()
+                assert not page.query_selector_all("details.compare-section:not([open])")
             if name in ("job", "compare"):
                 page.wait_for_selector(".plotted")
         for width in reversed(WIDTHS):
