@@ -8,6 +8,7 @@ import math
 import threading
 
 import httpx
+import numpy as np
 import pytest
 
 from quadtune.api.models import AnalysisDataPublic, AnalysisPublic, JobAnalysesPublic
@@ -91,7 +92,9 @@ def test_robustness_study_runs_in_the_background_and_is_pushed_live(server, clie
     from quadtune import robustness
 
     local = robustness(job["gains"], "circle", samples=24, seed=5, spread=0.2, wind=True)
-    assert full["data"]["metrics"]["rmse"] == [None if v != v else v for v in local.metrics["rmse"].tolist()]
+    # the same seed: the same vehicles and winds, metrics to the last bits (docs/engine.md, "Exactness")
+    served = np.array([math.nan if v is None else v for v in full["data"]["metrics"]["rmse"]])
+    assert np.allclose(served, local.metrics["rmse"], rtol=1e-13, atol=0.0, equal_nan=True)
 
 
 @pytest.mark.parametrize(

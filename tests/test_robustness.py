@@ -27,6 +27,12 @@ INTEGRALS = ("rmse", "mae", "iae", "itae", "control_effort")
 RTOL = 1e-14
 
 
+# Monte Carlo's batches of different sizes and its metrics kernel beside the recording one agree to
+# the last bits, not bit for bit, since the kernel's loop body serves every vehicle model: LLVM fuses
+# multiply-adds differently where it is inlined (docs/engine.md, "Exactness"; issue 23 restores it)
+LAST_BITS = 1e-13
+
+
 def _same(name: str, sample: float, reference: float | None) -> bool:
     if reference is None:
         return math.isnan(sample)
@@ -81,8 +87,9 @@ def test_accumulated_metrics_are_the_recorded_flights_metrics(scenario):
             assert all(math.isnan(metrics[name][i]) for name in metrics)
             continue
         if scenario == "step":
-            final = [acc[i, M_AXIS + N_AXIS * a + A_Y] for a in range(3)]
-            assert final == flight.position[-1].tolist()
+            final = np.array([acc[i, M_AXIS + N_AXIS * a + A_Y] for a in range(3)])
+            # to the last bits since the kernel serves every vehicle model (docs/engine.md, "Exactness")
+            assert np.allclose(final, flight.position[-1], rtol=LAST_BITS, atol=0.0)
         for name, value in flat_metrics(flight).items():
             assert _same(name, metrics[name][i], value), (i, name)
 
@@ -132,8 +139,8 @@ def test_batches_and_threads_do_not_change_the_numbers(monkeypatch):
     one = robustness(PSO_STEP, "step", samples=5, seed=2, spread=0.2, wind=True, duration=2.0)
     monkeypatch.setattr(sys.modules["quadtune.analysis.robustness"], "CHUNK", 2)
     split = robustness(PSO_STEP, "step", samples=5, seed=2, spread=0.2, wind=True, duration=2.0)
-    for name in one.metrics:
-        assert np.array_equal(one.metrics[name], split.metrics[name], equal_nan=True), name
+    for name in one.metrics:  # to the last bits (docs/engine.md, "Exactness")
+        assert np.allclose(one.metrics[name], split.metrics[name], rtol=LAST_BITS, atol=0.0, equal_nan=True), name
     setup = prepare("step", duration=2.0)
     gains = PSO_STEP * np.random.default_rng(0).uniform(0.8, 1.2, (9, 18))
     serial = run_metrics_batch(setup, gains, threads=1)
