@@ -97,6 +97,33 @@ def test_robustness_study_runs_in_the_background_and_is_pushed_live(server, clie
     assert np.allclose(served, local.metrics["rmse"], rtol=1e-13, atol=0.0, equal_nan=True)
 
 
+def test_a_study_flies_the_vehicle_the_job_was_tuned_for(server, client):
+    """A job tuned under the torque reading is studied under it: the study's numbers are the
+    library's for that vehicle, not for the paper's (the studies flew the paper vehicle before)."""
+    created = client.post("/api/jobs", json={**SMALL, "vehicle": {"attitude_input": "torque"}})
+    assert created.status_code == 201, created.text
+    done = wait_job(client, created.json()["id"], timeout=120)
+    assert done["status"] == "succeeded", done["error"]
+    events: list = []
+    ready = threading.Event()
+    reader = threading.Thread(target=_read_events, args=(server.url, done["id"], events, ready), daemon=True)
+    reader.start()
+    assert ready.wait(30)
+    r = client.post(f"/api/jobs/{done['id']}/robustness", json={**STUDY, "samples": 6, "wind": False})
+    assert r.status_code == 202, r.text
+    reader.join(timeout=150)
+    assert events and events[-1]["analysis"]["status"] == "succeeded", events[-1:]
+    full = client.get(f"/api/jobs/{done['id']}/robustness/{r.json()['id']}").json()
+    from quadtune import QuadParams, robustness
+
+    kwargs = {"samples": 6, "seed": 5, "spread": 0.2, "wind": None}
+    torque = robustness(done["gains"], "circle", params=QuadParams(attitude_input="torque"), **kwargs)
+    paper = robustness(done["gains"], "circle", **kwargs)
+    served = np.array([math.nan if v is None else v for v in full["data"]["metrics"]["rmse"]])
+    assert np.allclose(served, torque.metrics["rmse"], rtol=1e-13, atol=0.0, equal_nan=True)
+    assert not np.allclose(served, paper.metrics["rmse"], rtol=1e-6, equal_nan=True)
+
+
 @pytest.mark.parametrize(
     ("body", "field"),
     [

@@ -22,9 +22,10 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from sqlalchemy.orm import Session, sessionmaker
 
 from quadtune.errors import Conflict, public_error
+from quadtune.jobs.config import job_vehicle
 from quadtune.jobs.events import EventBus, EventKind
 from quadtune.store import repository as repo
-from quadtune.store.models import Analysis, Result
+from quadtune.store.models import Analysis, Job, Result
 from quadtune.store.status import JobStatus
 from quadtune.version import code_version
 
@@ -33,6 +34,10 @@ log = logging.getLogger("quadtune.studies")
 MAX_PENDING = 4  # queued + running studies of one kind at once; more is a 409 (a study is seconds of CPU)
 EVENT = EventKind.ROBUSTNESS
 CROSSCHECK_EVENT = EventKind.CROSSCHECK
+# The runner's config carries the studied job's vehicle under this key (read from the job at every
+# launch, a restart's too; not stored in the study's own config): the study flies the vehicle the
+# gains were tuned for, not the paper's
+VEHICLE_KEY = "vehicle"
 
 
 def run_study(gains: list[float], config: dict) -> tuple[dict, dict]:
@@ -40,7 +45,8 @@ def run_study(gains: list[float], config: dict) -> tuple[dict, dict]:
     from quadtune.analysis import robustness
 
     res = robustness(gains, config["scenario"], samples=config["samples"], seed=config["seed"],
-                     spread=config["spread"], wind=True if config["wind"] else None)
+                     spread=config["spread"], wind=True if config["wind"] else None,
+                     params=config.get(VEHICLE_KEY))
     full = res.to_dict()
     data = {k: full[k] for k in ("metrics", "diverged", "params", "wind_seeds")}
     return res.summary(), data
@@ -51,7 +57,7 @@ def run_crosscheck(gains: list[float], config: dict) -> tuple[dict, dict | None]
     from quadtune.external import crosscheck
 
     res = crosscheck(gains, config["scenario"], sim=config["sim"], mode=config["mode"],
-                     wind=config["wind_seed"], duration=config["duration"])
+                     params=config.get(VEHICLE_KEY), wind=config["wind_seed"], duration=config["duration"])
     return res.to_dict(), None
 
 
@@ -77,9 +83,10 @@ class Studies:
     def start(self) -> None:
         """Run again whatever was queued or running when the service last stopped."""
         with self.factory.begin() as s:
-            pending = [(a.id, a.job_id, a.config, _gains(s, a.job_id)) for a in repo.pending_studies(s, self.kind)]
-        for analysis_id, job_id, config, gains in pending:
-            self._launch(analysis_id, job_id, config, gains)
+            pending = [(a.id, a.job_id, a.config, _gains(s, a.job_id), _vehicle(s, a.job_id))
+                       for a in repo.pending_studies(s, self.kind)]
+        for analysis_id, job_id, config, gains, vehicle in pending:
+            self._launch(analysis_id, job_id, config, gains, vehicle)
 
     def stop(self) -> None:
         """Stop the worker; unfinished studies stay queued/running in the store for the next start."""
@@ -102,11 +109,11 @@ class Studies:
                 raise Conflict(f"job {job_id} has no result to study (status {getattr(job, 'status', None)})")
             if len(repo.pending_studies(s, self.kind)) >= self.max_pending:
                 raise Conflict(f"{self.max_pending} {self.label} are already queued or running; try later")
-            gains = _gains(s, job_id)
+            gains, vehicle = _gains(s, job_id), _vehicle(s, job_id)
             a = repo.create_study(s, job_id, config, code_version(), self.kind)
             data = repo.analysis_dict(a)
         self.events.publish(self.event, {"job_id": job_id, "analysis": data})
-        self._launch(data["id"], job_id, config, gains)
+        self._launch(data["id"], job_id, config, gains, vehicle)
         return data
 
     def _ensure_pool(self) -> ProcessPoolExecutor:
@@ -115,7 +122,8 @@ class Studies:
                 self._pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
             return self._pool
 
-    def _launch(self, analysis_id: int, job_id: int, config: dict, gains: list[float] | None) -> None:
+    def _launch(self, analysis_id: int, job_id: int, config: dict, gains: list[float] | None,
+                vehicle: dict | None) -> None:
         if gains is None:
             self._finish(analysis_id, job_id, error="the job's result is gone")
             return
@@ -125,7 +133,7 @@ class Studies:
                 a.status = JobStatus.RUNNING
                 data = repo.analysis_dict(a)
         self.events.publish(self.event, {"job_id": job_id, "analysis": data})
-        future = self._ensure_pool().submit(self.runner(), gains, config)
+        future = self._ensure_pool().submit(self.runner(), gains, {**config, VEHICLE_KEY: vehicle})
         with self._lock:
             self._futures[analysis_id] = future
         future.add_done_callback(lambda f: self._done(analysis_id, job_id, f))
@@ -176,6 +184,12 @@ class Crosschecks(Studies):
 
     def runner(self) -> Runner:
         return run_crosscheck
+
+
+def _vehicle(s: Session, job_id: int) -> dict | None:
+    """The vehicle the job was tuned for (``QuadParams.to_dict``), or None (the paper's) for a job gone."""
+    job = s.get(Job, job_id)
+    return None if job is None else job_vehicle(job.config).to_dict()
 
 
 def _gains(s: Session, job_id: int) -> list[float] | None:
