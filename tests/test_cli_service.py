@@ -81,8 +81,10 @@ def test_bad_input_is_the_servers_message_and_exit_2(server, tmp_path):
     assert no_token.returncode == 2 and "missing or wrong API token (HTTP 401)" in no_token.stderr
     missing = quadtune("get", "424242", "--server", server.url)
     assert missing.returncode == 2 and "job 424242 not found" in missing.stderr
-    long = json.loads(quadtune("submit", "-a", "pso", "-n", "40", "-i", "2000", "--json", "--server",
-                               server.url).stdout)
+    # the 30-s circle: a minute of work even with pruning and stability-aware rejection (the step
+    # finished before the cancel on an idle machine)
+    long = json.loads(quadtune("submit", "-a", "pso", "-s", "circle", "-n", "40", "-i", "2000", "--json",
+                               "--server", server.url).stdout)
     unfinished = quadtune("get", str(long["id"]), "-o", str(tmp_path / "g.json"), "--server", server.url)
     assert unfinished.returncode == 2 and "has gains only once it has succeeded" in unfinished.stderr
     late = quadtune("wait", str(long["id"]), "--timeout", "0.5", "--server", server.url)

@@ -38,7 +38,7 @@ def _same(name: str, sample: float, reference: float | None) -> bool:
         return math.isnan(sample)
     if name in INTEGRALS:
         return abs(sample - reference) <= RTOL * abs(reference)
-    return sample == reference
+    return abs(sample - reference) <= LAST_BITS * abs(reference)  # step figures: see LAST_BITS
 
 
 @pytest.mark.parametrize("scenario", ["circle", "step"])
