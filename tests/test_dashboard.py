@@ -175,7 +175,8 @@ def test_job_page_updates_live_then_cancel(page, browser, server, client):
     bar0 = int(page.get_attribute("#job-progress progress", "value"))
     # the curve grows from pushed progress events, with no reload of the page
     page.wait_for_function(f"() => document.getElementById('convergence-plot').data[0].x.length >= {n0 + 10}")
-    assert int(page.get_attribute("#job-progress progress", "value")) > bar0
+    # the bar follows the same events (it rounds to its own steps, so wait for it rather than read it once)
+    page.wait_for_function(f"() => Number(document.querySelector('#job-progress progress').value) > {bar0}")
     # at most one redraw per 250 ms however fast the events come (one per event froze the page)
     redraws, elapsed_ms = page.evaluate("[window.__redraws.n, performance.now() - window.__redraws.t0]")
     assert redraws <= elapsed_ms / 250 + 2, (redraws, elapsed_ms)
